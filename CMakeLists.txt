@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.25)
+project(stereohand VERSION 0.1 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(STEREOHAND_TESTS "Build the tests" ON)
+option(STEREOHAND_BENCHMARKS "Build the benchmarks (host)" OFF)
+option(STEREOHAND_NATIVE "Tune for the build machine (host builds)" OFF)
+option(STEREOHAND_SANITIZE "AddressSanitizer and UBSan" OFF)
+set(STEREOHAND_BOARD "" CACHE STRING "Board description from board/ (e.g. rpi4)")
+set(STEREOHAND_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Test data")
+
+set(STEREOHAND_CPU_FLAGS "")
+set(STEREOHAND_CACHE_BUDGET 524288)
+if(STEREOHAND_BOARD)
+  if(NOT EXISTS "${CMAKE_SOURCE_DIR}/board/${STEREOHAND_BOARD}.cmake")
+    message(FATAL_ERROR "no board/${STEREOHAND_BOARD}.cmake")
+  endif()
+  include("${CMAKE_SOURCE_DIR}/board/${STEREOHAND_BOARD}.cmake")
+endif()
+separate_arguments(cpu_flags UNIX_COMMAND "${STEREOHAND_CPU_FLAGS}")
+add_compile_options(${cpu_flags})
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow
+                    -ffp-contract=off)
+if(STEREOHAND_NATIVE AND NOT CMAKE_CROSSCOMPILING)
+  add_compile_options(-march=native)
+endif()
+if(STEREOHAND_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
+
+# Kernels: NEON intrinsics, through SIMDe where the target is not ARM.
+add_library(sh_simd STATIC
+  simd/census.cpp simd/hamming_cost.cpp simd/guided_kernels.cpp simd/wta.cpp)
+target_include_directories(sh_simd PUBLIC ${CMAKE_SOURCE_DIR})
+if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm)")
+  find_path(SIMDE_INCLUDE_DIR simde/arm/neon.h REQUIRED)
+  target_include_directories(sh_simd SYSTEM PUBLIC ${SIMDE_INCLUDE_DIR})
+endif()
+
+# The pipeline: fixed-memory stages over buffers sized at start-up. No I/O here.
+add_library(sh_pipeline STATIC
+  src/core/thread_pool.cpp
+  src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp
+  src/stereo/stereo.cpp)
+target_include_directories(sh_pipeline PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(sh_pipeline PUBLIC sh_simd Threads::Threads)
+target_compile_definitions(sh_pipeline PUBLIC STEREOHAND_CACHE_BUDGET=${STEREOHAND_CACHE_BUDGET})
+
+# Files and evaluation.
+add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp
+                         src/eval/colormap.cpp)
+target_link_libraries(sh_io PUBLIC sh_pipeline PNG::PNG)
+
+add_executable(stereohand src/app/main.cpp src/app/commands.cpp)
+target_link_libraries(stereohand PRIVATE sh_io)
+install(TARGETS stereohand)
+
+if(STEREOHAND_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,2 @@
+add_executable(stereo_frames stereo_frames.cpp)
+target_link_libraries(stereo_frames PRIVATE sh_io)

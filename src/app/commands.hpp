@@ -1,0 +1,12 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace sh::app {
+
+// Each adds its subcommand to the parser; the callback runs it and throws sh::Error on
+// bad input.
+void add_demo(CLI::App& app);
+void add_stereo(CLI::App& app);
+void add_eval_stereo(CLI::App& app);
+
+}  // namespace sh::app

@@ -1,0 +1,14 @@
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace sh {
+
+// Every expected failure (bad input, bad option, missing device) is reported as an Error
+// whose message names what was wrong; the CLI prints it and exits non-zero.
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+}  // namespace sh

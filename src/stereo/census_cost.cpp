@@ -1,0 +1,88 @@
+#include "stereo/census_cost.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/error.hpp"
+#include "simd/census.hpp"
+#include "simd/hamming_cost.hpp"
+
+namespace sh {
+
+CensusCost::CensusCost(int width, int height, CensusWindow window, int min_disparity,
+                       int num_disparities)
+    : width_(width),
+      height_(height),
+      window_(window),
+      min_disparity_(min_disparity),
+      num_(num_disparities),
+      wide_(window.bits() > 32),
+      pad_x_(window.width / 2),
+      pad_y_(window.height / 2),
+      padded_(width + 2 * (window.width / 2), height + 2 * (window.height / 2), 1),
+      right_front_(std::max(0, -min_disparity)),
+      right_stride_(right_front_ + width + std::max(0, min_disparity + num_disparities - 1)) {
+  if (window.width % 2 == 0 || window.height % 2 == 0 || window.width < 3 || window.height < 3)
+    throw Error("census window must have odd sides of at least 3");
+  if (window.bits() > 64) throw Error("census window has more than 64 neighbours");
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  const std::size_t right = static_cast<std::size_t>(right_stride_) * height;
+  if (wide_) {
+    left64_.assign(pixels, 0);
+    right64_.assign(right, 0);
+    row64_.assign(width, 0);
+  } else {
+    left32_.assign(pixels, 0);
+    right32_.assign(right, 0);
+    row32_.assign(width, 0);
+  }
+}
+
+void CensusCost::transform(const ImageU8& grey, bool reversed) {
+  // Replicate the border so the window never leaves the image.
+  const int pw = padded_.width;
+  for (int y = 0; y < padded_.height; ++y) {
+    const uint8_t* src = grey.row(std::clamp(y - pad_y_, 0, height_ - 1));
+    uint8_t* dst = padded_.row(y);
+    std::memset(dst, src[0], pad_x_);
+    std::memcpy(dst + pad_x_, src, width_);
+    std::memset(dst + pad_x_ + width_, src[width_ - 1], pw - pad_x_ - width_);
+  }
+  for (int y = 0; y < height_; ++y) {
+    const uint8_t* src = padded_.row(y + pad_y_) + pad_x_;
+    const std::size_t left_at = static_cast<std::size_t>(y) * width_;
+    const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_;
+    if (wide_) {
+      uint64_t* out = reversed ? row64_.data() : left64_.data() + left_at;
+      simd::census_row_u64_neon(src, pw, width_, window_.width, window_.height, out);
+      if (reversed) std::reverse_copy(row64_.begin(), row64_.end(), right64_.begin() + right_at);
+    } else {
+      uint32_t* out = reversed ? row32_.data() : left32_.data() + left_at;
+      simd::census_row_u32_neon(src, pw, width_, window_.width, window_.height, out);
+      if (reversed) std::reverse_copy(row32_.begin(), row32_.end(), right32_.begin() + right_at);
+    }
+  }
+}
+
+void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey) {
+  for (const ImageU8* g : {&left_grey, &right_grey})
+    if (g->width != width_ || g->height != height_ || g->channels != 1)
+      throw Error("census: expected a " + std::to_string(width_) + "x" + std::to_string(height_) +
+                  " grey image, got " + std::to_string(g->width) + "x" +
+                  std::to_string(g->height) + "x" + std::to_string(g->channels));
+  transform(left_grey, false);
+  transform(right_grey, true);
+}
+
+void CensusCost::row(int y, int x0, int x1, std::uint16_t* out) const {
+  const std::size_t left_at = static_cast<std::size_t>(y) * width_;
+  const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_;
+  if (wide_)
+    simd::hamming_cost_row_u64_neon(left64_.data() + left_at, right64_.data() + right_at, width_,
+                                    x0, x1, min_disparity_, num_, invalid_cost(), out);
+  else
+    simd::hamming_cost_row_u32_neon(left32_.data() + left_at, right32_.data() + right_at, width_,
+                                    x0, x1, min_disparity_, num_, invalid_cost(), out);
+}
+
+}  // namespace sh

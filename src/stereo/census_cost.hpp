@@ -1,0 +1,48 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "image/image.hpp"
+#include "stereo/cost_source.hpp"
+
+namespace sh {
+
+struct CensusWindow {
+  int width = 9;
+  int height = 7;
+  int bits() const { return width * height - 1; }
+};
+
+// Census transform of a rectified grey pair and its Hamming matching cost
+// (Zabih & Woodfill 1994). Words are 32 bits for windows of up to 32 neighbours, else 64.
+class CensusCost final : public CostSource {
+ public:
+  CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities);
+
+  void compute(const ImageU8& left_grey, const ImageU8& right_grey);
+
+  int width() const override { return width_; }
+  int height() const override { return height_; }
+  int min_disparity() const override { return min_disparity_; }
+  int num_disparities() const override { return num_; }
+  std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits()); }
+  void row(int y, int x0, int x1, std::uint16_t* out) const override;
+
+ private:
+  void transform(const ImageU8& grey, bool reversed);
+
+  int width_, height_;
+  CensusWindow window_;
+  int min_disparity_, num_;
+  bool wide_;
+  int pad_x_, pad_y_;
+  ImageU8 padded_;
+  int right_front_;   // right_rev row slot of index 0
+  int right_stride_;  // words per reversed right row
+  std::vector<std::uint32_t> left32_, right32_;
+  std::vector<std::uint64_t> left64_, right64_;
+  std::vector<std::uint32_t> row32_;
+  std::vector<std::uint64_t> row64_;
+};
+
+}  // namespace sh

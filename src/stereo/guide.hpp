@@ -1,0 +1,41 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "image/image.hpp"
+
+namespace sh {
+
+// Per-pixel statistics of a guided-filter guide (He et al. 2013) for box radius r, with
+// the border replicated: the padded guide rows the aggregation reads, the per-pixel
+// constants of simd/guided_kernels.hpp, and the output gains N I_c. eps is in units of
+// intensity in [0, 1] squared, as in He et al.
+class GuideStatistics {
+ public:
+  GuideStatistics(int width, int height, int channels, int radius, float eps);
+
+  void compute(const ImageU8& guide);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int channels() const { return channels_; }
+  int radius() const { return radius_; }
+  // Guide values padded by 2r columns: row(y) points at column -2r.
+  const std::uint8_t* padded_row(int y) const { return padded_.row(y); }
+  // Constants padded by r columns: row(y) points at column -r.
+  const float* constants_row(int y) const { return constants_.row(y); }
+  const float* gains_row(int y) const { return gains_.row(y); }
+
+ private:
+  void box(const std::vector<double>& src, std::vector<double>& dst);
+
+  int width_, height_, channels_, radius_;
+  double eps_;
+  ImageU8 padded_;
+  ImageF32 constants_;
+  ImageF32 gains_;
+  std::vector<std::vector<double>> products_, means_;
+  std::vector<double> scratch_;
+};
+
+}  // namespace sh

@@ -1,0 +1,188 @@
+#include "stereo/guided_aggregation.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/error.hpp"
+#include "simd/guided_kernels.hpp"
+
+namespace sh {
+
+struct GuidedAggregation::Worker {
+  int n1, n2;  // columns of the vertical sums / of the coefficients for the widest tile
+  std::vector<std::uint16_t> cost_new, cost_old;
+  std::vector<std::vector<std::uint32_t>> sums;             // C + 1 planes [n1][num]
+  std::vector<std::vector<std::vector<float>>> ring;        // ring row, plane -> [n2][num]
+  std::vector<std::vector<float>> column_sums;              // C + 1 planes [n2][num]
+  std::vector<float> output;                                // [tile][num]
+};
+
+struct GuidedAggregation::Pass {
+  const CostSource* costs;
+  const GuideStatistics* guide;
+  AggregatedRowSink* sink;
+};
+
+namespace {
+
+template <typename T>
+std::vector<T*> pointers(std::vector<std::vector<T>>& planes) {
+  std::vector<T*> p;
+  for (auto& v : planes) p.push_back(v.data());
+  return p;
+}
+
+}  // namespace
+
+GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
+    : config_(config), pool_(std::max(1, config.threads)) {
+  const int r = config.radius, num = config.num_disparities, C = config.guide_channels;
+  if (config.width <= 0 || config.height <= 0) throw Error("aggregation: empty image");
+  if (num <= 0 || num % 16 != 0) throw Error("aggregation: disparities must be a multiple of 16");
+  if (r < 1) throw Error("aggregation: radius must be at least 1");
+  if (C != 1 && C != 3) throw Error("aggregation: guide must have 1 or 3 channels");
+  ring_rows_ = 2 * r + 2;
+  const std::size_t per_column = static_cast<std::size_t>(ring_rows_) * num * sizeof(float) * (C + 1);
+  const int fit = static_cast<int>(config.cache_budget / per_column) - 2 * r;
+  tile_width_ = std::clamp(fit, 16, config.width);
+  // Equal tiles: no narrow last tile paying the full halo.
+  const int tiles = (config.width + tile_width_ - 1) / tile_width_;
+  tile_width_ = (config.width + tiles - 1) / tiles;
+
+  const int n1 = tile_width_ + 4 * r, n2 = tile_width_ + 2 * r;
+  zero_costs_.assign(static_cast<std::size_t>(n1) * num, 0);
+  zero_coefficients_.assign(static_cast<std::size_t>(n2) * num, 0.0f);
+  for (int t = 0; t < pool_.size(); ++t) {
+    auto w = std::make_unique<Worker>();
+    w->n1 = n1;
+    w->n2 = n2;
+    w->cost_new.assign(static_cast<std::size_t>(n1) * num, 0);
+    w->cost_old.assign(static_cast<std::size_t>(n1) * num, 0);
+    w->sums.assign(C + 1, std::vector<std::uint32_t>(static_cast<std::size_t>(n1) * num));
+    w->ring.assign(ring_rows_, std::vector<std::vector<float>>(
+                                   C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num)));
+    w->column_sums.assign(C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num));
+    w->output.assign(static_cast<std::size_t>(tile_width_) * num, 0.0f);
+    workers_.push_back(std::move(w));
+  }
+}
+
+GuidedAggregation::~GuidedAggregation() = default;
+
+void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide,
+                            AggregatedRowSink& sink) {
+  const AggregationConfig& c = config_;
+  if (costs.width() != c.width || costs.height() != c.height ||
+      costs.num_disparities() != c.num_disparities)
+    throw Error("aggregation: cost volume does not match the configuration");
+  if (guide.width() != c.width || guide.height() != c.height ||
+      guide.channels() != c.guide_channels || guide.radius() != c.radius)
+    throw Error("aggregation: guide statistics do not match the configuration");
+  const Pass pass{&costs, &guide, &sink};
+  const int bands = pool_.size();
+  auto band = [&](int b, int worker) {
+    const int y0 = c.height * b / bands, y1 = c.height * (b + 1) / bands;
+    if (y1 > y0) run_band(pass, y0, y1, *workers_[worker]);
+  };
+  pool_.run(bands, band);
+}
+
+void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, Worker& w) {
+  for (int x0 = 0; x0 < config_.width; x0 += tile_width_)
+    run_tile(pass, y0, y1, x0, std::min(config_.width, x0 + tile_width_), w);
+}
+
+// Output rows [y0, y1) of columns [x0, x1). Coefficient rows (a, b) are made for rows
+// [y0 - r, y1 + r) clamped to the image and kept in a ring of 2r + 2 rows; replicated
+// borders follow from clamping every row and column index.
+void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
+  const int W = config_.width, H = config_.height, r = config_.radius;
+  const int num = config_.num_disparities, C = config_.guide_channels;
+  const int tw = x1 - x0;
+  const int n1 = tw + 4 * r, n2 = tw + 2 * r;
+  const int c1_first = x0 - 2 * r;  // image column of sums column 0
+  const int c2_first = x0 - r;      // image column of coefficient column 0
+  const std::ptrdiff_t slot = num;
+  auto clamp_row = [&](int y) { return std::clamp(y, 0, H - 1); };
+
+  auto load_costs = [&](int y, std::uint16_t* out) {
+    const int lo = std::max(0, c1_first), hi = std::min(W, x0 + tw + 2 * r);
+    pass.costs->row(y, lo, hi, out + (lo - c1_first) * slot);
+    for (int i = 0; i < lo - c1_first; ++i)
+      std::memcpy(out + i * slot, out + (lo - c1_first) * slot, slot * sizeof(std::uint16_t));
+    for (int i = hi - c1_first; i < n1; ++i)
+      std::memcpy(out + i * slot, out + (hi - 1 - c1_first) * slot, slot * sizeof(std::uint16_t));
+  };
+  auto guide_row = [&](int y) { return pass.guide->padded_row(y) + x0 * C; };
+
+  std::uint32_t* sums[4];
+  for (int q = 0; q <= C; ++q) sums[q] = w.sums[q].data();
+  float* column_sums[4];
+  for (int q = 0; q <= C; ++q) column_sums[q] = w.column_sums[q].data();
+  auto ring_planes = [&](int y, float** planes) {
+    auto& row = w.ring[y % ring_rows_];
+    for (int q = 0; q <= C; ++q) planes[q] = row[q].data();
+  };
+
+  auto coefficient_row = [&](int yc, bool first) {
+    if (first) {
+      for (int q = 0; q <= C; ++q) std::fill_n(sums[q], static_cast<std::size_t>(n1) * num, 0u);
+      for (int t = -r; t <= r; ++t) {
+        const int y = clamp_row(yc + t);
+        load_costs(y, w.cost_new.data());
+        auto update = C == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>;
+        update(w.cost_new.data(), zero_costs_.data(), guide_row(y), guide_row(y), n1, num, sums);
+      }
+    } else {
+      const int y_in = clamp_row(yc + r), y_out = clamp_row(yc - r - 1);
+      load_costs(y_in, w.cost_new.data());
+      load_costs(y_out, w.cost_old.data());
+      auto update = C == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>;
+      update(w.cost_new.data(), w.cost_old.data(), guide_row(y_in), guide_row(y_out), n1, num, sums);
+    }
+    float* planes[4];
+    ring_planes(yc, planes);
+    const float* consts = pass.guide->constants_row(yc) + x0 * simd::guide_constant_stride(C);
+    if (C == 1)
+      simd::box_coefficients_neon<1>(sums, n2, r, num, consts, planes, planes[1]);
+    else
+      simd::box_coefficients_neon<3>(sums, n2, r, num, consts, planes, planes[3]);
+    // Outside the image the coefficients repeat the border column's.
+    const int lo = std::max(0, -c2_first), hi = std::min(n2, W - c2_first);
+    for (int q = 0; q <= C; ++q) {
+      for (int j = 0; j < lo; ++j)
+        std::memcpy(planes[q] + j * slot, planes[q] + lo * slot, slot * sizeof(float));
+      for (int j = hi; j < n2; ++j)
+        std::memcpy(planes[q] + j * slot, planes[q] + (hi - 1) * slot, slot * sizeof(float));
+    }
+  };
+
+  const int ya = std::max(0, y0 - r), yz = std::min(H - 1, y1 - 1 + r);
+  const int count = n2 * num;
+  int next = ya;
+  for (int yo = y0; yo < y1; ++yo) {
+    for (const int need = std::min(yz, yo + r); next <= need; ++next) coefficient_row(next, next == ya);
+    float* fresh[4];
+    float* stale[4];
+    if (yo == y0) {
+      for (int q = 0; q <= C; ++q) std::fill_n(column_sums[q], count, 0.0f);
+      for (int t = -r; t <= r; ++t) {
+        ring_planes(clamp_row(yo + t), fresh);
+        for (int q = 0; q <= C; ++q)
+          simd::fsum_update_neon(fresh[q], zero_coefficients_.data(), count, column_sums[q]);
+      }
+    } else {
+      ring_planes(clamp_row(yo + r), fresh);
+      ring_planes(clamp_row(yo - r - 1), stale);
+      for (int q = 0; q <= C; ++q) simd::fsum_update_neon(fresh[q], stale[q], count, column_sums[q]);
+    }
+    const float* gains = pass.guide->gains_row(yo) + x0 * C;
+    if (C == 1)
+      simd::box_output_neon<1>(column_sums, column_sums[1], tw, r, num, gains, w.output.data());
+    else
+      simd::box_output_neon<3>(column_sums, column_sums[3], tw, r, num, gains, w.output.data());
+    pass.sink->consume(yo, x0, tw, w.output.data());
+  }
+}
+
+}  // namespace sh

@@ -1,0 +1,61 @@
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/thread_pool.hpp"
+#include "stereo/cost_source.hpp"
+#include "stereo/guide.hpp"
+
+namespace sh {
+
+// Receives the aggregated costs of `n` columns of row y starting at column x0, layout
+// i * num + k, scaled by N^2 (N = (2r + 1)^2). Called concurrently for different rows.
+class AggregatedRowSink {
+ public:
+  virtual ~AggregatedRowSink() = default;
+  virtual void consume(int y, int x0, int n, const float* costs) = 0;
+};
+
+struct AggregationConfig {
+  int width = 0;
+  int height = 0;
+  int num_disparities = 64;
+  int radius = 4;
+  int guide_channels = 1;
+  int threads = 1;
+  // Working set of one worker's ring of coefficient rows; sets the column tile width.
+  std::size_t cache_budget = std::size_t{1} << 20;
+};
+
+// Guided-filter cost aggregation (He et al. 2013) of every disparity slice at once,
+// O(1) per pixel and disparity: vertical and horizontal running box sums over column
+// tiles swept top to bottom, so memory is a few rows per tile, sized at construction.
+// Threads take bands of rows.
+class GuidedAggregation {
+ public:
+  explicit GuidedAggregation(const AggregationConfig& config);
+  ~GuidedAggregation();
+
+  const AggregationConfig& config() const { return config_; }
+  int tile_width() const { return tile_width_; }
+
+  void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink);
+
+ private:
+  struct Worker;
+  struct Pass;
+  void run_band(const Pass& pass, int y0, int y1, Worker& w);
+  void run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
+
+  AggregationConfig config_;
+  int tile_width_;
+  int ring_rows_;
+  std::vector<std::uint16_t> zero_costs_;
+  std::vector<float> zero_coefficients_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  ThreadPool pool_;
+};
+
+}  // namespace sh

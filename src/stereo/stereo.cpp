@@ -1,0 +1,201 @@
+#include "stereo/stereo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.hpp"
+#include "image/convert.hpp"
+#include "simd/wta.hpp"
+
+namespace sh {
+
+void StereoConfig::validate() const {
+  auto fail = [](const std::string& m) { throw Error(m); };
+  if (width <= 0 || height <= 0) fail("image size must be positive");
+  if (num_disparities < 16 || num_disparities > 256 || num_disparities % 16 != 0)
+    fail("num-disp must be a multiple of 16 in [16, 256], got " + std::to_string(num_disparities));
+  if (min_disparity < 0) fail("min-disp must be >= 0, got " + std::to_string(min_disparity));
+  if (min_disparity + num_disparities > width)
+    fail("disparity range [" + std::to_string(min_disparity) + ", " +
+         std::to_string(min_disparity + num_disparities) + ") is wider than the image (" +
+         std::to_string(width) + " px)");
+  if (census.width % 2 == 0 || census.height % 2 == 0 || census.width < 3 || census.height < 3 ||
+      census.bits() > 64)
+    fail("census window must have odd sides >= 3 and at most 65 pixels, got " +
+         std::to_string(census.width) + "x" + std::to_string(census.height));
+  if (radius < 1 || 2 * radius + 1 > std::min(width, height))
+    fail("radius must be in [1, " + std::to_string((std::min(width, height) - 1) / 2) + "], got " +
+         std::to_string(radius));
+  if (!(eps > 0.0f) || !std::isfinite(eps)) fail("eps must be a positive number");
+  if (lr_tolerance < 0) fail("lr-tolerance must be >= 0");
+  if (threads < 1 || threads > 64) fail("threads must be in [1, 64]");
+}
+
+namespace {
+
+const StereoConfig& validated(const StereoConfig& c) {
+  c.validate();
+  return c;
+}
+
+AggregationConfig aggregation_config(const StereoConfig& c) {
+  AggregationConfig a;
+  a.width = c.width;
+  a.height = c.height;
+  a.num_disparities = c.num_disparities;
+  a.radius = c.radius;
+  a.guide_channels = c.guide == GuideKind::rgb ? 3 : 1;
+  a.threads = c.threads;
+  a.cache_budget = c.cache_budget;
+  return a;
+}
+
+constexpr float kInvalid = -1.0f;
+
+}  // namespace
+
+// Winner-take-all on each aggregated row: left winner with sub-pixel refinement and
+// confidence inputs, and the right view's winner along the volume's diagonals.
+class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
+ public:
+  explicit WinnerSink(TraditionalStereo& s) : s_(s) {}
+
+  void consume(int y, int x0, int n, const float* q) override {
+    const int num = s_.config_.num_disparities, dmin = s_.config_.min_disparity;
+    const int W = s_.config_.width;
+    int16_t* bk = s_.best_k_.row(y) + x0;
+    float* best = s_.best_cost_.row(y) + x0;
+    float* second = s_.second_cost_.row(y) + x0;
+    simd::wta_row_neon(q, n, num, bk, best, second);
+    float* disparity = s_.result_.raw_disparity.row(y) + x0;
+    for (int i = 0; i < n; ++i) {
+      const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
+      const int k = bk[i];
+      float offset = 0.0f;
+      if (k > 0 && k < num - 1) {
+        const float denom = c[k - 1] + c[k + 1] - 2.0f * c[k];
+        if (denom > 0.0f) offset = std::clamp((c[k - 1] - c[k + 1]) / (2.0f * denom), -0.5f, 0.5f);
+      }
+      disparity[i] = static_cast<float>(dmin + k) + offset;
+    }
+    // Right pixel x - dmin - k sits at slot W - 1 - (x - dmin - k) of its row.
+    const int base = W - 1 - x0 + dmin;
+    simd::wta_right_update_neon(q, n, num, s_.right_best_.row(y) + base, s_.right_k_.row(y) + base);
+  }
+
+ private:
+  TraditionalStereo& s_;
+};
+
+TraditionalStereo::TraditionalStereo(const StereoConfig& config)
+    : config_(validated(config)),
+      left_grey_(config.width, config.height, 1),
+      right_grey_(config.width, config.height, 1),
+      census_(config.width, config.height, config.census, config.min_disparity,
+              config.num_disparities),
+      guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, config.radius,
+             config.eps),
+      aggregation_(aggregation_config(config)),
+      best_k_(config.width, config.height, 1),
+      best_cost_(config.width, config.height, 1),
+      second_cost_(config.width, config.height, 1),
+      right_best_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
+      right_k_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
+      sink_(std::make_unique<WinnerSink>(*this)) {
+  const int w = config.width, h = config.height;
+  result_.disparity = ImageF32(w, h, 1);
+  result_.raw_disparity = ImageF32(w, h, 1);
+  result_.occluded = ImageU8(w, h, 1);
+  result_.unstable = ImageU8(w, h, 1);
+  result_.confidence = ImageF32(w, h, 1);
+  result_.right_disparity = ImageF32(w, h, 1);
+}
+
+TraditionalStereo::~TraditionalStereo() = default;
+
+const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU8& right) {
+  const StereoConfig& c = config_;
+  for (const ImageU8* im : {&left, &right}) {
+    if (im->width != c.width || im->height != c.height)
+      throw Error("stereo: expected " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                  " images, got " + std::to_string(im->width) + "x" + std::to_string(im->height));
+    if (im->channels != 1 && im->channels != 3)
+      throw Error("stereo: images must be grey or RGB");
+  }
+  if (left.channels != right.channels) throw Error("stereo: left and right differ in channels");
+  if (c.guide == GuideKind::rgb && left.channels != 3)
+    throw Error("stereo: an RGB guide needs colour images");
+  to_grey(left, left_grey_);
+  to_grey(right, right_grey_);
+  census_.compute(left_grey_, right_grey_);
+  guide_.compute(c.guide == GuideKind::rgb ? left : left_grey_);
+  std::fill(right_best_.pixels.begin(), right_best_.pixels.end(),
+            std::numeric_limits<float>::infinity());
+  std::fill(right_k_.pixels.begin(), right_k_.pixels.end(), 0);
+  aggregation_.run(census_, guide_, *sink_);
+  check_consistency();
+  if (c.fill_holes) fill_holes();
+  else result_.disparity.pixels = result_.raw_disparity.pixels;
+  return result_;
+}
+
+void TraditionalStereo::check_consistency() {
+  const StereoConfig& c = config_;
+  const int W = c.width, dmin = c.min_disparity;
+  for (int y = 0; y < c.height; ++y) {
+    const int16_t* bk = best_k_.row(y);
+    const int32_t* rk = right_k_.row(y);
+    const float* rb = right_best_.row(y);
+    float* right = result_.right_disparity.row(y);
+    for (int xr = 0; xr < W; ++xr) {
+      const int s = W - 1 - xr;
+      right[xr] = std::isfinite(rb[s]) ? static_cast<float>(dmin + rk[s]) : kInvalid;
+    }
+    uint8_t* occ = result_.occluded.row(y);
+    uint8_t* uns = result_.unstable.row(y);
+    float* conf = result_.confidence.row(y);
+    const float* best = best_cost_.row(y);
+    const float* second = second_cost_.row(y);
+    float* raw = result_.raw_disparity.row(y);
+    for (int x = 0; x < W; ++x) {
+      const int d = dmin + bk[x];
+      const int xr = x - d;
+      bool consistent = xr >= 0;
+      if (consistent) consistent = std::abs(right[xr] - static_cast<float>(d)) <= c.lr_tolerance;
+      if (x - dmin < 0) raw[x] = kInvalid;
+      occ[x] = consistent ? 0 : 255;
+      const float m1 = best[x], m2 = second[x];
+      float confidence = 1.0f;
+      if (std::isfinite(m2)) confidence = m2 != 0.0f ? std::abs((m1 - m2) / m2) : 0.0f;
+      conf[x] = confidence;
+      uns[x] = confidence < c.unstable_below ? 255 : 0;
+    }
+  }
+}
+
+// Occluded pixels take the farther (smaller) of the nearest consistent disparities to
+// their left and right on the same row: occlusions belong to the background.
+void TraditionalStereo::fill_holes() {
+  const int W = config_.width;
+  for (int y = 0; y < config_.height; ++y) {
+    const float* raw = result_.raw_disparity.row(y);
+    const uint8_t* occ = result_.occluded.row(y);
+    float* out = result_.disparity.row(y);
+    float last = kInvalid;
+    for (int x = 0; x < W; ++x) {
+      if (!occ[x]) last = raw[x];
+      out[x] = occ[x] ? last : raw[x];
+    }
+    float next = kInvalid;
+    for (int x = W - 1; x >= 0; --x) {
+      if (!occ[x]) {
+        next = raw[x];
+        continue;
+      }
+      if (next >= 0.0f && (out[x] < 0.0f || next < out[x])) out[x] = next;
+    }
+  }
+}
+
+}  // namespace sh

@@ -1,0 +1,80 @@
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "image/image.hpp"
+#include "stereo/census_cost.hpp"
+#include "stereo/guide.hpp"
+#include "stereo/guided_aggregation.hpp"
+
+namespace sh {
+
+enum class GuideKind { grey, rgb };
+
+struct StereoConfig {
+  int width = 0;
+  int height = 0;
+  int min_disparity = 0;
+  int num_disparities = 64;  // multiple of 16, at most 256
+  CensusWindow census{9, 7};
+  int radius = 4;            // guided filter box radius
+  float eps = 0.0001f;       // guided filter regulariser, intensity in [0, 1]
+  GuideKind guide = GuideKind::grey;
+  int lr_tolerance = 1;      // left-right check, pixels
+  float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
+  bool fill_holes = true;
+  int threads = 1;
+  std::size_t cache_budget = STEREOHAND_CACHE_BUDGET;  // from the board file
+
+  // Throws sh::Error naming the first bad field.
+  void validate() const;
+};
+
+// The outputs of one frame, sized once. Disparities are in pixels; an invalid disparity
+// is -1 (no right pixel: the search range leaves the image).
+struct StereoResult {
+  ImageF32 disparity;      // after the left-right check and hole filling
+  ImageF32 raw_disparity;  // winner-take-all with sub-pixel refinement
+  ImageU8 occluded;        // 255 where the left-right check fails
+  ImageU8 unstable;        // 255 where confidence < unstable_below
+  ImageF32 confidence;     // |(M1 - M2) / M2|
+  ImageF32 right_disparity;  // integer winner of the right view (from the left volume)
+};
+
+// The paper's traditional local stereo: census cost, guided-filter aggregation,
+// winner-take-all with sub-pixel refinement, left-right check, cost confidence and
+// hole filling. All memory is allocated by the constructor.
+class TraditionalStereo {
+ public:
+  explicit TraditionalStereo(const StereoConfig& config);
+  ~TraditionalStereo();
+
+  // Rectified RGB (3 channels) or grey (1 channel) images of the configured size.
+  const StereoResult& compute(const ImageU8& left, const ImageU8& right);
+
+  const StereoConfig& config() const { return config_; }
+  const StereoResult& result() const { return result_; }
+  const CensusCost& matching_cost() const { return census_; }
+  const GuidedAggregation& aggregation() const { return aggregation_; }
+
+ private:
+  class WinnerSink;
+
+  void check_consistency();
+  void fill_holes();
+
+  StereoConfig config_;
+  ImageU8 left_grey_, right_grey_;
+  CensusCost census_;
+  GuideStatistics guide_;
+  GuidedAggregation aggregation_;
+  StereoResult result_;
+  Image<std::int16_t> best_k_;
+  ImageF32 best_cost_, second_cost_;
+  ImageF32 right_best_;
+  Image<std::int32_t> right_k_;
+  std::unique_ptr<WinnerSink> sink_;
+};
+
+}  // namespace sh

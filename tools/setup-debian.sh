@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the build, the tests, the benchmarks and the
+# cross builds need. Idempotent: packages already present are left alone.
+set -euo pipefail
+
+if [ "$(id -u)" -ne 0 ]; then
+  exec sudo "$0" "$@"
+fi
+
+host_packages=(
+  build-essential cmake ninja-build pkg-config
+  libsimde-dev libeigen3-dev libpng-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libopencv-dev
+  crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
+)
+target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libpng-dev:armhf zlib1g-dev:armhf)
+
+missing() {
+  local p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || echo "$p"
+  done
+}
+
+need_arch=0
+for arch in arm64 armhf; do
+  if ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+    dpkg --add-architecture "$arch"
+    need_arch=1
+  fi
+done
+
+todo=($(missing "${host_packages[@]}" "${target_packages[@]}"))
+if [ "${#todo[@]}" -eq 0 ]; then
+  echo "setup: all packages present"
+  exit 0
+fi
+stamp=/var/lib/apt/periodic/stereohand-update
+if [ "$need_arch" -eq 1 ] || [ ! -f "$stamp" ]; then
+  apt-get update -q
+  mkdir -p "$(dirname "$stamp")" && touch "$stamp"
+fi
+DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-remove "${todo[@]}"
