@@ -1,1 +1,25 @@
+# GoogleTest from Debian's source package, built for whatever the target is.
+set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL SYSTEM)
+include(GoogleTest)
 
+# unit: kernels and stages on generated data; run everywhere, also under qemu.
+# eval: quality on ../shared/data and the CLI; host only.
+function(sh_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sh_io GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    STEREOHAND_DATA_DIR="${STEREOHAND_DATA_DIR}"
+    STEREOHAND_BINARY="$<TARGET_FILE:stereohand>")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+                       PROPERTIES LABELS ${label})
+endfunction()
+
+sh_test(test_kernels unit test_kernels.cpp)
+sh_test(test_guided_filter unit test_guided_filter.cpp)
+sh_test(test_stereo unit test_stereo.cpp)
+sh_test(test_allocations unit test_allocations.cpp)
+sh_test(test_middlebury eval test_middlebury.cpp)
+sh_test(test_cli eval test_cli.cpp)
+add_dependencies(test_cli stereohand)

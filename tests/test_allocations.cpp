@@ -1,0 +1,98 @@
+// The per-frame call must not touch the heap: global operator new and malloc are
+// counted while a frame runs (after one warm-up frame).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "eval/scene.hpp"
+#include "stereo/stereo.hpp"
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+void note() {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  note();
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  note();
+  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) & ~(static_cast<std::size_t>(a) - 1))) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+
+#if !defined(__SANITIZE_ADDRESS__)
+// malloc itself, for C code and the C library; glibc exports its implementation.
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t s) {
+  note();
+  return __libc_calloc(n, s);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+#endif
+
+namespace {
+
+long allocations_during(const auto& f) {
+  allocations = 0;
+  counting = true;
+  f();
+  counting = false;
+  return allocations.load();
+}
+
+TEST(Allocations, CounterSeesAnAllocation) {
+  // Volatile stores keep the compiler from eliding the pairs.
+  EXPECT_GE(allocations_during([] {
+              int* volatile p = new int(3);
+              delete p;
+            }),
+            1);
+  EXPECT_GE(allocations_during([] {
+              void* volatile p = std::malloc(10);
+              std::free(p);
+            }),
+            1);
+}
+
+TEST(Allocations, StereoFrameDoesNotAllocate) {
+  const auto scene = sh::make_layered_scene(160, 120, 2);
+  for (auto guide : {sh::GuideKind::grey, sh::GuideKind::rgb})
+    for (int threads : {1, 2}) {
+      sh::StereoConfig c;
+      c.width = 160;
+      c.height = 120;
+      c.num_disparities = scene.num_disparities;
+      c.guide = guide;
+      c.threads = threads;
+      c.cache_budget = 60000;  // several tiles
+      sh::TraditionalStereo stereo(c);
+      stereo.compute(scene.left, scene.right);
+      EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0)
+          << "threads " << threads;
+    }
+}
+
+}  // namespace

@@ -1,0 +1,209 @@
+// Every NEON kernel against its scalar twin: bit-exact for integers; the float kernels
+// use the same operation order without fused multiply-add, so they are held exact too
+// (tolerance 0), except on ARMv7 whose NEON flushes denormals (not reached here).
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "simd/census.hpp"
+#include "simd/guided_kernels.hpp"
+#include "simd/hamming_cost.hpp"
+#include "simd/wta.hpp"
+
+namespace {
+
+std::mt19937 rng(12345);
+
+template <typename T>
+std::vector<T> random_vector(std::size_t n, int lo, int hi) {
+  std::uniform_int_distribution<int> d(lo, hi);
+  std::vector<T> v(n);
+  for (auto& x : v) x = static_cast<T>(d(rng));
+  return v;
+}
+
+std::vector<float> random_floats(std::size_t n, float lo, float hi) {
+  std::uniform_real_distribution<float> d(lo, hi);
+  std::vector<float> v(n);
+  for (auto& x : v) x = d(rng);
+  return v;
+}
+
+struct CensusCase {
+  int width, win_w, win_h;
+};
+
+class CensusKernel : public ::testing::TestWithParam<CensusCase> {};
+
+TEST_P(CensusKernel, NeonMatchesScalar) {
+  const auto [width, ww, wh] = GetParam();
+  const int px = ww / 2, py = wh / 2, stride = width + 2 * px;
+  // Few grey levels so that ties (neighbour == centre) are common.
+  const auto image = random_vector<uint8_t>(static_cast<std::size_t>(stride) * (2 * py + 3), 0, 7);
+  for (int y = 0; y < 3; ++y) {
+    const uint8_t* src = image.data() + (y + py) * stride + px;
+    if (ww * wh - 1 > 32) {
+      std::vector<uint64_t> a(width), b(width);
+      sh::simd::census_row_u64_neon(src, stride, width, ww, wh, a.data());
+      sh::simd::census_row_u64_scalar(src, stride, width, ww, wh, b.data());
+      ASSERT_EQ(a, b);
+    } else {
+      std::vector<uint32_t> a(width), b(width);
+      sh::simd::census_row_u32_neon(src, stride, width, ww, wh, a.data());
+      sh::simd::census_row_u32_scalar(src, stride, width, ww, wh, b.data());
+      ASSERT_EQ(a, b);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Windows, CensusKernel,
+                         ::testing::Values(CensusCase{37, 5, 5}, CensusCase{64, 7, 7},
+                                           CensusCase{71, 9, 7}, CensusCase{9, 9, 7},
+                                           CensusCase{16, 3, 3}, CensusCase{50, 5, 3}));
+
+TEST(CensusKernel, ScalarBitsFollowTheDocumentedOrder) {
+  // 3x3 window: neighbours (-1,-1) (0,-1) (1,-1) (-1,0) (1,0) (-1,1) (0,1) (1,1).
+  const uint8_t img[3][5] = {{9, 1, 9, 0, 0}, {1, 5, 9, 0, 0}, {9, 9, 1, 0, 0}};
+  uint32_t word = 0;
+  sh::simd::census_row_u32_scalar(&img[1][1], 5, 1, 3, 3, &word);
+  EXPECT_EQ(word, 0b10001010u);  // darker: (0,-1) bit 1, (-1,0) bit 3, (1,1) bit 7
+}
+
+struct CostCase {
+  int width, x0, x1, dmin, num;
+};
+
+class HammingKernel : public ::testing::TestWithParam<CostCase> {};
+
+TEST_P(HammingKernel, NeonMatchesScalar) {
+  const auto [width, x0, x1, dmin, num] = GetParam();
+  const int front = std::max(0, -dmin), back = std::max(0, dmin + num - 1);
+  std::vector<uint64_t> left(width), right(front + width + back);
+  std::uniform_int_distribution<uint64_t> bits;
+  for (auto& w : left) w = bits(rng) >> 2;
+  for (auto& w : right) w = bits(rng) >> 2;
+  std::vector<uint32_t> left32(left.begin(), left.end()), right32(right.begin(), right.end());
+  const std::size_t n = static_cast<std::size_t>(x1 - x0) * num;
+  std::vector<uint16_t> a(n), b(n);
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, x0, x1, dmin, num, 62, a.data());
+  sh::simd::hamming_cost_row_u64_scalar(left.data(), right.data() + front, width, x0, x1, dmin, num, 62, b.data());
+  ASSERT_EQ(a, b);
+  sh::simd::hamming_cost_row_u32_neon(left32.data(), right32.data() + front, width, x0, x1, dmin, num, 24, a.data());
+  sh::simd::hamming_cost_row_u32_scalar(left32.data(), right32.data() + front, width, x0, x1, dmin, num, 24, b.data());
+  ASSERT_EQ(a, b);
+  // Spot check against the definition.
+  const int x = x1 - 1, k = std::min(num - 1, x - dmin);
+  const uint64_t r = right[front + (width - 1 - (x - dmin - k))];
+  EXPECT_EQ(b[static_cast<std::size_t>(x - x0) * num + k], __builtin_popcount(left32[x] ^ static_cast<uint32_t>(r)));
+}
+
+INSTANTIATE_TEST_SUITE_P(Ranges, HammingKernel,
+                         ::testing::Values(CostCase{100, 0, 100, 0, 32}, CostCase{100, 10, 60, 5, 16},
+                                           CostCase{300, 0, 300, 96, 128}, CostCase{40, 0, 40, 0, 48},
+                                           CostCase{640, 600, 640, 100, 256}));
+
+TEST(HammingKernel, OutOfImageDisparitiesGetTheInvalidCost) {
+  const int width = 40, num = 32;
+  std::vector<uint64_t> left(width, 0), right(width + num, ~0ull);
+  std::vector<uint16_t> c(static_cast<std::size_t>(width) * num);
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data(), width, 0, width, 0, num, 99, c.data());
+  for (int x = 0; x < width; ++x)
+    for (int k = 0; k < num; ++k)
+      EXPECT_EQ(c[x * num + k], k <= x ? 64 : 99) << x << " " << k;
+}
+
+template <int C>
+void check_guided_kernels() {
+  const int n_out = 23, r = 3, num = 32, n_in = n_out + 2 * r;
+  const std::size_t in = static_cast<std::size_t>(n_in) * num, out = static_cast<std::size_t>(n_out) * num;
+  auto p_new = random_vector<uint16_t>(in, 0, 64), p_old = random_vector<uint16_t>(in, 0, 64);
+  auto g_new = random_vector<uint8_t>(n_in * C, 0, 255), g_old = random_vector<uint8_t>(n_in * C, 0, 255);
+  std::vector<std::vector<uint32_t>> s1(C + 1), s2(C + 1);
+  for (int q = 0; q <= C; ++q) {
+    s1[q] = random_vector<uint32_t>(in, 100000, 200000);
+    s2[q] = s1[q];
+  }
+  uint32_t* p1[4];
+  uint32_t* p2[4];
+  for (int q = 0; q <= C; ++q) {
+    p1[q] = s1[q].data();
+    p2[q] = s2[q].data();
+  }
+  sh::simd::vsum_update_neon<C>(p_new.data(), p_old.data(), g_new.data(), g_old.data(), n_in, num, p1);
+  sh::simd::vsum_update_scalar<C>(p_new.data(), p_old.data(), g_new.data(), g_old.data(), n_in, num, p2);
+  for (int q = 0; q <= C; ++q) ASSERT_EQ(s1[q], s2[q]) << "plane " << q;
+
+  const int stride = sh::simd::guide_constant_stride(C);
+  const auto consts = random_floats(static_cast<std::size_t>(n_out) * stride, 0.01f, 2.0f);
+  std::vector<std::vector<float>> a1(C + 1, std::vector<float>(out)), a2 = a1;
+  float* q1[4];
+  float* q2[4];
+  for (int q = 0; q <= C; ++q) {
+    q1[q] = a1[q].data();
+    q2[q] = a2[q].data();
+  }
+  sh::simd::box_coefficients_neon<C>(p1, n_out, r, num, consts.data(), q1, q1[C]);
+  sh::simd::box_coefficients_scalar<C>(p2, n_out, r, num, consts.data(), q2, q2[C]);
+  for (int q = 0; q <= C; ++q) ASSERT_EQ(a1[q], a2[q]) << "coefficient plane " << q;
+
+  // Vertical float sums, then the output box.
+  std::vector<std::vector<float>> v1(C + 1), v2;
+  const std::size_t wide = static_cast<std::size_t>(n_out + 2 * r) * num;
+  for (int q = 0; q <= C; ++q) v1[q] = random_floats(wide, -5.0f, 5.0f);
+  v2 = v1;
+  const auto fresh = random_floats(wide, -1.0f, 1.0f), stale = random_floats(wide, -1.0f, 1.0f);
+  for (int q = 0; q <= C; ++q) {
+    sh::simd::fsum_update_neon(fresh.data(), stale.data(), static_cast<int>(wide) - 3, v1[q].data());
+    sh::simd::fsum_update_scalar(fresh.data(), stale.data(), static_cast<int>(wide) - 3, v2[q].data());
+    ASSERT_EQ(v1[q], v2[q]);
+  }
+  const auto gain = random_floats(static_cast<std::size_t>(n_out) * C, 0.0f, 10000.0f);
+  const float* c1[4];
+  for (int q = 0; q <= C; ++q) c1[q] = v1[q].data();
+  std::vector<float> o1(out), o2(out);
+  sh::simd::box_output_neon<C>(c1, c1[C], n_out, r, num, gain.data(), o1.data());
+  sh::simd::box_output_scalar<C>(c1, c1[C], n_out, r, num, gain.data(), o2.data());
+  ASSERT_EQ(o1, o2);
+}
+
+TEST(GuidedKernels, GreyNeonMatchesScalar) { check_guided_kernels<1>(); }
+TEST(GuidedKernels, RgbNeonMatchesScalar) { check_guided_kernels<3>(); }
+
+TEST(WtaKernels, LeftNeonMatchesScalar) {
+  const int n = 37, num = 64;
+  // Coarse values force ties: the first minimum must win in both.
+  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, 0, 20);
+  std::vector<float> costs(q.begin(), q.end());
+  std::vector<int16_t> k1(n), k2(n);
+  std::vector<float> b1(n), b2(n), s1(n), s2(n);
+  sh::simd::wta_row_neon(costs.data(), n, num, k1.data(), b1.data(), s1.data());
+  sh::simd::wta_row_scalar(costs.data(), n, num, k2.data(), b2.data(), s2.data());
+  EXPECT_EQ(k1, k2);
+  EXPECT_EQ(b1, b2);
+  EXPECT_EQ(s1, s2);
+  // Second best skips the best's flanks.
+  std::vector<float> one(num, 10.0f);
+  one[20] = 1.0f;
+  one[21] = 2.0f;
+  one[40] = 3.0f;
+  sh::simd::wta_row_neon(one.data(), 1, num, k1.data(), b1.data(), s1.data());
+  EXPECT_EQ(k1[0], 20);
+  EXPECT_EQ(s1[0], 3.0f);
+}
+
+TEST(WtaKernels, RightNeonMatchesScalar) {
+  const int n = 41, num = 48;
+  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, 0, 30);
+  std::vector<float> costs(q.begin(), q.end());
+  const int span = n + num;
+  std::vector<float> b1(span, 1e30f), b2 = b1;
+  std::vector<int32_t> k1(span, -1), k2 = k1;
+  sh::simd::wta_right_update_neon(costs.data(), n, num, b1.data() + n - 1, k1.data() + n - 1);
+  sh::simd::wta_right_update_scalar(costs.data(), n, num, b2.data() + n - 1, k2.data() + n - 1);
+  EXPECT_EQ(b1, b2);
+  EXPECT_EQ(k1, k2);
+}
+
+}  // namespace

@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+#include "eval/scene.hpp"
+#include "stereo/stereo.hpp"
+
+namespace {
+
+sh::StereoConfig small_config(const sh::SyntheticScene& s) {
+  sh::StereoConfig c;
+  c.width = s.left.width;
+  c.height = s.left.height;
+  c.min_disparity = s.min_disparity;
+  c.num_disparities = s.num_disparities;
+  c.census = {7, 7};
+  c.radius = 3;
+  return c;
+}
+
+double bad_rate(const sh::ImageF32& d, const sh::SyntheticScene& s) {
+  long bad = 0, total = 0;
+  for (std::size_t i = 0; i < d.pixels.size(); ++i)
+    if (s.visible.pixels[i]) {
+      ++total;
+      bad += std::abs(d.pixels[i] - s.disparity.pixels[i]) > 1.0f;
+    }
+  return 100.0 * bad / total;
+}
+
+TEST(TraditionalStereo, RecoversTheSyntheticLayers) {
+  const auto scene = sh::make_layered_scene(192, 144, 4);
+  for (auto guide : {sh::GuideKind::grey, sh::GuideKind::rgb}) {
+    auto c = small_config(scene);
+    c.guide = guide;
+    sh::TraditionalStereo stereo(c);
+    const auto& r = stereo.compute(scene.left, scene.right);
+    EXPECT_LT(bad_rate(r.disparity, scene), 3.0);
+    // Sub-pixel refinement: the median error on visible pixels is well under a pixel.
+    std::vector<float> err;
+    for (std::size_t i = 0; i < r.disparity.pixels.size(); ++i)
+      if (scene.visible.pixels[i] && !r.occluded.pixels[i])
+        err.push_back(std::abs(r.raw_disparity.pixels[i] - scene.disparity.pixels[i]));
+    std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+    EXPECT_LT(err[err.size() / 2], 0.3f);
+  }
+}
+
+TEST(TraditionalStereo, LeftRightCheckFindsTheOcclusions) {
+  const auto scene = sh::make_layered_scene(192, 144, 5);
+  sh::TraditionalStereo stereo(small_config(scene));
+  const auto& r = stereo.compute(scene.left, scene.right);
+  long occluded_hidden = 0, hidden = 0, occluded_seen = 0, seen = 0;
+  for (std::size_t i = 0; i < r.occluded.pixels.size(); ++i) {
+    if (scene.visible.pixels[i]) {
+      ++seen;
+      occluded_seen += r.occluded.pixels[i] != 0;
+    } else {
+      ++hidden;
+      occluded_hidden += r.occluded.pixels[i] != 0;
+    }
+  }
+  ASSERT_GT(hidden, 0);
+  EXPECT_GT(double(occluded_hidden) / hidden, 0.6);
+  EXPECT_LT(double(occluded_seen) / seen, 0.05);
+}
+
+TEST(TraditionalStereo, ThreadsAndTilesGiveTheSameDisparities) {
+  const auto scene = sh::make_layered_scene(192, 144, 6);
+  auto c = small_config(scene);
+  sh::TraditionalStereo one(c);
+  c.threads = 3;
+  c.cache_budget = 50000;
+  sh::TraditionalStereo many(c);
+  ASSERT_GT(many.aggregation().tile_width(), 0);
+  ASSERT_LT(many.aggregation().tile_width(), 192);
+  const auto& a = one.compute(scene.left, scene.right);
+  const auto& b = many.compute(scene.left, scene.right);
+  long differ = 0;
+  for (std::size_t i = 0; i < a.raw_disparity.pixels.size(); ++i)
+    differ += std::abs(a.raw_disparity.pixels[i] - b.raw_disparity.pixels[i]) > 0.01f;
+  // Summation order differs between tilings, so near-ties may flip; nothing more.
+  EXPECT_LT(differ, 20);
+}
+
+TEST(TraditionalStereo, ConfidenceMarksTexturelessPixelsUnstable) {
+  auto scene = sh::make_layered_scene(192, 144, 7);
+  // A textureless patch in both views, only independent sensor noise on it: no
+  // distinct cost minimum.
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<int> noise(-2, 2);
+  for (int y = 40; y < 100; ++y)
+    for (int x = 20; x < 80; ++x)
+      for (int ch = 0; ch < 3; ++ch) {
+        scene.left.at(x, y, ch) = static_cast<uint8_t>(128 + noise(rng));
+        scene.right.at(x, y, ch) = static_cast<uint8_t>(128 + noise(rng));
+      }
+  sh::TraditionalStereo stereo(small_config(scene));
+  const auto& r = stereo.compute(scene.left, scene.right);
+  long flat = 0, flat_unstable = 0, textured = 0, textured_unstable = 0;
+  for (int y = 0; y < 144; ++y)
+    for (int x = 0; x < 192; ++x) {
+      const bool in_patch = y >= 50 && y < 90 && x >= 30 && x < 70;
+      const bool far = y < 30 || y > 110 || x > 120;
+      if (in_patch) {
+        ++flat;
+        flat_unstable += r.unstable.at(x, y) != 0;
+      } else if (far) {
+        ++textured;
+        textured_unstable += r.unstable.at(x, y) != 0;
+      }
+    }
+  EXPECT_GT(double(flat_unstable) / flat, 0.5);
+  EXPECT_LT(double(textured_unstable) / textured, 0.3);
+}
+
+TEST(StereoConfig, BadValuesNameTheProblem) {
+  auto expect_error = [](auto change, const char* needle) {
+    sh::StereoConfig c;
+    c.width = 320;
+    c.height = 240;
+    change(c);
+    try {
+      c.validate();
+      ADD_FAILURE() << "accepted: " << needle;
+    } catch (const sh::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error([](auto& c) { c.num_disparities = 50; }, "num-disp");
+  expect_error([](auto& c) { c.num_disparities = 512; }, "num-disp");
+  expect_error([](auto& c) { c.min_disparity = 300; }, "wider than the image");
+  expect_error([](auto& c) { c.min_disparity = -1; }, "min-disp");
+  expect_error([](auto& c) { c.census = {8, 7}; }, "census");
+  expect_error([](auto& c) { c.census = {11, 7}; }, "census");
+  expect_error([](auto& c) { c.radius = 0; }, "radius");
+  expect_error([](auto& c) { c.eps = -1; }, "eps");
+  expect_error([](auto& c) { c.threads = 0; }, "threads");
+  expect_error([](auto& c) { c.width = 0; }, "size");
+}
+
+TEST(TraditionalStereo, WrongInputSizeIsAnError) {
+  sh::StereoConfig c;
+  c.width = 64;
+  c.height = 48;
+  c.num_disparities = 16;
+  sh::TraditionalStereo stereo(c);
+  sh::ImageU8 a(64, 48, 3), b(65, 48, 3);
+  EXPECT_THROW(stereo.compute(a, b), sh::Error);
+  sh::ImageU8 grey(64, 48, 1);
+  EXPECT_THROW(stereo.compute(a, grey), sh::Error);
+}
+
+}  // namespace
