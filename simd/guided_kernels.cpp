@@ -103,7 +103,7 @@ void box_coefficients_scalar(const uint32_t* const* s, int n_out, int r, int num
       for (int q = 0; q < Q; ++q) S[q] += s[q][at(t, num) + k];
     for (int j = 0; j < n_out; ++j) {
       float Sf[Q], aj[C], bj;
-      for (int q = 0; q < Q; ++q) Sf[q] = static_cast<float>(S[q]);
+      for (int q = 0; q < Q; ++q) Sf[q] = static_cast<float>(static_cast<int32_t>(S[q]));
       coefficients_scalar<C>(Sf, consts + j * stride, aj, bj);
       for (int c = 0; c < C; ++c) a[c][at(j, num) + k] = aj[c];
       b[at(j, num) + k] = bj;
@@ -130,7 +130,8 @@ void box_coefficients_neon(const uint32_t* const* s, int n_out, int r, int num,
       const float* kj = consts + j * stride;
       for (int h = 0; h < 2; ++h) {
         float32x4_t Sf[Q], aj[C], bj;
-        for (int q = 0; q < Q; ++q) Sf[q] = vcvtq_f32_u32(S[q][h]);
+        // Sums stay below 2^31: the signed conversion is exact and one x86 op.
+        for (int q = 0; q < Q; ++q) Sf[q] = vcvtq_f32_s32(vreinterpretq_s32_u32(S[q][h]));
         coefficients_neon<C>(Sf, kj, aj, bj);
         for (int c = 0; c < C; ++c) vst1q_f32(a[c] + at(j, num) + k + 4 * h, aj[c]);
         vst1q_f32(b + at(j, num) + k + 4 * h, bj);

@@ -22,3 +22,17 @@ void hamming_cost_row_u64_scalar(const uint64_t* left, const uint64_t* right_rev
                                  uint16_t* out);
 
 }  // namespace sh::simd
+
+namespace sh::simd {
+
+// The kernel the pipeline uses. SSE has no byte popcount, so through SIMDe vcntq_u8 costs
+// about six x86 ops where the scalar twin's POPCNT costs one: off ARM the twin is faster.
+#if defined(__ARM_NEON) || defined(__ARM_NEON__)
+inline constexpr auto hamming_cost_row_u32 = hamming_cost_row_u32_neon;
+inline constexpr auto hamming_cost_row_u64 = hamming_cost_row_u64_neon;
+#else
+inline constexpr auto hamming_cost_row_u32 = hamming_cost_row_u32_scalar;
+inline constexpr auto hamming_cost_row_u64 = hamming_cost_row_u64_scalar;
+#endif
+
+}  // namespace sh::simd

@@ -15,7 +15,7 @@ constexpr int kPhases = 4;
 
 }  // namespace
 
-void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
+void wta_row_scalar(float* q, int n, int num, int16_t* best_k, float* best, float* second) {
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
     int kb = 0;
@@ -30,47 +30,41 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
   }
 }
 
-void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
-  const int32x4_t step = vdupq_n_s32(4);
-  const int32_t lane_k[4] = {0, 1, 2, 3};
-  for (int i = 0; i < n; ++i) {
-    const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-    float32x4_t bv = vld1q_f32(c);
-    int32x4_t kv = vld1q_s32(lane_k);
-    int32x4_t bk = kv;
-    for (int k = 4; k < num; k += 4) {
-      kv = vaddq_s32(kv, step);
-      const float32x4_t v = vld1q_f32(c + k);
-      const uint32x4_t lower = vcltq_f32(v, bv);
-      bv = vbslq_f32(lower, v, bv);
-      bk = vbslq_s32(lower, kv, bk);
-    }
-    float b[4];
-    int32_t kk[4];
-    vst1q_f32(b, bv);
-    vst1q_s32(kk, bk);
-    int lane = 0;
-    for (int l = 1; l < 4; ++l)
-      if (b[l] < b[lane] || (b[l] == b[lane] && kk[l] < kk[lane])) lane = l;
-    const int kb = kk[lane];
+namespace {
 
-    const int32x4_t kbv = vdupq_n_s32(kb);
-    const uint32x4_t one = vdupq_n_u32(1);
-    const float32x4_t inf = vdupq_n_f32(kInf);
-    float32x4_t sv = inf;
-    kv = vld1q_s32(lane_k);
-    for (int k = 0; k < num; k += 4) {
-      const uint32x4_t flank = vcleq_u32(vreinterpretq_u32_s32(vabdq_s32(kv, kbv)), one);
-      sv = vminq_f32(sv, vbslq_f32(flank, inf, vld1q_f32(c + k)));
-      kv = vaddq_s32(kv, step);
+inline float row_min(const float* c, int num) {
+  float32x4_t m0 = vld1q_f32(c), m1 = vld1q_f32(c + 4);
+  for (int k = 8; k < num; k += 8) {
+    m0 = vminq_f32(m0, vld1q_f32(c + k));
+    m1 = vminq_f32(m1, vld1q_f32(c + k + 4));
+  }
+  float lanes[4];
+  vst1q_f32(lanes, vminq_f32(m0, m1));
+  const float a = lanes[0] < lanes[1] ? lanes[0] : lanes[1];
+  const float b = lanes[2] < lanes[3] ? lanes[2] : lanes[3];
+  return a < b ? a : b;
+}
+
+}  // namespace
+
+// Minimum by a plain min tree, then its first index by a scan; the second best is the
+// minimum again with the winner's flanks set to +inf for the moment.
+void wta_row_neon(float* q, int n, int num, int16_t* best_k, float* best, float* second) {
+  for (int i = 0; i < n; ++i) {
+    float* c = q + static_cast<std::ptrdiff_t>(i) * num;
+    const float m = row_min(c, num);
+    int kb = 0;
+    while (kb < num - 1 && c[kb] != m) ++kb;
+    const int lo = kb > 0 ? kb - 1 : 0, hi = kb < num - 1 ? kb + 1 : num - 1;
+    float saved[3];
+    for (int k = lo; k <= hi; ++k) {
+      saved[k - lo] = c[k];
+      c[k] = kInf;
     }
-    float s[4];
-    vst1q_f32(s, sv);
-    float s_min = s[0];
-    for (int l = 1; l < 4; ++l) s_min = s[l] < s_min ? s[l] : s_min;
+    second[i] = row_min(c, num);
+    for (int k = lo; k <= hi; ++k) c[k] = saved[k - lo];
     best_k[i] = static_cast<int16_t>(kb);
-    best[i] = b[lane];
-    second[i] = s_min;
+    best[i] = m;
   }
 }
 

@@ -25,7 +25,9 @@ class CensusCost final : public CostSource {
   int height() const override { return height_; }
   int min_disparity() const override { return min_disparity_; }
   int num_disparities() const override { return num_; }
-  std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits()); }
+  // Cost where the match leaves the image: what a random match costs, so that a window
+  // reaching past the border neither attracts nor repels a disparity.
+  std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits() / 2); }
   void row(int y, int x0, int x1, std::uint16_t* out) const override;
 
  private:

@@ -10,7 +10,8 @@ namespace sh {
 
 struct GuidedAggregation::Worker {
   int n1, n2;  // columns of the vertical sums / of the coefficients for the widest tile
-  std::vector<std::uint16_t> cost_new, cost_old;
+  std::vector<std::vector<std::uint16_t>> cost_ring;  // ring row -> [n1][num]
+  std::vector<int> cost_ring_row;                      // image row held, -1 for none
   std::vector<std::vector<std::uint32_t>> sums;             // C + 1 planes [n1][num]
   std::vector<std::vector<std::vector<float>>> ring;        // ring row, plane -> [n2][num]
   std::vector<std::vector<float>> column_sums;              // C + 1 planes [n2][num]
@@ -42,7 +43,8 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
   if (r < 1) throw Error("aggregation: radius must be at least 1");
   if (C != 1 && C != 3) throw Error("aggregation: guide must have 1 or 3 channels");
   ring_rows_ = 2 * r + 2;
-  const std::size_t per_column = static_cast<std::size_t>(ring_rows_) * num * sizeof(float) * (C + 1);
+  const std::size_t per_column =
+      static_cast<std::size_t>(ring_rows_) * num * (sizeof(float) * (C + 1) + sizeof(std::uint16_t));
   const int fit = static_cast<int>(config.cache_budget / per_column) - 2 * r;
   tile_width_ = std::clamp(fit, 16, config.width);
   // Equal tiles: no narrow last tile paying the full halo.
@@ -56,8 +58,8 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
     auto w = std::make_unique<Worker>();
     w->n1 = n1;
     w->n2 = n2;
-    w->cost_new.assign(static_cast<std::size_t>(n1) * num, 0);
-    w->cost_old.assign(static_cast<std::size_t>(n1) * num, 0);
+    w->cost_ring.assign(ring_rows_, std::vector<std::uint16_t>(static_cast<std::size_t>(n1) * num));
+    w->cost_ring_row.assign(ring_rows_, -1);
     w->sums.assign(C + 1, std::vector<std::uint32_t>(static_cast<std::size_t>(n1) * num));
     w->ring.assign(ring_rows_, std::vector<std::vector<float>>(
                                    C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num)));
@@ -105,13 +107,20 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
   const std::ptrdiff_t slot = num;
   auto clamp_row = [&](int y) { return std::clamp(y, 0, H - 1); };
 
-  auto load_costs = [&](int y, std::uint16_t* out) {
+  // Each cost row is computed once per tile and kept while the window needs it.
+  std::fill(w.cost_ring_row.begin(), w.cost_ring_row.end(), -1);
+  auto cost_row = [&](int y) {
+    const int s = y % ring_rows_;
+    std::uint16_t* out = w.cost_ring[s].data();
+    if (w.cost_ring_row[s] == y) return out;
+    w.cost_ring_row[s] = y;
     const int lo = std::max(0, c1_first), hi = std::min(W, x0 + tw + 2 * r);
     pass.costs->row(y, lo, hi, out + (lo - c1_first) * slot);
     for (int i = 0; i < lo - c1_first; ++i)
       std::memcpy(out + i * slot, out + (lo - c1_first) * slot, slot * sizeof(std::uint16_t));
     for (int i = hi - c1_first; i < n1; ++i)
       std::memcpy(out + i * slot, out + (hi - 1 - c1_first) * slot, slot * sizeof(std::uint16_t));
+    return out;
   };
   auto guide_row = [&](int y) { return pass.guide->padded_row(y) + x0 * C; };
 
@@ -124,21 +133,18 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
     for (int q = 0; q <= C; ++q) planes[q] = row[q].data();
   };
 
+  auto update = C == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>;
   auto coefficient_row = [&](int yc, bool first) {
     if (first) {
       for (int q = 0; q <= C; ++q) std::fill_n(sums[q], static_cast<std::size_t>(n1) * num, 0u);
       for (int t = -r; t <= r; ++t) {
         const int y = clamp_row(yc + t);
-        load_costs(y, w.cost_new.data());
-        auto update = C == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>;
-        update(w.cost_new.data(), zero_costs_.data(), guide_row(y), guide_row(y), n1, num, sums);
+        update(cost_row(y), zero_costs_.data(), guide_row(y), guide_row(y), n1, num, sums);
       }
     } else {
       const int y_in = clamp_row(yc + r), y_out = clamp_row(yc - r - 1);
-      load_costs(y_in, w.cost_new.data());
-      load_costs(y_out, w.cost_old.data());
-      auto update = C == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>;
-      update(w.cost_new.data(), w.cost_old.data(), guide_row(y_in), guide_row(y_out), n1, num, sums);
+      const std::uint16_t* stale = cost_row(y_out);  // y_in - y_out < ring rows: own slots
+      update(cost_row(y_in), stale, guide_row(y_in), guide_row(y_out), n1, num, sums);
     }
     float* planes[4];
     ring_planes(yc, planes);

@@ -12,10 +12,11 @@ namespace sh {
 
 // Receives the aggregated costs of `n` columns of row y starting at column x0, layout
 // i * num + k, scaled by N^2 (N = (2r + 1)^2). Called concurrently for different rows.
+// The costs are the worker's scratch: a sink may use them as such.
 class AggregatedRowSink {
  public:
   virtual ~AggregatedRowSink() = default;
-  virtual void consume(int y, int x0, int n, const float* costs) = 0;
+  virtual void consume(int y, int x0, int n, float* costs) = 0;
 };
 
 struct AggregationConfig {
@@ -51,7 +52,7 @@ class GuidedAggregation {
 
   AggregationConfig config_;
   int tile_width_;
-  int ring_rows_;
+  int ring_rows_;  // coefficient rows and cost rows kept per tile: 2r + 2
   std::vector<std::uint16_t> zero_costs_;
   std::vector<float> zero_coefficients_;
   std::vector<std::unique_ptr<Worker>> workers_;

@@ -30,6 +30,8 @@ void StereoConfig::validate() const {
   if (!(eps > 0.0f) || !std::isfinite(eps)) fail("eps must be a positive number");
   if (lr_tolerance < 0) fail("lr-tolerance must be >= 0");
   if (threads < 1 || threads > 64) fail("threads must be in [1, 64]");
+  if (median_radius < 0 || median_radius > 32) fail("median radius must be in [0, 32]");
+  if (!(median_sigma_space > 0) || !(median_sigma_colour > 0)) fail("median sigmas must be positive");
 }
 
 namespace {
@@ -61,7 +63,7 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
  public:
   explicit WinnerSink(TraditionalStereo& s) : s_(s) {}
 
-  void consume(int y, int x0, int n, const float* q) override {
+  void consume(int y, int x0, int n, float* q) override {
     const int num = s_.config_.num_disparities, dmin = s_.config_.min_disparity;
     const int W = s_.config_.width;
     int16_t* bk = s_.best_k_.row(y) + x0;
@@ -102,8 +104,21 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       second_cost_(config.width, config.height, 1),
       right_best_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
       right_k_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
+      filled_(config.width, config.height, 1),
       sink_(std::make_unique<WinnerSink>(*this)) {
   const int w = config.width, h = config.height;
+  // Quarter-pixel bins over the search range; weight tables for the median.
+  median_bins_.assign(static_cast<std::size_t>(config.num_disparities) * 4 + 1, 0.0f);
+  const int mr = config.median_radius;
+  space_weight_.resize(static_cast<std::size_t>(2 * mr + 1) * (2 * mr + 1));
+  for (int dy = -mr; dy <= mr; ++dy)
+    for (int dx = -mr; dx <= mr; ++dx)
+      space_weight_[(dy + mr) * (2 * mr + 1) + dx + mr] =
+          std::exp(-float(dx * dx + dy * dy) / (config.median_sigma_space * config.median_sigma_space));
+  const float sc = config.median_sigma_colour * 255.0f;
+  colour_weight_.resize(3 * 255 + 1);
+  for (std::size_t d = 0; d < colour_weight_.size(); ++d)
+    colour_weight_[d] = std::exp(-float(d * d) / (sc * sc));
   result_.disparity = ImageF32(w, h, 1);
   result_.raw_disparity = ImageF32(w, h, 1);
   result_.occluded = ImageU8(w, h, 1);
@@ -135,8 +150,12 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   std::fill(right_k_.pixels.begin(), right_k_.pixels.end(), 0);
   aggregation_.run(census_, guide_, *sink_);
   check_consistency();
-  if (c.fill_holes) fill_holes();
-  else result_.disparity.pixels = result_.raw_disparity.pixels;
+  if (c.fill_holes) {
+    fill_holes();
+    if (c.median_radius > 0) weighted_median(left);
+  } else {
+    result_.disparity.pixels = result_.raw_disparity.pixels;
+  }
   return result_;
 }
 
@@ -194,6 +213,44 @@ void TraditionalStereo::fill_holes() {
         continue;
       }
       if (next >= 0.0f && (out[x] < 0.0f || next < out[x])) out[x] = next;
+    }
+  }
+}
+
+// Each filled pixel takes the weighted median of the filled map around it; weights fall
+// with distance and with colour difference (L1 over the channels) to the centre.
+void TraditionalStereo::weighted_median(const ImageU8& left) {
+  const StereoConfig& c = config_;
+  const int W = c.width, H = c.height, mr = c.median_radius, C = left.channels;
+  const float dmin = static_cast<float>(c.min_disparity);
+  const int bins = static_cast<int>(median_bins_.size());
+  filled_.pixels = result_.disparity.pixels;
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* occ = result_.occluded.row(y);
+    for (int x = 0; x < W; ++x) {
+      if (!occ[x]) continue;
+      std::fill(median_bins_.begin(), median_bins_.end(), 0.0f);
+      const uint8_t* centre = left.row(y) + x * C;
+      float total = 0;
+      for (int yy = std::max(0, y - mr); yy <= std::min(H - 1, y + mr); ++yy) {
+        const float* d = filled_.row(yy);
+        const uint8_t* px = left.row(yy);
+        const float* sw = &space_weight_[(yy - y + mr) * (2 * mr + 1) + mr - x];
+        for (int xx = std::max(0, x - mr); xx <= std::min(W - 1, x + mr); ++xx) {
+          if (d[xx] < 0) continue;
+          int diff = 0;
+          for (int ch = 0; ch < C; ++ch) diff += std::abs(px[xx * C + ch] - centre[ch]);
+          const float wgt = sw[xx] * colour_weight_[diff * 3 / C];
+          const int bin = std::clamp(static_cast<int>(std::lround((d[xx] - dmin) * 4.0f)), 0, bins - 1);
+          median_bins_[bin] += wgt;
+          total += wgt;
+        }
+      }
+      if (total <= 0) continue;
+      float acc = 0;
+      int bin = 0;
+      while (bin < bins - 1 && (acc += median_bins_[bin]) < 0.5f * total) ++bin;
+      result_.disparity.at(x, y) = dmin + 0.25f * static_cast<float>(bin);
     }
   }
 }

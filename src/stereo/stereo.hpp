@@ -2,6 +2,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "image/image.hpp"
 #include "stereo/census_cost.hpp"
@@ -24,6 +25,11 @@ struct StereoConfig {
   int lr_tolerance = 1;      // left-right check, pixels
   float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
   bool fill_holes = true;
+  // Weighted median over the filled pixels (bilateral weights on the left image), as in
+  // cost-volume filtering (Rhemann et al. 2011); 0 turns it off.
+  int median_radius = 9;
+  float median_sigma_space = 9.0f;     // pixels
+  float median_sigma_colour = 0.1f;    // intensity in [0, 1]
   int threads = 1;
   std::size_t cache_budget = STEREOHAND_CACHE_BUDGET;  // from the board file
 
@@ -63,6 +69,7 @@ class TraditionalStereo {
 
   void check_consistency();
   void fill_holes();
+  void weighted_median(const ImageU8& left);
 
   StereoConfig config_;
   ImageU8 left_grey_, right_grey_;
@@ -74,6 +81,8 @@ class TraditionalStereo {
   ImageF32 best_cost_, second_cost_;
   ImageF32 right_best_;
   Image<std::int32_t> right_k_;
+  ImageF32 filled_;
+  std::vector<float> median_bins_, space_weight_, colour_weight_;
   std::unique_ptr<WinnerSink> sink_;
 };
 
