@@ -1,2 +1,118 @@
+// The binary on bad input: a clear message naming the problem and a non-zero exit.
 #include <gtest/gtest.h>
-int main_placeholder;
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+const std::string kBin = STEREOHAND_BINARY;
+const std::string kData = STEREOHAND_DATA_DIR;
+
+struct Outcome {
+  int status;
+  std::string output;
+};
+
+Outcome run(const std::string& args) {
+  const std::string cmd = kBin + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  Outcome r{-1, ""};
+  if (!p) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int s = pclose(p);
+  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("stereohand-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const char* name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+void expect_failure(const Outcome& r, const std::string& needle) {
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.status, -1) << "crashed: " << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << "message lacks '" << needle << "': " << r.output;
+}
+
+const std::string tsukuba = kData + "/middlebury/tsukuba/";
+const std::string teddy = kData + "/middlebury/teddy/";
+
+TEST_F(Cli, StereoWritesColourAndSixteenBitPngs) {
+  const Outcome r = run("stereo " + tsukuba + "left.png " + tsukuba + "right.png -o " + path("d.png") + " --num-disp 16");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(path("d.png")));
+  EXPECT_TRUE(std::filesystem::exists(path("d.x16.png")));
+}
+
+TEST_F(Cli, EvalStereoEndsWithTheScriptLine) {
+  const Outcome r = run("eval-stereo " + tsukuba + " --guide grey --radius 4");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto last = r.output.substr(r.output.rfind("nonocc="));
+  double a, b, c;
+  EXPECT_EQ(std::sscanf(last.c_str(), "nonocc=%lf all=%lf disc=%lf\n", &a, &b, &c), 3) << last;
+}
+
+TEST_F(Cli, MismatchedSizes) {
+  expect_failure(run("stereo " + tsukuba + "left.png " + teddy + "right.png -o " + path("d.png")), "sizes differ");
+}
+
+TEST_F(Cli, EmptyFile) {
+  std::ofstream(path("empty.png")).close();
+  expect_failure(run("stereo " + path("empty.png") + " " + tsukuba + "right.png -o " + path("d.png")), "not a PNG");
+}
+
+TEST_F(Cli, MissingFile) {
+  expect_failure(run("stereo " + path("nope.png") + " " + tsukuba + "right.png -o " + path("d.png")), "nope.png");
+}
+
+TEST_F(Cli, TruncatedPng) {
+  std::ifstream in(tsukuba + "left.png", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(path("cut.png"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expect_failure(run("stereo " + path("cut.png") + " " + tsukuba + "right.png -o " + path("d.png")), "cut.png");
+}
+
+TEST_F(Cli, DisparityRangeWiderThanTheImage) {
+  expect_failure(run("stereo " + tsukuba + "left.png " + tsukuba + "right.png -o " + path("d.png") +
+                     " --min-disp 300 --num-disp 96"),
+                 "wider than the image");
+}
+
+TEST_F(Cli, BadOptionValues) {
+  const std::string pair = "stereo " + tsukuba + "left.png " + tsukuba + "right.png -o " + path("d.png");
+  expect_failure(run(pair + " --num-disp 20"), "num-disp");
+  expect_failure(run(pair + " --census 9by7"), "--census");
+  expect_failure(run(pair + " --census 8x7"), "census window");
+  expect_failure(run(pair + " --radius -2"), "radius");
+  expect_failure(run(pair + " --eps 0"), "eps");
+  expect_failure(run(pair + " --guide purple"), "guide");
+  expect_failure(run(pair + " --radius abc"), "radius");
+  expect_failure(run("eval-stereo " + path("nowhere")), "does not exist");
+}
+
+TEST_F(Cli, UnknownSceneNeedsAScale) {
+  std::filesystem::create_directories(path("mystery"));
+  expect_failure(run("eval-stereo " + path("mystery")), "--scale");
+}
+
+TEST_F(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"demo", "stereo", "eval-stereo"}) {
+    const Outcome r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
+  }
+}
+
+}  // namespace

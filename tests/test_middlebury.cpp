@@ -1,2 +1,87 @@
+// Quality on real data in ../shared/data: Middlebury v2 bad-pixel rates and the real
+// STB frame's palm disparity.
 #include <gtest/gtest.h>
-int main_placeholder;
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "eval/middlebury.hpp"
+#include "image/png_io.hpp"
+#include "stereo/stereo.hpp"
+
+namespace {
+
+const std::string kData = STEREOHAND_DATA_DIR;
+
+struct SceneBar {
+  const char* name;
+  int num_disparities;
+  double max_nonocc;  // percent
+};
+
+class Middlebury : public ::testing::TestWithParam<SceneBar> {};
+
+TEST_P(Middlebury, NonoccludedBadPixelsUnderTheBar) {
+  const auto [name, num, bar] = GetParam();
+  const sh::MiddleburyScene scene = sh::load_middlebury(kData + "/middlebury/" + name);
+  sh::StereoConfig c;  // the defaults are the Middlebury-tuned parameters
+  c.width = scene.left.width;
+  c.height = scene.left.height;
+  c.num_disparities = num;
+  c.threads = 2;
+  sh::TraditionalStereo stereo(c);
+  const auto rates = sh::bad_pixel_rates(stereo.compute(scene.left, scene.right).disparity, scene);
+  RecordProperty("nonocc", std::to_string(rates.nonocc));
+  EXPECT_LT(rates.nonocc, bar);
+  EXPECT_LE(rates.nonocc, rates.all);  // occluded pixels are the harder ones
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
+                         ::testing::Values(SceneBar{"tsukuba", 16, 5.0}, SceneBar{"venus", 32, 1.5},
+                                           SceneBar{"teddy", 64, 9.0}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Middlebury, ScorerCountsBadPixelsPerMask) {
+  sh::MiddleburyScene s;
+  s.scale = 4;
+  s.gt = sh::ImageU8(4, 1, 1);
+  s.gt.pixels = {40, 40, 40, 40};  // disparity 10
+  s.nonocc = s.all = s.disc = sh::ImageU8(4, 1, 1, 255);
+  s.disc.pixels = {255, 0, 0, 0};
+  sh::ImageF32 d(4, 1, 1);
+  d.pixels = {10.0f, 11.0f, 11.5f, 8.0f};  // good, good (= 1 px), bad, bad
+  const auto r = sh::bad_pixel_rates(d, s);
+  EXPECT_DOUBLE_EQ(r.nonocc, 50.0);
+  EXPECT_DOUBLE_EQ(r.disc, 0.0);
+}
+
+// B1Counting frame 0 palm centre from its label (FACTS.md), Bumblebee2 left camera.
+TEST(StbFrame, PalmDisparityMatchesTheLabel) {
+  const std::string dir = kData + "/stb/images/B1Counting/";
+  const sh::ImageU8 left = sh::read_png_rgb(dir + "BB_left_0.png");
+  const sh::ImageU8 right = sh::read_png_rgb(dir + "BB_right_0.png");
+  sh::StereoConfig c;
+  c.width = left.width;
+  c.height = left.height;
+  c.min_disparity = 64;
+  c.num_disparities = 192;
+  c.threads = 2;
+  sh::TraditionalStereo stereo(c);
+  const auto& d = stereo.compute(left, right).disparity;
+  const double fx = 822.79041, cx = 318.47345, cy = 250.31296;
+  const double X = 126.5, Y = 56.8, Z = 664.4;
+  const int u = static_cast<int>(std::lround(fx * X / Z + cx));
+  const int v = static_cast<int>(std::lround(fx * Y / Z + cy));
+  std::vector<float> window;
+  for (int y = v - 7; y <= v + 7; ++y)
+    for (int x = u - 7; x <= u + 7; ++x) window.push_back(d.at(x, y));
+  std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+  const float median = window[window.size() / 2];
+  RecordProperty("palm_disparity", std::to_string(median));
+  EXPECT_GE(median, 146.0f);
+  EXPECT_LE(median, 156.0f);
+}
+
+}  // namespace

@@ -21,9 +21,9 @@ struct StereoOptions {
   int min_disp = 0;
   int num_disp = 64;
   std::string census = "9x7";
-  int radius = 4;
-  float eps = 0.0001f;
-  std::string guide = "grey";
+  int radius = StereoConfig{}.radius;
+  float eps = StereoConfig{}.eps;
+  std::string guide = StereoConfig{}.guide == GuideKind::rgb ? "rgb" : "grey";
   int threads = 1;
   bool fill_holes = true;
 

@@ -19,9 +19,9 @@ struct StereoConfig {
   int min_disparity = 0;
   int num_disparities = 64;  // multiple of 16, at most 256
   CensusWindow census{9, 7};
-  int radius = 4;            // guided filter box radius
-  float eps = 0.0001f;       // guided filter regulariser, intensity in [0, 1]
-  GuideKind guide = GuideKind::grey;
+  int radius = 9;            // guided filter box radius
+  float eps = 0.0003f;       // guided filter regulariser, intensity in [0, 1]
+  GuideKind guide = GuideKind::rgb;
   int lr_tolerance = 1;      // left-right check, pixels
   float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
   bool fill_holes = true;
