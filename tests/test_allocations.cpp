@@ -77,10 +77,9 @@ TEST(Allocations, CounterSeesAnAllocation) {
             1);
 }
 
-TEST(Allocations, StereoFrameDoesNotAllocate) {
+void expect_no_frame_allocation(int threads) {
   const auto scene = sh::make_layered_scene(160, 120, 2);
-  for (auto guide : {sh::GuideKind::grey, sh::GuideKind::rgb})
-    for (int threads : {1, 2}) {
+  for (auto guide : {sh::GuideKind::grey, sh::GuideKind::rgb}) {
       sh::StereoConfig c;
       c.width = 160;
       c.height = 120;
@@ -92,7 +91,10 @@ TEST(Allocations, StereoFrameDoesNotAllocate) {
       stereo.compute(scene.left, scene.right);
       EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0)
           << "threads " << threads;
-    }
+  }
 }
+
+TEST(Allocations, StereoFrameDoesNotAllocate) { expect_no_frame_allocation(1); }
+TEST(Allocations, ThreadedStereoFrameDoesNotAllocate) { expect_no_frame_allocation(2); }
 
 }  // namespace

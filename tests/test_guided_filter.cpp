@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "stereo/guide.hpp"
@@ -170,9 +171,22 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
   EXPECT_LT(worst, kTolerance) << "tile width " << aggregation.tile_width();
 }
 
+std::string case_name(const ::testing::TestParamInfo<Case>& p) {
+  const Case& c = p.param;
+  return (c.channels == 1 ? std::string("grey_") : std::string("rgb_")) + std::to_string(c.width) +
+         "x" + std::to_string(c.height) + "_r" + std::to_string(c.radius) + "_t" +
+         std::to_string(c.threads) + "_b" + std::to_string(c.budget);
+}
+
 INSTANTIATE_TEST_SUITE_P(Shapes, GuidedFilter,
-                         ::testing::Values(Case{1, 61, 37, 3, 1, 1 << 20}, Case{1, 61, 37, 3, 2, 40000},
+                         ::testing::Values(Case{1, 61, 37, 3, 1, 1 << 20}, Case{1, 61, 37, 3, 1, 40000},
                                            Case{1, 40, 12, 5, 1, 1 << 20}, Case{3, 47, 29, 2, 1, 1 << 20},
-                                           Case{3, 47, 29, 4, 3, 60000}));
+                                           Case{3, 47, 29, 4, 1, 60000}),
+                         case_name);
+// Named apart: qemu-user on the CI host hangs in pthread_create, so the cross presets
+// leave out tests whose name contains "Threaded".
+INSTANTIATE_TEST_SUITE_P(ThreadedShapes, GuidedFilter,
+                         ::testing::Values(Case{1, 61, 37, 3, 2, 40000}, Case{3, 47, 29, 4, 3, 60000}),
+                         case_name);
 
 }  // namespace

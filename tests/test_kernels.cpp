@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "simd/census.hpp"
@@ -61,7 +62,11 @@ TEST_P(CensusKernel, NeonMatchesScalar) {
 INSTANTIATE_TEST_SUITE_P(Windows, CensusKernel,
                          ::testing::Values(CensusCase{37, 5, 5}, CensusCase{64, 7, 7},
                                            CensusCase{71, 9, 7}, CensusCase{9, 9, 7},
-                                           CensusCase{16, 3, 3}, CensusCase{50, 5, 3}));
+                                           CensusCase{16, 3, 3}, CensusCase{50, 5, 3}),
+                         [](const auto& p) {
+                           return std::string("w") + std::to_string(p.param.width) + "_" + std::to_string(p.param.win_w) +
+                                  "x" + std::to_string(p.param.win_h);
+                         });
 
 TEST(CensusKernel, ScalarBitsFollowTheDocumentedOrder) {
   // 3x3 window: neighbours (-1,-1) (0,-1) (1,-1) (-1,0) (1,0) (-1,1) (0,1) (1,1).
@@ -102,7 +107,12 @@ TEST_P(HammingKernel, NeonMatchesScalar) {
 INSTANTIATE_TEST_SUITE_P(Ranges, HammingKernel,
                          ::testing::Values(CostCase{100, 0, 100, 0, 32}, CostCase{100, 10, 60, 5, 16},
                                            CostCase{300, 0, 300, 96, 128}, CostCase{40, 0, 40, 0, 48},
-                                           CostCase{640, 600, 640, 100, 256}));
+                                           CostCase{640, 600, 640, 100, 256}),
+                         [](const auto& p) {
+                           const CostCase& c = p.param;
+                           return std::string("w") + std::to_string(c.width) + "_x" + std::to_string(c.x0) + "_" +
+                                  std::to_string(c.x1) + "_d" + std::to_string(c.dmin) + "_n" + std::to_string(c.num);
+                         });
 
 TEST(HammingKernel, OutOfImageDisparitiesGetTheInvalidCost) {
   const int width = 40, num = 32;

@@ -41,7 +41,7 @@ TEST_P(Middlebury, NonoccludedBadPixelsUnderTheBar) {
 INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
                          ::testing::Values(SceneBar{"tsukuba", 16, 5.0}, SceneBar{"venus", 32, 1.5},
                                            SceneBar{"teddy", 64, 9.0}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Middlebury, ScorerCountsBadPixelsPerMask) {
   sh::MiddleburyScene s;

@@ -68,7 +68,7 @@ TEST(TraditionalStereo, LeftRightCheckFindsTheOcclusions) {
   EXPECT_LT(double(occluded_seen) / seen, 0.05);
 }
 
-TEST(TraditionalStereo, ThreadsAndTilesGiveTheSameDisparities) {
+TEST(TraditionalStereo, ThreadedTilesGiveTheSameDisparities) {
   const auto scene = sh::make_layered_scene(192, 144, 6);
   auto c = small_config(scene);
   sh::TraditionalStereo one(c);
