@@ -16,7 +16,13 @@ set(STEREOHAND_BOARD "" CACHE STRING "Board description from board/ (e.g. rpi4)"
 set(STEREOHAND_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Test data")
 
 set(STEREOHAND_CPU_FLAGS "")
-set(STEREOHAND_CACHE_BUDGET 524288)
+# Cache one aggregation worker may fill: a board file sets its own; x86 hosts have a
+# large L3, other targets get a conservative share of L2.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(STEREOHAND_CACHE_BUDGET 4194304)
+else()
+  set(STEREOHAND_CACHE_BUDGET 524288)
+endif()
 if(STEREOHAND_BOARD)
   if(NOT EXISTS "${CMAKE_SOURCE_DIR}/board/${STEREOHAND_BOARD}.cmake")
     message(FATAL_ERROR "no board/${STEREOHAND_BOARD}.cmake")

@@ -26,7 +26,8 @@ class Middlebury : public ::testing::TestWithParam<SceneBar> {};
 TEST_P(Middlebury, NonoccludedBadPixelsUnderTheBar) {
   const auto [name, num, bar] = GetParam();
   const sh::MiddleburyScene scene = sh::load_middlebury(kData + "/middlebury/" + name);
-  sh::StereoConfig c;  // the defaults are the Middlebury-tuned parameters
+  sh::StereoConfig c;  // the defaults, plus the median refinement eval-stereo uses
+  c.median_radius = 5;
   c.width = scene.left.width;
   c.height = scene.left.height;
   c.num_disparities = num;

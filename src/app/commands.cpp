@@ -16,6 +16,9 @@
 namespace sh::app {
 namespace {
 
+// Middlebury scores are taken with the weighted-median refinement on.
+constexpr int kMiddleburyMedianRadius = 5;
+
 // Stereo options shared by the subcommands; parsed into a StereoConfig.
 struct StereoOptions {
   int min_disp = 0;
@@ -26,6 +29,7 @@ struct StereoOptions {
   std::string guide = StereoConfig{}.guide == GuideKind::rgb ? "rgb" : "grey";
   int threads = 1;
   bool fill_holes = true;
+  int median_radius = StereoConfig{}.median_radius;
 
   void add(CLI::App& cmd, bool with_range) {
     if (with_range) {
@@ -41,6 +45,8 @@ struct StereoOptions {
         ->capture_default_str();
     cmd.add_option("--threads", threads, "Worker threads")->capture_default_str();
     cmd.add_flag("!--no-fill", fill_holes, "Leave occluded pixels unfilled (-1)");
+    cmd.add_option("--median-radius", median_radius, "Weighted median over filled pixels, 0 = off")
+        ->capture_default_str();
   }
 
   StereoConfig config(int width, int height) const {
@@ -64,6 +70,7 @@ struct StereoOptions {
     c.guide = guide == "rgb" ? GuideKind::rgb : GuideKind::grey;
     c.threads = threads;
     c.fill_holes = fill_holes;
+    c.median_radius = median_radius;
     c.validate();
     return c;
   }
@@ -169,6 +176,7 @@ void add_eval_stereo(CLI::App& app) {
   cmd->add_option("--min-disp", opts->min_disp, "Smallest disparity searched (px)")->capture_default_str();
   cmd->add_option("--num-disp", *num, "Number of disparities (default: cover the gt range)");
   cmd->add_option("--save", *save, "Also write the disparity PNGs here");
+  opts->median_radius = kMiddleburyMedianRadius;
   opts->add(*cmd, false);
   cmd->callback([=] {
     const MiddleburyScene scene = load_middlebury(*dir, *scale);

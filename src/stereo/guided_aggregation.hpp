@@ -41,6 +41,8 @@ class GuidedAggregation {
 
   const AggregationConfig& config() const { return config_; }
   int tile_width() const { return tile_width_; }
+  // The workers, for the stages that follow the aggregation on the same frame.
+  ThreadPool& pool() { return pool_; }
 
   void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink);
 

@@ -108,7 +108,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       sink_(std::make_unique<WinnerSink>(*this)) {
   const int w = config.width, h = config.height;
   // Quarter-pixel bins over the search range; weight tables for the median.
-  median_bins_.assign(static_cast<std::size_t>(config.num_disparities) * 4 + 1, 0.0f);
+  median_bins_.assign((static_cast<std::size_t>(config.num_disparities) * 4 + 1) * config.threads, 0.0f);
   const int mr = config.median_radius;
   space_weight_.resize(static_cast<std::size_t>(2 * mr + 1) * (2 * mr + 1));
   for (int dy = -mr; dy <= mr; ++dy)
@@ -218,41 +218,46 @@ void TraditionalStereo::fill_holes() {
 }
 
 // Each filled pixel takes the weighted median of the filled map around it; weights fall
-// with distance and with colour difference (L1 over the channels) to the centre.
+// with distance and with colour difference (L1 over the channels) to the centre. Pixels
+// left of the search range (x < min disparity) have no match to refine and are skipped.
 void TraditionalStereo::weighted_median(const ImageU8& left) {
   const StereoConfig& c = config_;
   const int W = c.width, H = c.height, mr = c.median_radius, C = left.channels;
   const float dmin = static_cast<float>(c.min_disparity);
-  const int bins = static_cast<int>(median_bins_.size());
+  const int bins = c.num_disparities * 4 + 1;
   filled_.pixels = result_.disparity.pixels;
-  for (int y = 0; y < H; ++y) {
-    const uint8_t* occ = result_.occluded.row(y);
-    for (int x = 0; x < W; ++x) {
-      if (!occ[x]) continue;
-      std::fill(median_bins_.begin(), median_bins_.end(), 0.0f);
-      const uint8_t* centre = left.row(y) + x * C;
-      float total = 0;
-      for (int yy = std::max(0, y - mr); yy <= std::min(H - 1, y + mr); ++yy) {
-        const float* d = filled_.row(yy);
-        const uint8_t* px = left.row(yy);
-        const float* sw = &space_weight_[(yy - y + mr) * (2 * mr + 1) + mr - x];
-        for (int xx = std::max(0, x - mr); xx <= std::min(W - 1, x + mr); ++xx) {
-          if (d[xx] < 0) continue;
-          int diff = 0;
-          for (int ch = 0; ch < C; ++ch) diff += std::abs(px[xx * C + ch] - centre[ch]);
-          const float wgt = sw[xx] * colour_weight_[diff * 3 / C];
-          const int bin = std::clamp(static_cast<int>(std::lround((d[xx] - dmin) * 4.0f)), 0, bins - 1);
-          median_bins_[bin] += wgt;
-          total += wgt;
+  ThreadPool& pool = aggregation_.pool();
+  auto band = [&](int b, int worker) {
+    float* hist = median_bins_.data() + static_cast<std::size_t>(worker) * bins;
+    for (int y = H * b / pool.size(); y < H * (b + 1) / pool.size(); ++y) {
+      const uint8_t* occ = result_.occluded.row(y);
+      for (int x = c.min_disparity; x < W; ++x) {
+        if (!occ[x]) continue;
+        std::fill_n(hist, bins, 0.0f);
+        const uint8_t* centre = left.row(y) + x * C;
+        float total = 0;
+        for (int yy = std::max(0, y - mr); yy <= std::min(H - 1, y + mr); ++yy) {
+          const float* d = filled_.row(yy);
+          const uint8_t* px = left.row(yy);
+          const float* sw = &space_weight_[(yy - y + mr) * (2 * mr + 1) + mr - x];
+          for (int xx = std::max(0, x - mr); xx <= std::min(W - 1, x + mr); ++xx) {
+            if (d[xx] < 0) continue;
+            int diff = 0;
+            for (int ch = 0; ch < C; ++ch) diff += std::abs(px[xx * C + ch] - centre[ch]);
+            const float wgt = sw[xx] * colour_weight_[diff * 3 / C];
+            hist[std::min(static_cast<int>((d[xx] - dmin) * 4.0f + 0.5f), bins - 1)] += wgt;
+            total += wgt;
+          }
         }
+        if (total <= 0) continue;
+        float acc = 0;
+        int bin = 0;
+        while (bin < bins - 1 && (acc += hist[bin]) < 0.5f * total) ++bin;
+        result_.disparity.at(x, y) = dmin + 0.25f * static_cast<float>(bin);
       }
-      if (total <= 0) continue;
-      float acc = 0;
-      int bin = 0;
-      while (bin < bins - 1 && (acc += median_bins_[bin]) < 0.5f * total) ++bin;
-      result_.disparity.at(x, y) = dmin + 0.25f * static_cast<float>(bin);
     }
-  }
+  };
+  pool.run(pool.size(), band);
 }
 
 }  // namespace sh

@@ -26,8 +26,9 @@ struct StereoConfig {
   float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
   bool fill_holes = true;
   // Weighted median over the filled pixels (bilateral weights on the left image), as in
-  // cost-volume filtering (Rhemann et al. 2011); 0 turns it off.
-  int median_radius = 9;
+  // cost-volume filtering (Rhemann et al. 2011). Its cost grows with the filled area, so
+  // the live path leaves it off (0); the Middlebury evaluation uses 5.
+  int median_radius = 0;
   float median_sigma_space = 9.0f;     // pixels
   float median_sigma_colour = 0.1f;    // intensity in [0, 1]
   int threads = 1;
