@@ -17,6 +17,9 @@ void note() {
 }
 }  // namespace
 
+// The replacements pair new with malloc and delete with free by design.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t n) {
   note();
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -34,7 +37,11 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)
+// ASan owns malloc: only operator new is counted there.
+constexpr bool kCountsMalloc = false;
+#else
+constexpr bool kCountsMalloc = true;
 // malloc itself, for C code and the C library; glibc exports its implementation.
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
@@ -70,11 +77,12 @@ TEST(Allocations, CounterSeesAnAllocation) {
               delete p;
             }),
             1);
-  EXPECT_GE(allocations_during([] {
-              void* volatile p = std::malloc(10);
-              std::free(p);
-            }),
-            1);
+  if (kCountsMalloc)
+    EXPECT_GE(allocations_during([] {
+                void* volatile p = std::malloc(10);
+                std::free(p);
+              }),
+              1);
 }
 
 void expect_no_frame_allocation(int threads) {
