@@ -77,12 +77,13 @@ TEST(Allocations, CounterSeesAnAllocation) {
               delete p;
             }),
             1);
-  if (kCountsMalloc)
+  if (kCountsMalloc) {
     EXPECT_GE(allocations_during([] {
                 void* volatile p = std::malloc(10);
                 std::free(p);
               }),
               1);
+  }
 }
 
 void expect_no_frame_allocation(int threads) {
