@@ -82,7 +82,7 @@ BENCHMARK(BM_Cost)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 
 class NullSink final : public sh::AggregatedRowSink {
  public:
-  void consume(int, int, int, float* q) override { benchmark::DoNotOptimize(q); }
+  void consume(int, int, int, const float* q) override { benchmark::DoNotOptimize(q); }
 };
 
 void BM_Aggregation(benchmark::State& state) {

@@ -4,6 +4,10 @@
 #include <arm_neon.h>
 #else
 #define SIMDE_ENABLE_NATIVE_ALIASES
+// The kernels never see NaNs or out-of-range conversions: let SIMDe skip the fix-ups that
+// give x86 ARM's semantics for them (vminq_f32 would cost four ops instead of one).
+#define SIMDE_FAST_NANS
+#define SIMDE_FAST_CONVERSION_RANGE
 #include <simde/arm/neon.h>
 #endif
 

@@ -15,7 +15,7 @@ constexpr int kPhases = 4;
 
 }  // namespace
 
-void wta_row_scalar(float* q, int n, int num, int16_t* best_k, float* best, float* second) {
+void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
     int kb = 0;
@@ -32,39 +32,65 @@ void wta_row_scalar(float* q, int n, int num, int16_t* best_k, float* best, floa
 
 namespace {
 
-inline float row_min(const float* c, int num) {
-  float32x4_t m0 = vld1q_f32(c), m1 = vld1q_f32(c + 4);
-  for (int k = 8; k < num; k += 8) {
-    m0 = vminq_f32(m0, vld1q_f32(c + k));
-    m1 = vminq_f32(m1, vld1q_f32(c + k + 4));
-  }
-  float lanes[4];
-  vst1q_f32(lanes, vminq_f32(m0, m1));
-  const float a = lanes[0] < lanes[1] ? lanes[0] : lanes[1];
-  const float b = lanes[2] < lanes[3] ? lanes[2] : lanes[3];
+inline float lane_min(float32x4_t v) {
+  float l[4];
+  vst1q_f32(l, v);
+  const float a = l[0] < l[1] ? l[0] : l[1];
+  const float b = l[2] < l[3] ? l[2] : l[3];
   return a < b ? a : b;
+}
+
+inline bool any_lane(uint32x4_t v) {
+#if defined(__aarch64__) || !(defined(__ARM_NEON) || defined(__ARM_NEON__))
+  return vmaxvq_u32(v) != 0;
+#else
+  const uint32x2_t m = vpmax_u32(vget_low_u32(v), vget_high_u32(v));
+  return vget_lane_u32(vpmax_u32(m, m), 0) != 0;
+#endif
+}
+
+// Minimum of c[begin, end): scalar up to a multiple of 4, then vectors, then scalar.
+inline float range_min(const float* c, int begin, int end) {
+  float m = kInf;
+  int k = begin;
+  for (; k < end && (k & 3); ++k) m = c[k] < m ? c[k] : m;
+  if (k + 4 <= end) {
+    float32x4_t v = vld1q_f32(c + k);
+    for (k += 4; k + 4 <= end; k += 4) v = vminq_f32(v, vld1q_f32(c + k));
+    const float lm = lane_min(v);
+    m = lm < m ? lm : m;
+  }
+  for (; k < end; ++k) m = c[k] < m ? c[k] : m;
+  return m;
+}
+
+// First index holding m, four slots at a time.
+inline int first_index_of(const float* c, int num, float m) {
+  const float32x4_t mv = vdupq_n_f32(m);
+  int k = 0;
+  while (k + 4 < num && !any_lane(vceqq_f32(vld1q_f32(c + k), mv))) k += 4;
+  while (k < num - 1 && c[k] != m) ++k;
+  return k;
 }
 
 }  // namespace
 
-// Minimum by a plain min tree, then its first index by a scan; the second best is the
-// minimum again with the winner's flanks set to +inf for the moment.
-void wta_row_neon(float* q, int n, int num, int16_t* best_k, float* best, float* second) {
+// Minimum by a min tree, its first index by a vector search, then the second best as the
+// minimum on either side of the winner's flanks.
+void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
   for (int i = 0; i < n; ++i) {
-    float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-    const float m = row_min(c, num);
-    int kb = 0;
-    while (kb < num - 1 && c[kb] != m) ++kb;
-    const int lo = kb > 0 ? kb - 1 : 0, hi = kb < num - 1 ? kb + 1 : num - 1;
-    float saved[3];
-    for (int k = lo; k <= hi; ++k) {
-      saved[k - lo] = c[k];
-      c[k] = kInf;
+    const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
+    float32x4_t m0 = vld1q_f32(c), m1 = vld1q_f32(c + 4);
+    for (int k = 8; k < num; k += 8) {
+      m0 = vminq_f32(m0, vld1q_f32(c + k));
+      m1 = vminq_f32(m1, vld1q_f32(c + k + 4));
     }
-    second[i] = row_min(c, num);
-    for (int k = lo; k <= hi; ++k) c[k] = saved[k - lo];
+    const float m = lane_min(vminq_f32(m0, m1));
+    const int kb = first_index_of(c, num, m);
+    const float below = range_min(c, 0, kb - 1), above = range_min(c, kb + 2, num);
     best_k[i] = static_cast<int16_t>(kb);
     best[i] = m;
+    second[i] = below < above ? below : above;
   }
 }
 

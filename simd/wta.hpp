@@ -6,10 +6,9 @@ namespace sh::simd {
 // Winner-take-all over `n` columns of `num` aggregated costs (layout i * num + k, num a
 // multiple of 4). best_k: first k of the minimum; best: that cost; second: the minimum over
 // |k - best_k| >= 2 (the best competing match, not the flank of the same valley), or
-// +infinity when there is none. num is a multiple of 8. q is scratch: the kernels may
-// change it for the moment but leave it as they found it.
-void wta_row_neon(float* q, int n, int num, int16_t* best_k, float* best, float* second);
-void wta_row_scalar(float* q, int n, int num, int16_t* best_k, float* best, float* second);
+// +infinity when there is none. num is a multiple of 8.
+void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second);
+void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second);
 
 // Right-view winner-take-all from the left volume: the left column i and slot k meet the
 // right pixel whose slot in `best`/`best_k` is base - i + k, where base is that slot for

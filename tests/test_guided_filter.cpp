@@ -39,7 +39,7 @@ class VolumeSink final : public sh::AggregatedRowSink {
  public:
   VolumeSink(int w, int h, int num, double scale)
       : w_(w), num_(num), scale_(scale), v_(static_cast<std::size_t>(w) * h * num) {}
-  void consume(int y, int x0, int n, float* q) override {
+  void consume(int y, int x0, int n, const float* q) override {
     for (int i = 0; i < n * num_; ++i)
       v_[(static_cast<std::size_t>(y) * w_ + x0) * num_ + i] = q[i] / scale_;
   }

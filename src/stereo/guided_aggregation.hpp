@@ -12,11 +12,10 @@ namespace sh {
 
 // Receives the aggregated costs of `n` columns of row y starting at column x0, layout
 // i * num + k, scaled by N^2 (N = (2r + 1)^2). Called concurrently for different rows.
-// The costs are the worker's scratch: a sink may use them as such.
 class AggregatedRowSink {
  public:
   virtual ~AggregatedRowSink() = default;
-  virtual void consume(int y, int x0, int n, float* costs) = 0;
+  virtual void consume(int y, int x0, int n, const float* costs) = 0;
 };
 
 struct AggregationConfig {

@@ -63,7 +63,7 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
  public:
   explicit WinnerSink(TraditionalStereo& s) : s_(s) {}
 
-  void consume(int y, int x0, int n, float* q) override {
+  void consume(int y, int x0, int n, const float* q) override {
     const int num = s_.config_.num_disparities, dmin = s_.config_.min_disparity;
     const int W = s_.config_.width;
     int16_t* bk = s_.best_k_.row(y) + x0;
