@@ -73,7 +73,7 @@ void BM_Cost(benchmark::State& state) {
   std::vector<uint16_t> row(static_cast<std::size_t>(p.left.width) * num);
   for (auto _ : state)
     for (int y = 0; y < p.left.height; ++y) {
-      census.row(y, 0, p.left.width, row.data());
+      census.row(y, 0, 1, p.left.width, row.data());
       benchmark::DoNotOptimize(row.data());
     }
   report(state, frame_de(num));
@@ -92,7 +92,7 @@ void BM_Aggregation(benchmark::State& state) {
   const auto c = config(num, threads, rgb ? sh::GuideKind::rgb : sh::GuideKind::grey);
   sh::CensusCost census(c.width, c.height, c.census, c.min_disparity, num);
   census.compute(p.left_grey, p.right_grey);
-  sh::GuideStatistics guide(c.width, c.height, rgb ? 3 : 1, c.radius, c.eps);
+  sh::GuideStatistics guide(c.width, c.height, rgb ? 3 : 1, c.radius, c.eps, 1);
   guide.compute(rgb ? p.left : p.left_grey);
   sh::GuidedAggregation aggregation({c.width, c.height, num, c.radius, rgb ? 3 : 1, threads, c.cache_budget});
   NullSink sink;

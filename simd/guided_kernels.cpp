@@ -214,6 +214,83 @@ void box_output_neon(const float* const* va, const float* vb, int n_out, int r, 
   }
 }
 
+void box_sums_scalar(const float* const* v, int planes, int n_out, int r, int num, float* const* out) {
+  for (int p = 0; p < planes; ++p)
+    for (int k = 0; k < num; ++k) {
+      float S = 0.0f;
+      for (int t = 0; t <= 2 * r; ++t) S = S + v[p][at(t, num) + k];
+      for (int j = 0; j < n_out; ++j) {
+        out[p][at(j, num) + k] = S;
+        if (j + 1 < n_out) S = S + (v[p][at(j + 2 * r + 1, num) + k] - v[p][at(j, num) + k]);
+      }
+    }
+}
+
+void box_sums_neon(const float* const* v, int planes, int n_out, int r, int num, float* const* out) {
+  for (int p = 0; p < planes; ++p)
+    for (int k = 0; k < num; k += 8) {
+      float32x4_t S[2] = {vdupq_n_f32(0.0f), vdupq_n_f32(0.0f)};
+      for (int t = 0; t <= 2 * r; ++t)
+        for (int h = 0; h < 2; ++h) S[h] = vaddq_f32(S[h], vld1q_f32(v[p] + at(t, num) + k + 4 * h));
+      for (int j = 0; j < n_out; ++j) {
+        for (int h = 0; h < 2; ++h) vst1q_f32(out[p] + at(j, num) + k + 4 * h, S[h]);
+        if (j + 1 < n_out) {
+          const float* in = v[p] + at(j + 2 * r + 1, num) + k;
+          const float* old = v[p] + at(j, num) + k;
+          for (int h = 0; h < 2; ++h)
+            S[h] = vaddq_f32(S[h], vsubq_f32(vld1q_f32(in + 4 * h), vld1q_f32(old + 4 * h)));
+        }
+      }
+    }
+}
+
+void midpoint_scalar(const float* a, const float* b, int count, float* out) {
+  for (int i = 0; i < count; ++i) out[i] = (a[i] + b[i]) * 0.5f;
+}
+
+void midpoint_neon(const float* a, const float* b, int count, float* out) {
+  int i = 0;
+  for (; i + 4 <= count; i += 4)
+    vst1q_f32(out + i, vmulq_n_f32(vaddq_f32(vld1q_f32(a + i), vld1q_f32(b + i)), 0.5f));
+  for (; i < count; ++i) out[i] = (a[i] + b[i]) * 0.5f;
+}
+
+template <int C>
+void upsample_output_scalar(const float* const* t, int n, int num, const float* gain, float* q) {
+  for (int i = 0; i < n; ++i) {
+    const int j = i / 2;
+    const bool odd = i & 1;
+    const float* g = gain + i * C;
+    for (int k = 0; k < num; ++k) {
+      auto value = [&](int p) {
+        const float a = t[p][at(j, num) + k];
+        return odd ? (a + t[p][at(j + 1, num) + k]) * 0.5f : a;
+      };
+      float out = value(C);
+      for (int c = 0; c < C; ++c) out = out + value(c) * g[c];
+      q[at(i, num) + k] = out;
+    }
+  }
+}
+
+template <int C>
+void upsample_output_neon(const float* const* t, int n, int num, const float* gain, float* q) {
+  for (int i = 0; i < n; ++i) {
+    const int j = i / 2;
+    const bool odd = i & 1;
+    const float* g = gain + i * C;
+    for (int k = 0; k < num; k += 4) {
+      auto value = [&](int p) {
+        const float32x4_t a = vld1q_f32(t[p] + at(j, num) + k);
+        return odd ? vmulq_n_f32(vaddq_f32(a, vld1q_f32(t[p] + at(j + 1, num) + k)), 0.5f) : a;
+      };
+      float32x4_t out = value(C);
+      for (int c = 0; c < C; ++c) out = vaddq_f32(out, vmulq_n_f32(value(c), g[c]));
+      vst1q_f32(q + at(i, num) + k, out);
+    }
+  }
+}
+
 #define SH_INSTANTIATE(C)                                                                      \
   template void vsum_update_neon<C>(const uint16_t*, const uint16_t*, const uint8_t*,          \
                                     const uint8_t*, int, int, uint32_t* const*);               \
@@ -226,7 +303,9 @@ void box_output_neon(const float* const* va, const float* vb, int n_out, int r, 
   template void box_output_neon<C>(const float* const*, const float*, int, int, int,          \
                                    const float*, float*);                                      \
   template void box_output_scalar<C>(const float* const*, const float*, int, int, int,        \
-                                     const float*, float*);
+                                     const float*, float*);                                    \
+  template void upsample_output_neon<C>(const float* const*, int, int, const float*, float*); \
+  template void upsample_output_scalar<C>(const float* const*, int, int, const float*, float*);
 SH_INSTANTIATE(1)
 SH_INSTANTIATE(3)
 #undef SH_INSTANTIATE

@@ -46,4 +46,21 @@ template <int C>
 void box_output_scalar(const float* const* va, const float* vb, int n_out, int r, int num,
                        const float* gain, float* q);
 
+// Fast guided filter (He & Sun 2015) on a grid subsampled by 2: the horizontal box sums of
+// `planes` vertical-sum planes over n_out grid columns (the box covers sum columns j .. j + 2r).
+void box_sums_neon(const float* const* v, int planes, int n_out, int r, int num, float* const* out);
+void box_sums_scalar(const float* const* v, int planes, int n_out, int r, int num, float* const* out);
+
+// out = (a + b) / 2 over `count` floats: the grid row between two grid rows.
+void midpoint_neon(const float* a, const float* b, int count, float* out);
+void midpoint_scalar(const float* a, const float* b, int count, float* out);
+
+// Full-resolution output from grid sums (C planes of sum a, then sum b'): column i takes
+// grid column i / 2 when even, the midpoint of i / 2 and i / 2 + 1 when odd (so the grid
+// holds n / 2 + 1 columns), then q = sum(a) . (N I) + sum(b') as in box_output.
+template <int C>
+void upsample_output_neon(const float* const* t, int n, int num, const float* gain, float* q);
+template <int C>
+void upsample_output_scalar(const float* const* t, int n, int num, const float* gain, float* q);
+
 }  // namespace sh::simd

@@ -24,9 +24,9 @@ class RandomCosts final : public sh::CostSource {
   int height() const override { return h_; }
   int min_disparity() const override { return 0; }
   int num_disparities() const override { return num_; }
-  void row(int y, int x0, int x1, uint16_t* out) const override {
-    std::copy(v_.begin() + (static_cast<std::size_t>(y) * w_ + x0) * num_,
-              v_.begin() + (static_cast<std::size_t>(y) * w_ + x1) * num_, out);
+  void row(int y, int x0, int step, int n, uint16_t* out) const override {
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < num_; ++k) out[i * num_ + k] = at(x0 + i * step, y, k);
   }
   uint16_t at(int x, int y, int k) const { return v_[(static_cast<std::size_t>(y) * w_ + x) * num_ + k]; }
 
@@ -67,8 +67,10 @@ Plane box(const Plane& p, int w, int h, int r) {
   return out;
 }
 
-// He et al. Algorithm 1 (grey) / the colour form with the 3x3 covariance.
-Plane naive_guided_filter(const std::vector<Plane>& I, const Plane& p, int w, int h, int r, double eps) {
+// He et al. Algorithm 1 (grey) / the colour form with the 3x3 covariance, up to the box
+// means of a (C planes) and b.
+std::vector<Plane> naive_mean_coefficients(const std::vector<Plane>& I, const Plane& p, int w, int h,
+                                           int r, double eps) {
   const int C = static_cast<int>(I.size());
   const std::size_t n = p.size();
   std::vector<Plane> mI(C), mIp(C);
@@ -114,20 +116,39 @@ Plane naive_guided_filter(const std::vector<Plane>& I, const Plane& p, int w, in
     b[i] = mp[i];
     for (int c = 0; c < C; ++c) b[i] -= a[c][i] * mI[c][i];
   }
-  Plane q(n);
-  const Plane mb = box(b, w, h, r);
-  std::vector<Plane> ma(C);
-  for (int c = 0; c < C; ++c) ma[c] = box(a[c], w, h, r);
-  for (std::size_t i = 0; i < n; ++i) {
-    q[i] = mb[i];
-    for (int c = 0; c < C; ++c) q[i] += ma[c][i] * I[c][i];
-  }
+  std::vector<Plane> means(C + 1);
+  for (int c = 0; c < C; ++c) means[c] = box(a[c], w, h, r);
+  means[C] = box(b, w, h, r);
+  return means;
+}
+
+// The filter output at full resolution (w x h) from means on a grid subsampled by s:
+// even pixels sit on the grid, odd ones halfway between two grid pixels.
+Plane naive_output(const std::vector<Plane>& I, const std::vector<Plane>& means, int w, int h, int s) {
+  const int C = static_cast<int>(I.size());
+  const int gw = (w + s - 1) / s, gh = (h + s - 1) / s;
+  auto grid = [&](const Plane& m, int x, int y) {
+    auto at = [&](int gx, int gy) { return m[std::min(gy, gh - 1) * gw + std::min(gx, gw - 1)]; };
+    if (s == 1) return at(x, y);
+    const int gx = x / 2, gy = y / 2;
+    const double h0 = x % 2 ? (at(gx, gy) + at(gx + 1, gy)) / 2 : at(gx, gy);
+    const double h1 = x % 2 ? (at(gx, gy + 1) + at(gx + 1, gy + 1)) / 2 : at(gx, gy + 1);
+    return y % 2 ? (h0 + h1) / 2 : h0;
+  };
+  Plane q(static_cast<std::size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double v = grid(means[C], x, y);
+      for (int c = 0; c < C; ++c) v += grid(means[c], x, y) * I[c][y * w + x];
+      q[y * w + x] = v;
+    }
   return q;
 }
 
 struct Case {
   int channels, width, height, radius, threads;
   std::size_t budget;  // small budgets force several column tiles
+  int subsample;       // radius is on the subsampled grid
 };
 
 class GuidedFilter : public ::testing::TestWithParam<Case> {};
@@ -136,7 +157,7 @@ class GuidedFilter : public ::testing::TestWithParam<Case> {};
 constexpr double kTolerance = 2e-3;
 
 TEST_P(GuidedFilter, MatchesNaiveReference) {
-  const auto [C, w, h, r, threads, budget] = GetParam();
+  const auto [C, w, h, r, threads, budget, sub] = GetParam();
   const int num = 32;
   const float eps = 0.001f;
   std::mt19937 rng(7);
@@ -148,9 +169,9 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
       for (int c = 0; c < C; ++c)
         guide.at(x, y, c) = static_cast<uint8_t>(x < w / 3 ? 100 + c : (x * 4 + y * 2 + d(rng) / 4 + 40 * c) % 256);
   RandomCosts costs(w, h, num, 3);
-  sh::GuideStatistics stats(w, h, C, r, eps);
+  sh::GuideStatistics stats(w, h, C, r, eps, sub);
   stats.compute(guide);
-  sh::AggregationConfig config{w, h, num, r, C, threads, budget};
+  sh::AggregationConfig config{w, h, num, r, C, threads, budget, sub};
   sh::GuidedAggregation aggregation(config);
   const double N = (2.0 * r + 1) * (2.0 * r + 1);
   VolumeSink sink(w, h, num, N * N);
@@ -159,12 +180,18 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
   std::vector<Plane> I(C, Plane(static_cast<std::size_t>(w) * h));
   for (int c = 0; c < C; ++c)
     for (int i = 0; i < w * h; ++i) I[c][i] = guide.pixels[i * C + c];
+  // The grid: every sub-th pixel of every sub-th row.
+  const int gw = (w + sub - 1) / sub, gh = (h + sub - 1) / sub;
+  std::vector<Plane> Ig(C, Plane(static_cast<std::size_t>(gw) * gh));
+  for (int c = 0; c < C; ++c)
+    for (int y = 0; y < gh; ++y)
+      for (int x = 0; x < gw; ++x) Ig[c][y * gw + x] = I[c][sub * y * w + sub * x];
   double worst = 0;
   for (int k = 0; k < num; k += 7) {
-    Plane p(static_cast<std::size_t>(w) * h);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) p[y * w + x] = costs.at(x, y, k);
-    const Plane q = naive_guided_filter(I, p, w, h, r, eps * 255.0 * 255.0);
+    Plane p(static_cast<std::size_t>(gw) * gh);
+    for (int y = 0; y < gh; ++y)
+      for (int x = 0; x < gw; ++x) p[y * gw + x] = costs.at(sub * x, sub * y, k);
+    const Plane q = naive_output(I, naive_mean_coefficients(Ig, p, gw, gh, r, eps * 255.0 * 255.0), w, h, sub);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) worst = std::max(worst, std::abs(sink.at(x, y, k) - q[y * w + x]));
   }
@@ -175,18 +202,22 @@ std::string case_name(const ::testing::TestParamInfo<Case>& p) {
   const Case& c = p.param;
   return (c.channels == 1 ? std::string("grey_") : std::string("rgb_")) + std::to_string(c.width) +
          "x" + std::to_string(c.height) + "_r" + std::to_string(c.radius) + "_t" +
-         std::to_string(c.threads) + "_b" + std::to_string(c.budget);
+         std::to_string(c.threads) + "_b" + std::to_string(c.budget) + "_s" + std::to_string(c.subsample);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, GuidedFilter,
-                         ::testing::Values(Case{1, 61, 37, 3, 1, 1 << 20}, Case{1, 61, 37, 3, 1, 40000},
-                                           Case{1, 40, 12, 5, 1, 1 << 20}, Case{3, 47, 29, 2, 1, 1 << 20},
-                                           Case{3, 47, 29, 4, 1, 60000}),
+                         ::testing::Values(Case{1, 61, 37, 3, 1, 1 << 20, 1}, Case{1, 61, 37, 3, 1, 40000, 1},
+                                           Case{1, 40, 12, 5, 1, 1 << 20, 1}, Case{3, 47, 29, 2, 1, 1 << 20, 1},
+                                           Case{3, 47, 29, 4, 1, 60000, 1},
+                                           // fast guided filter: odd and even sizes, tiles
+                                           Case{1, 61, 37, 2, 1, 1 << 20, 2}, Case{1, 64, 38, 3, 1, 20000, 2},
+                                           Case{3, 47, 30, 2, 1, 30000, 2}),
                          case_name);
 // Named apart: qemu-user on the CI host hangs in pthread_create, so the cross presets
 // leave out tests whose name contains "Threaded".
 INSTANTIATE_TEST_SUITE_P(ThreadedShapes, GuidedFilter,
-                         ::testing::Values(Case{1, 61, 37, 3, 2, 40000}, Case{3, 47, 29, 4, 3, 60000}),
+                         ::testing::Values(Case{1, 61, 37, 3, 2, 40000, 1}, Case{3, 47, 29, 4, 3, 60000, 1},
+                                           Case{1, 61, 37, 2, 2, 20000, 2}, Case{3, 47, 31, 2, 3, 30000, 2}),
                          case_name);
 
 }  // namespace

@@ -3,6 +3,7 @@
 // (tolerance 0), except on ARMv7 whose NEON flushes denormals (not reached here).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -92,11 +93,11 @@ TEST_P(HammingKernel, NeonMatchesScalar) {
   std::vector<uint32_t> left32(left.begin(), left.end()), right32(right.begin(), right.end());
   const std::size_t n = static_cast<std::size_t>(x1 - x0) * num;
   std::vector<uint16_t> a(n), b(n);
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, x0, x1, dmin, num, 62, a.data());
-  sh::simd::hamming_cost_row_u64_scalar(left.data(), right.data() + front, width, x0, x1, dmin, num, 62, b.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, x0, 1, x1 - x0, dmin, num, 62, a.data());
+  sh::simd::hamming_cost_row_u64_scalar(left.data(), right.data() + front, width, x0, 1, x1 - x0, dmin, num, 62, b.data());
   ASSERT_EQ(a, b);
-  sh::simd::hamming_cost_row_u32_neon(left32.data(), right32.data() + front, width, x0, x1, dmin, num, 24, a.data());
-  sh::simd::hamming_cost_row_u32_scalar(left32.data(), right32.data() + front, width, x0, x1, dmin, num, 24, b.data());
+  sh::simd::hamming_cost_row_u32_neon(left32.data(), right32.data() + front, width, x0, 1, x1 - x0, dmin, num, 24, a.data());
+  sh::simd::hamming_cost_row_u32_scalar(left32.data(), right32.data() + front, width, x0, 1, x1 - x0, dmin, num, 24, b.data());
   ASSERT_EQ(a, b);
   // Spot check against the definition.
   const int x = x1 - 1, k = std::min(num - 1, x - dmin);
@@ -114,11 +115,24 @@ INSTANTIATE_TEST_SUITE_P(Ranges, HammingKernel,
                                   std::to_string(c.x1) + "_d" + std::to_string(c.dmin) + "_n" + std::to_string(c.num);
                          });
 
+TEST(HammingKernel, SteppedColumnsAreTheDenseOnes) {
+  const int width = 90, num = 32, front = 0;
+  std::vector<uint64_t> left(width), right(width + num);
+  std::uniform_int_distribution<uint64_t> bits;
+  for (auto& w : left) w = bits(rng) >> 2;
+  for (auto& w : right) w = bits(rng) >> 2;
+  std::vector<uint16_t> dense(static_cast<std::size_t>(width) * num), stepped(static_cast<std::size_t>(30) * num);
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 0, 1, width, 3, num, 31, dense.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 1, 3, 30, 3, num, 31, stepped.data());
+  for (int i = 0; i < 30; ++i)
+    for (int k = 0; k < num; ++k) ASSERT_EQ(stepped[i * num + k], dense[(1 + 3 * i) * num + k]);
+}
+
 TEST(HammingKernel, OutOfImageDisparitiesGetTheInvalidCost) {
   const int width = 40, num = 32;
   std::vector<uint64_t> left(width, 0), right(width + num, ~0ull);
   std::vector<uint16_t> c(static_cast<std::size_t>(width) * num);
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data(), width, 0, width, 0, num, 99, c.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data(), width, 0, 1, width, 0, num, 99, c.data());
   for (int x = 0; x < width; ++x)
     for (int k = 0; k < num; ++k)
       EXPECT_EQ(c[x * num + k], k <= x ? 64 : 99) << x << " " << k;
@@ -178,7 +192,47 @@ void check_guided_kernels() {
   ASSERT_EQ(o1, o2);
 }
 
+template <int C>
+void check_subsampled_kernels() {
+  const int n_out = 19, r = 2, num = 32, planes = C + 1;
+  const std::size_t wide = static_cast<std::size_t>(n_out + 2 * r) * num, out = static_cast<std::size_t>(n_out) * num;
+  std::vector<std::vector<float>> v(planes), s1(planes, std::vector<float>(out)), s2 = s1;
+  const float* vp[4];
+  float* p1[4];
+  float* p2[4];
+  for (int q = 0; q < planes; ++q) {
+    v[q] = random_floats(wide, -3.0f, 3.0f);
+    vp[q] = v[q].data();
+    p1[q] = s1[q].data();
+    p2[q] = s2[q].data();
+  }
+  sh::simd::box_sums_neon(vp, planes, n_out, r, num, p1);
+  sh::simd::box_sums_scalar(vp, planes, n_out, r, num, p2);
+  for (int q = 0; q < planes; ++q) ASSERT_EQ(s1[q], s2[q]);
+
+  const auto a = random_floats(out, -1, 1), b = random_floats(out, -1, 1);
+  std::vector<float> m1(out), m2(out);
+  sh::simd::midpoint_neon(a.data(), b.data(), static_cast<int>(out) - 1, m1.data());
+  sh::simd::midpoint_scalar(a.data(), b.data(), static_cast<int>(out) - 1, m2.data());
+  ASSERT_EQ(m1, m2);
+
+  const int n_full = 2 * (n_out - 1) - 1;  // odd: the last column is a midpoint
+  const auto gain = random_floats(static_cast<std::size_t>(n_full) * C, 0.0f, 1000.0f);
+  const float* t[4];
+  for (int q = 0; q < planes; ++q) t[q] = s1[q].data();
+  std::vector<float> q1(static_cast<std::size_t>(n_full) * num), q2(q1.size());
+  sh::simd::upsample_output_neon<C>(t, n_full, num, gain.data(), q1.data());
+  sh::simd::upsample_output_scalar<C>(t, n_full, num, gain.data(), q2.data());
+  ASSERT_EQ(q1, q2);
+  // Column 3 sits halfway between grid columns 1 and 2.
+  float expect = (s1[C][2 * num + 5] + s1[C][1 * num + 5]) * 0.5f;
+  for (int c = 0; c < C; ++c) expect += (s1[c][1 * num + 5] + s1[c][2 * num + 5]) * 0.5f * gain[3 * C + c];
+  EXPECT_NEAR(q2[3 * num + 5], expect, 1e-3f * (1.0f + std::abs(expect)));
+}
+
 TEST(GuidedKernels, GreyNeonMatchesScalar) { check_guided_kernels<1>(); }
+TEST(GuidedKernels, SubsampledGreyNeonMatchesScalar) { check_subsampled_kernels<1>(); }
+TEST(GuidedKernels, SubsampledRgbNeonMatchesScalar) { check_subsampled_kernels<3>(); }
 TEST(GuidedKernels, RgbNeonMatchesScalar) { check_guided_kernels<3>(); }
 
 TEST(WtaKernels, LeftNeonMatchesScalar) {

@@ -30,6 +30,7 @@ struct StereoOptions {
   int threads = 1;
   bool fill_holes = true;
   int median_radius = StereoConfig{}.median_radius;
+  int subsample = StereoConfig{}.subsample;
 
   void add(CLI::App& cmd, bool with_range) {
     if (with_range) {
@@ -46,6 +47,8 @@ struct StereoOptions {
     cmd.add_option("--threads", threads, "Worker threads")->capture_default_str();
     cmd.add_flag("!--no-fill", fill_holes, "Leave occluded pixels unfilled (-1)");
     cmd.add_option("--median-radius", median_radius, "Weighted median over filled pixels, 0 = off")
+        ->capture_default_str();
+    cmd.add_option("--subsample", subsample, "2: fast guided filter (box sums on every second pixel)")
         ->capture_default_str();
   }
 
@@ -71,6 +74,7 @@ struct StereoOptions {
     c.threads = threads;
     c.fill_holes = fill_holes;
     c.median_radius = median_radius;
+    c.subsample = subsample;
     c.validate();
     return c;
   }

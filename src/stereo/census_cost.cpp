@@ -74,15 +74,15 @@ void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey) {
   transform(right_grey, true);
 }
 
-void CensusCost::row(int y, int x0, int x1, std::uint16_t* out) const {
+void CensusCost::row(int y, int x0, int step, int n, std::uint16_t* out) const {
   const std::size_t left_at = static_cast<std::size_t>(y) * width_;
   const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_;
   if (wide_)
     simd::hamming_cost_row_u64(left64_.data() + left_at, right64_.data() + right_at, width_,
-                                    x0, x1, min_disparity_, num_, invalid_cost(), out);
+                                    x0, step, n, min_disparity_, num_, invalid_cost(), out);
   else
     simd::hamming_cost_row_u32(left32_.data() + left_at, right32_.data() + right_at, width_,
-                                    x0, x1, min_disparity_, num_, invalid_cost(), out);
+                                    x0, step, n, min_disparity_, num_, invalid_cost(), out);
 }
 
 }  // namespace sh

@@ -28,7 +28,7 @@ class CensusCost final : public CostSource {
   // Cost where the match leaves the image: what a random match costs, so that a window
   // reaching past the border neither attracts nor repels a disparity.
   std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits() / 2); }
-  void row(int y, int x0, int x1, std::uint16_t* out) const override;
+  void row(int y, int x0, int step, int n, std::uint16_t* out) const override;
 
  private:
   void transform(const ImageU8& grey, bool reversed);

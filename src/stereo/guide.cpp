@@ -8,18 +8,24 @@
 
 namespace sh {
 
-GuideStatistics::GuideStatistics(int width, int height, int channels, int radius, float eps)
+GuideStatistics::GuideStatistics(int width, int height, int channels, int radius, float eps,
+                                 int subsample)
     : width_(width),
       height_(height),
       channels_(channels),
       radius_(radius),
+      subsample_(subsample),
+      grid_width_((width + subsample - 1) / subsample),
+      grid_height_((height + subsample - 1) / subsample),
       eps_(static_cast<double>(eps) * 255.0 * 255.0),
-      padded_(width + 4 * radius, height, channels),
-      constants_(width + 2 * radius, height, simd::guide_constant_stride(channels)),
+      grid_(subsample > 1 ? grid_width_ : 0, subsample > 1 ? grid_height_ : 0, channels),
+      padded_(grid_width_ + 4 * radius, grid_height_, channels),
+      constants_(grid_width_ + 2 * radius, grid_height_, simd::guide_constant_stride(channels)),
       gains_(width, height, channels) {
   if (channels != 1 && channels != 3) throw Error("guide must have 1 or 3 channels");
+  if (subsample != 1 && subsample != 2) throw Error("guide subsample must be 1 or 2");
   const int planes = channels == 1 ? 2 : 9;  // I, I^2  or  I_c, I_c I_e
-  const std::size_t n = static_cast<std::size_t>(width) * height;
+  const std::size_t n = static_cast<std::size_t>(grid_width_) * grid_height_;
   products_.assign(planes, std::vector<double>(n));
   means_.assign(planes, std::vector<double>(n));
   scratch_.assign(n, 0.0);
@@ -27,7 +33,7 @@ GuideStatistics::GuideStatistics(int width, int height, int channels, int radius
 
 // Box mean of radius r with replicated borders, separable, O(1) per pixel.
 void GuideStatistics::box(const std::vector<double>& src, std::vector<double>& dst) {
-  const int r = radius_, w = width_, h = height_;
+  const int r = radius_, w = grid_width_, h = grid_height_;
   const double inv = 1.0 / ((2.0 * r + 1) * (2.0 * r + 1));
   for (int x = 0; x < w; ++x) {
     double s = 0;
@@ -53,22 +59,32 @@ void GuideStatistics::compute(const ImageU8& guide) {
     throw Error("guide: expected " + std::to_string(width_) + "x" + std::to_string(height_) + "x" +
                 std::to_string(channels_) + ", got " + std::to_string(guide.width) + "x" +
                 std::to_string(guide.height) + "x" + std::to_string(guide.channels));
-  const int C = channels_, w = width_, h = height_, r = radius_;
+  const int C = channels_, w = grid_width_, h = grid_height_, r = radius_, s = subsample_;
   const double N = (2.0 * r + 1) * (2.0 * r + 1);
   const std::size_t n = static_cast<std::size_t>(w) * h;
 
-  for (int y = 0; y < h; ++y) {
+  for (int y = 0; y < height_; ++y) {
     const uint8_t* src = guide.row(y);
+    float* g = gains_.row(y);
+    for (int i = 0; i < width_ * C; ++i) g[i] = static_cast<float>(N * src[i]);
+  }
+  // The grid takes every s-th pixel of every s-th row.
+  const ImageU8* grid = &guide;
+  if (s > 1) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) std::memcpy(&grid_.at(x, y), &guide.at(s * x, s * y), C);
+    grid = &grid_;
+  }
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* src = grid->row(y);
     uint8_t* dst = padded_.row(y);
     for (int x = -2 * r; x < w + 2 * r; ++x)
       std::memcpy(dst + (x + 2 * r) * C, src + std::clamp(x, 0, w - 1) * C, C);
-    float* g = gains_.row(y);
-    for (int i = 0; i < w * C; ++i) g[i] = static_cast<float>(N * src[i]);
   }
 
   // Products: grey I, I^2; RGB I_0..I_2 then I_0I_0 I_0I_1 I_0I_2 I_1I_1 I_1I_2 I_2I_2.
   for (std::size_t i = 0; i < n; ++i) {
-    const uint8_t* p = &guide.pixels[i * C];
+    const uint8_t* p = &grid->pixels[i * C];
     if (C == 1) {
       products_[0][i] = p[0];
       products_[1][i] = double(p[0]) * p[0];
@@ -102,8 +118,8 @@ void GuideStatistics::compute(const ImageU8& guide) {
         // Inverse of the symmetric [[a b c] [b d e] [c e f]] by cofactors.
         const double A = d * f - e * e, B = c * e - b * f, Cc = b * e - c * d;
         const double D = a * f - c * c, E = b * c - a * e, F = a * d - b * b;
-        const double s = 1.0 / ((a * A + b * B + c * Cc) * N);
-        const double inv[6] = {A * s, B * s, Cc * s, D * s, E * s, F * s};
+        const double scale = 1.0 / ((a * A + b * B + c * Cc) * N);
+        const double inv[6] = {A * scale, B * scale, Cc * scale, D * scale, E * scale, F * scale};
         for (int q = 0; q < 3; ++q) k[q] = static_cast<float>(m[q]);
         for (int q = 0; q < 6; ++q) k[3 + q] = static_cast<float>(inv[q]);
         for (int q = 0; q < 3; ++q) k[9 + q] = static_cast<float>(N * m[q]);

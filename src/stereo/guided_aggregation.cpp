@@ -15,7 +15,9 @@ struct GuidedAggregation::Worker {
   std::vector<std::vector<std::uint32_t>> sums;             // C + 1 planes [n1][num]
   std::vector<std::vector<std::vector<float>>> ring;        // ring row, plane -> [n2][num]
   std::vector<std::vector<float>> column_sums;              // C + 1 planes [n2][num]
-  std::vector<float> output;                                // [tile][num]
+  std::vector<float> output;                                // [full-resolution tile][num]
+  // Subsampled filter: box sums of the previous and current grid row, and their midpoint.
+  std::vector<std::vector<float>> box_previous, box_current, box_midpoint;  // C + 1 planes
 };
 
 struct GuidedAggregation::Pass {
@@ -42,16 +44,22 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
   if (num <= 0 || num % 16 != 0) throw Error("aggregation: disparities must be a multiple of 16");
   if (r < 1) throw Error("aggregation: radius must be at least 1");
   if (C != 1 && C != 3) throw Error("aggregation: guide must have 1 or 3 channels");
+  const int s = config.subsample;
+  if (s != 1 && s != 2) throw Error("aggregation: subsample must be 1 or 2");
+  grid_width_ = (config.width + s - 1) / s;
+  grid_height_ = (config.height + s - 1) / s;
   ring_rows_ = 2 * r + 2;
   const std::size_t per_column =
       static_cast<std::size_t>(ring_rows_) * num * (sizeof(float) * (C + 1) + sizeof(std::uint16_t));
   const int fit = static_cast<int>(config.cache_budget / per_column) - 2 * r;
-  tile_width_ = std::clamp(fit, 16, config.width);
+  tile_width_ = std::clamp(fit, 16, grid_width_);
   // Equal tiles: no narrow last tile paying the full halo.
-  const int tiles = (config.width + tile_width_ - 1) / tile_width_;
-  tile_width_ = (config.width + tiles - 1) / tiles;
+  const int tiles = (grid_width_ + tile_width_ - 1) / tile_width_;
+  tile_width_ = (grid_width_ + tiles - 1) / tiles;
 
-  const int n1 = tile_width_ + 4 * r, n2 = tile_width_ + 2 * r;
+  // The subsampled filter also needs the grid column right of the tile.
+  const int extra = s > 1 ? 1 : 0;
+  const int n1 = tile_width_ + extra + 4 * r, n2 = tile_width_ + extra + 2 * r;
   zero_costs_.assign(static_cast<std::size_t>(n1) * num, 0);
   zero_coefficients_.assign(static_cast<std::size_t>(n2) * num, 0.0f);
   for (int t = 0; t < pool_.size(); ++t) {
@@ -64,7 +72,10 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
     w->ring.assign(ring_rows_, std::vector<std::vector<float>>(
                                    C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num)));
     w->column_sums.assign(C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num));
-    w->output.assign(static_cast<std::size_t>(tile_width_) * num, 0.0f);
+    w->output.assign(static_cast<std::size_t>(tile_width_) * s * num, 0.0f);
+    if (s > 1)
+      for (auto* planes : {&w->box_previous, &w->box_current, &w->box_midpoint})
+        planes->assign(C + 1, std::vector<float>(static_cast<std::size_t>(tile_width_ + 1) * num));
     workers_.push_back(std::move(w));
   }
 }
@@ -78,29 +89,32 @@ void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guid
       costs.num_disparities() != c.num_disparities)
     throw Error("aggregation: cost volume does not match the configuration");
   if (guide.width() != c.width || guide.height() != c.height ||
-      guide.channels() != c.guide_channels || guide.radius() != c.radius)
+      guide.channels() != c.guide_channels || guide.radius() != c.radius ||
+      guide.subsample() != c.subsample)
     throw Error("aggregation: guide statistics do not match the configuration");
   const Pass pass{&costs, &guide, &sink};
   const int bands = pool_.size();
   auto band = [&](int b, int worker) {
-    const int y0 = c.height * b / bands, y1 = c.height * (b + 1) / bands;
+    const int y0 = grid_height_ * b / bands, y1 = grid_height_ * (b + 1) / bands;
     if (y1 > y0) run_band(pass, y0, y1, *workers_[worker]);
   };
   pool_.run(bands, band);
 }
 
 void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, Worker& w) {
-  for (int x0 = 0; x0 < config_.width; x0 += tile_width_)
-    run_tile(pass, y0, y1, x0, std::min(config_.width, x0 + tile_width_), w);
+  for (int x0 = 0; x0 < grid_width_; x0 += tile_width_)
+    run_tile(pass, y0, y1, x0, std::min(grid_width_, x0 + tile_width_), w);
 }
 
-// Output rows [y0, y1) of columns [x0, x1). Coefficient rows (a, b) are made for rows
-// [y0 - r, y1 + r) clamped to the image and kept in a ring of 2r + 2 rows; replicated
-// borders follow from clamping every row and column index.
+// Grid rows [y0, y1) of grid columns [x0, x1). Coefficient rows (a, b) are made for rows
+// [y0 - r, y1 + r) clamped to the grid and kept in a ring of 2r + 2 rows; replicated
+// borders follow from clamping every row and column index. Subsampled, grid row y gives
+// full-resolution rows 2y and 2y + 1; the latter needs grid row y + 1, so one more grid
+// row (and column) is filtered.
 void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
-  const int W = config_.width, H = config_.height, r = config_.radius;
+  const int s = config_.subsample, W = grid_width_, H = grid_height_, r = config_.radius;
   const int num = config_.num_disparities, C = config_.guide_channels;
-  const int tw = x1 - x0;
+  const int tw = x1 - x0 + (s > 1 ? 1 : 0);  // grid columns filtered
   const int n1 = tw + 4 * r, n2 = tw + 2 * r;
   const int c1_first = x0 - 2 * r;  // image column of sums column 0
   const int c2_first = x0 - r;      // image column of coefficient column 0
@@ -110,12 +124,12 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
   // Each cost row is computed once per tile and kept while the window needs it.
   std::fill(w.cost_ring_row.begin(), w.cost_ring_row.end(), -1);
   auto cost_row = [&](int y) {
-    const int s = y % ring_rows_;
-    std::uint16_t* out = w.cost_ring[s].data();
-    if (w.cost_ring_row[s] == y) return out;
-    w.cost_ring_row[s] = y;
+    const int at = y % ring_rows_;
+    std::uint16_t* out = w.cost_ring[at].data();
+    if (w.cost_ring_row[at] == y) return out;
+    w.cost_ring_row[at] = y;
     const int lo = std::max(0, c1_first), hi = std::min(W, x0 + tw + 2 * r);
-    pass.costs->row(y, lo, hi, out + (lo - c1_first) * slot);
+    pass.costs->row(s * y, s * lo, s, hi - lo, out + (lo - c1_first) * slot);
     for (int i = 0; i < lo - c1_first; ++i)
       std::memcpy(out + i * slot, out + (lo - c1_first) * slot, slot * sizeof(std::uint16_t));
     for (int i = hi - c1_first; i < n1; ++i)
@@ -163,10 +177,31 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
     }
   };
 
-  const int ya = std::max(0, y0 - r), yz = std::min(H - 1, y1 - 1 + r);
+  const int y_end = s > 1 ? std::min(H, y1 + 1) : y1;  // grid rows filtered
+  const int ya = std::max(0, y0 - r), yz = std::min(H - 1, y_end - 1 + r);
   const int count = n2 * num;
+  const int full_x0 = s * x0, full_n = std::min(config_.width, s * x1) - full_x0;
+  float* box_prev[4];
+  float* box_cur[4];
+  float* box_mid[4];
+  if (s > 1)
+    for (int q = 0; q <= C; ++q) {
+      box_prev[q] = w.box_previous[q].data();
+      box_cur[q] = w.box_current[q].data();
+      box_mid[q] = w.box_midpoint[q].data();
+    }
+  auto emit = [&](int y_full, const float* const* grid_sums) {
+    if (y_full >= config_.height) return;
+    const float* gains = pass.guide->gains_row(y_full) + full_x0 * C;
+    if (C == 1)
+      simd::upsample_output_neon<1>(grid_sums, full_n, num, gains, w.output.data());
+    else
+      simd::upsample_output_neon<3>(grid_sums, full_n, num, gains, w.output.data());
+    pass.sink->consume(y_full, full_x0, full_n, w.output.data());
+  };
+
   int next = ya;
-  for (int yo = y0; yo < y1; ++yo) {
+  for (int yo = y0; yo < y_end; ++yo) {
     for (const int need = std::min(yz, yo + r); next <= need; ++next) coefficient_row(next, next == ya);
     float* fresh[4];
     float* stale[4];
@@ -182,13 +217,28 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
       ring_planes(clamp_row(yo - r - 1), stale);
       for (int q = 0; q <= C; ++q) simd::fsum_update_neon(fresh[q], stale[q], count, column_sums[q]);
     }
-    const float* gains = pass.guide->gains_row(yo) + x0 * C;
-    if (C == 1)
-      simd::box_output_neon<1>(column_sums, column_sums[1], tw, r, num, gains, w.output.data());
-    else
-      simd::box_output_neon<3>(column_sums, column_sums[3], tw, r, num, gains, w.output.data());
-    pass.sink->consume(yo, x0, tw, w.output.data());
+    if (s == 1) {
+      const float* gains = pass.guide->gains_row(yo) + x0 * C;
+      if (C == 1)
+        simd::box_output_neon<1>(column_sums, column_sums[1], tw, r, num, gains, w.output.data());
+      else
+        simd::box_output_neon<3>(column_sums, column_sums[3], tw, r, num, gains, w.output.data());
+      pass.sink->consume(yo, x0, tw, w.output.data());
+      continue;
+    }
+    std::swap_ranges(box_prev, box_prev + C + 1, box_cur);
+    simd::box_sums_neon(column_sums, C + 1, tw, r, num, box_cur);
+    if (x1 == W)  // past the grid's last column the sums repeat it, as past its last row
+      for (int q = 0; q <= C; ++q)
+        std::memcpy(box_cur[q] + (tw - 1) * slot, box_cur[q] + (tw - 2) * slot, slot * sizeof(float));
+    if (yo > y0) {  // full row 2 yo - 1 lies halfway between grid rows yo - 1 and yo
+      for (int q = 0; q <= C; ++q) simd::midpoint_neon(box_prev[q], box_cur[q], tw * num, box_mid[q]);
+      emit(2 * yo - 1, box_mid);
+    }
+    if (yo < y1) emit(2 * yo, box_cur);
   }
+  // The last grid row has no successor: its odd full row repeats it.
+  if (s > 1 && y1 == H) emit(2 * H - 1, box_cur);
 }
 
 }  // namespace sh

@@ -27,12 +27,16 @@ struct AggregationConfig {
   int threads = 1;
   // Working set of one worker's ring of coefficient rows; sets the column tile width.
   std::size_t cache_budget = std::size_t{1} << 20;
+  // 2: He & Sun's fast guided filter, box sums and coefficients on every second pixel
+  // and row (radius in grid pixels), output interpolated back to full resolution.
+  int subsample = 1;
 };
 
 // Guided-filter cost aggregation (He et al. 2013) of every disparity slice at once,
 // O(1) per pixel and disparity: vertical and horizontal running box sums over column
 // tiles swept top to bottom, so memory is a few rows per tile, sized at construction.
-// Threads take bands of rows.
+// Threads take bands of rows. All of it runs on the guide's grid (the image itself unless
+// subsampled); the sink always receives full-resolution rows.
 class GuidedAggregation {
  public:
   explicit GuidedAggregation(const AggregationConfig& config);
@@ -52,10 +56,12 @@ class GuidedAggregation {
   void run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
 
   AggregationConfig config_;
-  int tile_width_;
+  int grid_width_, grid_height_;
+  int tile_width_;  // grid columns
   int ring_rows_;  // coefficient rows and cost rows kept per tile: 2r + 2
   std::vector<std::uint16_t> zero_costs_;
   std::vector<float> zero_coefficients_;
+  std::vector<float> full_gains_zero_;
   std::vector<std::unique_ptr<Worker>> workers_;
   ThreadPool pool_;
 };

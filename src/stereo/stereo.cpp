@@ -30,6 +30,7 @@ void StereoConfig::validate() const {
   if (!(eps > 0.0f) || !std::isfinite(eps)) fail("eps must be a positive number");
   if (lr_tolerance < 0) fail("lr-tolerance must be >= 0");
   if (threads < 1 || threads > 64) fail("threads must be in [1, 64]");
+  if (subsample != 1 && subsample != 2) fail("subsample must be 1 or 2, got " + std::to_string(subsample));
   if (median_radius < 0 || median_radius > 32) fail("median radius must be in [0, 32]");
   if (!(median_sigma_space > 0) || !(median_sigma_colour > 0)) fail("median sigmas must be positive");
 }
@@ -41,12 +42,16 @@ const StereoConfig& validated(const StereoConfig& c) {
   return c;
 }
 
+// The box radius on the (possibly subsampled) grid the filter runs on.
+int grid_radius(const StereoConfig& c) { return std::max(1, (c.radius + c.subsample / 2) / c.subsample); }
+
 AggregationConfig aggregation_config(const StereoConfig& c) {
   AggregationConfig a;
   a.width = c.width;
   a.height = c.height;
   a.num_disparities = c.num_disparities;
-  a.radius = c.radius;
+  a.radius = grid_radius(c);
+  a.subsample = c.subsample;
   a.guide_channels = c.guide == GuideKind::rgb ? 3 : 1;
   a.threads = c.threads;
   a.cache_budget = c.cache_budget;
@@ -96,8 +101,8 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       right_grey_(config.width, config.height, 1),
       census_(config.width, config.height, config.census, config.min_disparity,
               config.num_disparities),
-      guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, config.radius,
-             config.eps),
+      guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config),
+             config.eps, config.subsample),
       aggregation_(aggregation_config(config)),
       best_k_(config.width, config.height, 1),
       best_cost_(config.width, config.height, 1),

@@ -19,7 +19,8 @@ struct StereoConfig {
   int min_disparity = 0;
   int num_disparities = 64;  // multiple of 16, at most 256
   CensusWindow census{9, 7};
-  int radius = 9;            // guided filter box radius
+  int radius = 9;            // guided filter box radius (full-resolution pixels)
+  int subsample = 1;         // 2: fast guided filter on every second pixel and row
   float eps = 0.0003f;       // guided filter regulariser, intensity in [0, 1]
   GuideKind guide = GuideKind::rgb;
   int lr_tolerance = 1;      // left-right check, pixels
