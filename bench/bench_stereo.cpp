@@ -39,8 +39,9 @@ const Pair& pair() {
 
 int all_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
-sh::StereoConfig config(int num, int threads, sh::GuideKind guide) {
+sh::StereoConfig config(int num, int threads, sh::GuideKind guide, int subsample = 1) {
   sh::StereoConfig c;
+  c.subsample = subsample;
   c.width = pair().left.width;
   c.height = pair().left.height;
   c.min_disparity = kMinDisparity;
@@ -58,7 +59,7 @@ double frame_de(int num) { return double(pair().left.width) * pair().left.height
 
 void BM_Census(benchmark::State& state) {
   const auto& p = pair();
-  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, 64);
+  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, 64, 1);
   for (auto _ : state) census.compute(p.left_grey, p.right_grey);
   state.counters["Mpx/s"] = benchmark::Counter(2.0 * p.left.width * p.left.height / 1e6,
                                                benchmark::Counter::kIsIterationInvariantRate);
@@ -68,7 +69,7 @@ BENCHMARK(BM_Census)->Unit(benchmark::kMillisecond);
 void BM_Cost(benchmark::State& state) {
   const auto& p = pair();
   const int num = static_cast<int>(state.range(0));
-  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, num);
+  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, num, 1);
   census.compute(p.left_grey, p.right_grey);
   std::vector<uint16_t> row(static_cast<std::size_t>(p.left.width) * num);
   for (auto _ : state)
@@ -90,7 +91,7 @@ void BM_Aggregation(benchmark::State& state) {
   const int num = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
   const bool rgb = state.range(2) != 0;
   const auto c = config(num, threads, rgb ? sh::GuideKind::rgb : sh::GuideKind::grey);
-  sh::CensusCost census(c.width, c.height, c.census, c.min_disparity, num);
+  sh::CensusCost census(c.width, c.height, c.census, c.min_disparity, num, 1);
   census.compute(p.left_grey, p.right_grey);
   sh::GuideStatistics guide(c.width, c.height, rgb ? 3 : 1, c.radius, c.eps, 1);
   guide.compute(rgb ? p.left : p.left_grey);
@@ -109,6 +110,16 @@ void BM_TraditionalStereo(benchmark::State& state) {
   report(state, frame_de(num));
 }
 
+// The fast guided filter (subsample 2), grey and RGB guide.
+void BM_TraditionalStereoFast(benchmark::State& state) {
+  const auto& p = pair();
+  const int num = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const bool rgb = state.range(2) != 0;
+  sh::TraditionalStereo stereo(config(num, threads, rgb ? sh::GuideKind::rgb : sh::GuideKind::grey, 2));
+  for (auto _ : state) stereo.compute(p.left, p.right);
+  report(state, frame_de(num));
+}
+
 void stereo_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"disp", "threads", "rgb"});
   for (int rgb : {0, 1})
@@ -118,6 +129,7 @@ void stereo_args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_Aggregation)->Apply(stereo_args);
 BENCHMARK(BM_TraditionalStereo)->Apply(stereo_args);
+BENCHMARK(BM_TraditionalStereoFast)->Apply(stereo_args);
 
 #ifdef STEREOHAND_OPENCV_PEER
 cv::Mat as_mat(const sh::ImageU8& g) {

@@ -10,12 +10,13 @@
 namespace sh {
 
 CensusCost::CensusCost(int width, int height, CensusWindow window, int min_disparity,
-                       int num_disparities)
+                       int num_disparities, int row_step)
     : width_(width),
       height_(height),
       window_(window),
       min_disparity_(min_disparity),
       num_(num_disparities),
+      row_step_(row_step),
       wide_(window.bits() > 32),
       pad_x_(window.width / 2),
       pad_y_(window.height / 2),
@@ -25,6 +26,7 @@ CensusCost::CensusCost(int width, int height, CensusWindow window, int min_dispa
   if (window.width % 2 == 0 || window.height % 2 == 0 || window.width < 3 || window.height < 3)
     throw Error("census window must have odd sides of at least 3");
   if (window.bits() > 64) throw Error("census window has more than 64 neighbours");
+  if (row_step < 1) throw Error("census row step must be at least 1");
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
   const std::size_t right = static_cast<std::size_t>(right_stride_) * height;
   if (wide_) {
@@ -48,7 +50,7 @@ void CensusCost::transform(const ImageU8& grey, bool reversed) {
     std::memcpy(dst + pad_x_, src, width_);
     std::memset(dst + pad_x_ + width_, src[width_ - 1], pw - pad_x_ - width_);
   }
-  for (int y = 0; y < height_; ++y) {
+  for (int y = 0; y < height_; y += row_step_) {
     const uint8_t* src = padded_.row(y + pad_y_) + pad_x_;
     const std::size_t left_at = static_cast<std::size_t>(y) * width_;
     const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_;

@@ -15,9 +15,12 @@ struct CensusWindow {
 
 // Census transform of a rectified grey pair and its Hamming matching cost
 // (Zabih & Woodfill 1994). Words are 32 bits for windows of up to 32 neighbours, else 64.
+// Only every row_step-th row is transformed, and row() serves only those rows: the
+// subsampled guided filter asks for no others.
 class CensusCost final : public CostSource {
  public:
-  CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities);
+  CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities,
+             int row_step);
 
   void compute(const ImageU8& left_grey, const ImageU8& right_grey);
 
@@ -35,7 +38,7 @@ class CensusCost final : public CostSource {
 
   int width_, height_;
   CensusWindow window_;
-  int min_disparity_, num_;
+  int min_disparity_, num_, row_step_;
   bool wide_;
   int pad_x_, pad_y_;
   ImageU8 padded_;

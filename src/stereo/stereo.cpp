@@ -100,7 +100,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
       census_(config.width, config.height, config.census, config.min_disparity,
-              config.num_disparities),
+              config.num_disparities, config.subsample),
       guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config),
              config.eps, config.subsample),
       aggregation_(aggregation_config(config)),
