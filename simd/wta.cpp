@@ -1,6 +1,7 @@
 #include "wta.hpp"
 
 #include <cstddef>
+#include <cstdlib>
 #include <limits>
 
 #include "neon.hpp"
@@ -30,67 +31,41 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
   }
 }
 
-namespace {
-
-inline float lane_min(float32x4_t v) {
-  float l[4];
-  vst1q_f32(l, v);
-  const float a = l[0] < l[1] ? l[0] : l[1];
-  const float b = l[2] < l[3] ? l[2] : l[3];
-  return a < b ? a : b;
-}
-
-inline bool any_lane(uint32x4_t v) {
-#if defined(__aarch64__) || !(defined(__ARM_NEON) || defined(__ARM_NEON__))
-  return vmaxvq_u32(v) != 0;
-#else
-  const uint32x2_t m = vpmax_u32(vget_low_u32(v), vget_high_u32(v));
-  return vget_lane_u32(vpmax_u32(m, m), 0) != 0;
-#endif
-}
-
-// Minimum of c[begin, end): scalar up to a multiple of 4, then vectors, then scalar.
-inline float range_min(const float* c, int begin, int end) {
-  float m = kInf;
-  int k = begin;
-  for (; k < end && (k & 3); ++k) m = c[k] < m ? c[k] : m;
-  if (k + 4 <= end) {
-    float32x4_t v = vld1q_f32(c + k);
-    for (k += 4; k + 4 <= end; k += 4) v = vminq_f32(v, vld1q_f32(c + k));
-    const float lm = lane_min(v);
-    m = lm < m ? lm : m;
-  }
-  for (; k < end; ++k) m = c[k] < m ? c[k] : m;
-  return m;
-}
-
-// First index holding m, four slots at a time.
-inline int first_index_of(const float* c, int num, float m) {
-  const float32x4_t mv = vdupq_n_f32(m);
-  int k = 0;
-  while (k + 4 < num && !any_lane(vceqq_f32(vld1q_f32(c + k), mv))) k += 4;
-  while (k < num - 1 && c[k] != m) ++k;
-  return k;
-}
-
-}  // namespace
-
-// Minimum by a min tree, its first index by a vector search, then the second best as the
-// minimum on either side of the winner's flanks.
+// One pass, per lane (k mod 4): the best value and its first index, and the second best
+// value. The winner's flanks k1 - 1, k1, k1 + 1 fall in three different lanes, so a lane
+// whose best is a flank offers its second best to M2, any other lane its best.
 void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
+  const int32_t lane_k[4] = {0, 1, 2, 3};
+  const int32x4_t k0 = vld1q_s32(lane_k), step = vdupq_n_s32(4);
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-    float32x4_t m0 = vld1q_f32(c), m1 = vld1q_f32(c + 4);
-    for (int k = 8; k < num; k += 8) {
-      m0 = vminq_f32(m0, vld1q_f32(c + k));
-      m1 = vminq_f32(m1, vld1q_f32(c + k + 4));
+    float32x4_t b1 = vld1q_f32(c), b2 = vdupq_n_f32(kInf);
+    int32x4_t i1 = k0, kv = k0;
+    for (int k = 4; k < num; k += 4) {
+      kv = vaddq_s32(kv, step);
+      const float32x4_t v = vld1q_f32(c + k);
+      const uint32x4_t lower = vcltq_f32(v, b1);
+      b2 = vbslq_f32(lower, b1, vminq_f32(b2, v));
+      b1 = vbslq_f32(lower, v, b1);
+      i1 = vbslq_s32(lower, kv, i1);
     }
-    const float m = lane_min(vminq_f32(m0, m1));
-    const int kb = first_index_of(c, num, m);
-    const float below = range_min(c, 0, kb - 1), above = range_min(c, kb + 2, num);
+    float v1[4], v2[4];
+    int32_t k1[4];
+    vst1q_f32(v1, b1);
+    vst1q_f32(v2, b2);
+    vst1q_s32(k1, i1);
+    int lane = 0;
+    for (int l = 1; l < 4; ++l)
+      if (v1[l] < v1[lane] || (v1[l] == v1[lane] && k1[l] < k1[lane])) lane = l;
+    const int kb = k1[lane];
+    float m2 = kInf;
+    for (int l = 0; l < 4; ++l) {
+      const float offer = std::abs(k1[l] - kb) <= 1 ? v2[l] : v1[l];
+      m2 = offer < m2 ? offer : m2;
+    }
     best_k[i] = static_cast<int16_t>(kb);
-    best[i] = m;
-    second[i] = below < above ? below : above;
+    best[i] = v1[lane];
+    second[i] = m2;
   }
 }
 
