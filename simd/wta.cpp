@@ -31,35 +31,44 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
   }
 }
 
-// One pass, per lane (k mod 4): the best value and its first index, and the second best
-// value. The winner's flanks k1 - 1, k1, k1 + 1 fall in three different lanes, so a lane
-// whose best is a flank offers its second best to M2, any other lane its best.
+// One pass keeping, per lane (k mod 8: two vectors, two short dependency chains), the best
+// value and its first index, and the second best value. The winner's flanks k1 - 1, k1,
+// k1 + 1 fall in three different lanes, so a lane whose best is a flank offers its second
+// best to M2, any other lane its best.
 void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
-  const int32_t lane_k[4] = {0, 1, 2, 3};
-  const int32x4_t k0 = vld1q_s32(lane_k), step = vdupq_n_s32(4);
+  const int32_t lane_k[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  const int32x4_t step = vdupq_n_s32(8);
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-    float32x4_t b1 = vld1q_f32(c), b2 = vdupq_n_f32(kInf);
-    int32x4_t i1 = k0, kv = k0;
-    for (int k = 4; k < num; k += 4) {
-      kv = vaddq_s32(kv, step);
-      const float32x4_t v = vld1q_f32(c + k);
-      const uint32x4_t lower = vcltq_f32(v, b1);
-      b2 = vbslq_f32(lower, b1, vminq_f32(b2, v));
-      b1 = vbslq_f32(lower, v, b1);
-      i1 = vbslq_s32(lower, kv, i1);
+    float32x4_t b1[2], b2[2];
+    int32x4_t i1[2], kv[2];
+    for (int h = 0; h < 2; ++h) {
+      b1[h] = vld1q_f32(c + 4 * h);
+      b2[h] = vdupq_n_f32(kInf);
+      i1[h] = kv[h] = vld1q_s32(lane_k + 4 * h);
     }
-    float v1[4], v2[4];
-    int32_t k1[4];
-    vst1q_f32(v1, b1);
-    vst1q_f32(v2, b2);
-    vst1q_s32(k1, i1);
+    for (int k = 8; k < num; k += 8)
+      for (int h = 0; h < 2; ++h) {
+        kv[h] = vaddq_s32(kv[h], step);
+        const float32x4_t v = vld1q_f32(c + k + 4 * h);
+        const uint32x4_t lower = vcltq_f32(v, b1[h]);
+        b2[h] = vminq_f32(b2[h], vmaxq_f32(b1[h], v));  // the old best when v beats it
+        b1[h] = vminq_f32(b1[h], v);
+        i1[h] = vbslq_s32(lower, kv[h], i1[h]);
+      }
+    float v1[8], v2[8];
+    int32_t k1[8];
+    for (int h = 0; h < 2; ++h) {
+      vst1q_f32(v1 + 4 * h, b1[h]);
+      vst1q_f32(v2 + 4 * h, b2[h]);
+      vst1q_s32(k1 + 4 * h, i1[h]);
+    }
     int lane = 0;
-    for (int l = 1; l < 4; ++l)
+    for (int l = 1; l < 8; ++l)
       if (v1[l] < v1[lane] || (v1[l] == v1[lane] && k1[l] < k1[lane])) lane = l;
     const int kb = k1[lane];
     float m2 = kInf;
-    for (int l = 0; l < 4; ++l) {
+    for (int l = 0; l < 8; ++l) {
       const float offer = std::abs(k1[l] - kb) <= 1 ? v2[l] : v1[l];
       m2 = offer < m2 ? offer : m2;
     }
