@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 #include "neon.hpp"
@@ -78,36 +79,34 @@ void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, 
   }
 }
 
-void wta_right_update_scalar(const float* q, int n, int num, float* best, int32_t* best_k) {
-  for (int phase = 0; phase < kPhases; ++phase)
-    for (int i = phase; i < n; i += kPhases) {
-      const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-      float* b = best - i;
-      int32_t* bk = best_k - i;
-      for (int k = 0; k < num; ++k)
-        if (c[k] < b[k]) {
-          b[k] = c[k];
-          bk[k] = k;
-        }
+void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys) {
+  for (int i = 0; i < n; ++i) {
+    const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
+    uint32_t* key = keys - i;
+    for (int k = 0; k < num; ++k) {
+      const float v = c[k] > 0.0f ? c[k] : 0.0f;
+      uint32_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      const uint32_t candidate = (bits & ~0xffu) | static_cast<uint32_t>(k);
+      key[k] = candidate < key[k] ? candidate : key[k];
     }
+  }
 }
 
-void wta_right_update_neon(const float* q, int n, int num, float* best, int32_t* best_k) {
-  const int32_t lane_k[4] = {0, 1, 2, 3};
-  const int32x4_t k0 = vld1q_s32(lane_k);
+void wta_right_update_neon(const float* q, int n, int num, uint32_t* keys) {
+  const uint32_t lane_k[4] = {0, 1, 2, 3};
+  const uint32x4_t k0 = vld1q_u32(lane_k), step = vdupq_n_u32(4), high = vdupq_n_u32(~0xffu);
+  const float32x4_t zero = vdupq_n_f32(0.0f);
   for (int phase = 0; phase < kPhases; ++phase)
     for (int i = phase; i < n; i += kPhases) {
       const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-      float* b = best - i;
-      int32_t* bk = best_k - i;
-      int32x4_t kv = k0;
+      uint32_t* key = keys - i;
+      uint32x4_t kv = k0;
       for (int k = 0; k < num; k += 4) {
-        const float32x4_t v = vld1q_f32(c + k);
-        const float32x4_t old = vld1q_f32(b + k);
-        const uint32x4_t lower = vcltq_f32(v, old);
-        vst1q_f32(b + k, vbslq_f32(lower, v, old));
-        vst1q_s32(bk + k, vbslq_s32(lower, kv, vld1q_s32(bk + k)));
-        kv = vaddq_s32(kv, vdupq_n_s32(4));
+        const uint32x4_t bits = vreinterpretq_u32_f32(vmaxq_f32(vld1q_f32(c + k), zero));
+        const uint32x4_t candidate = vorrq_u32(vandq_u32(bits, high), kv);
+        vst1q_u32(key + k, vminq_u32(vld1q_u32(key + k), candidate));
+        kv = vaddq_u32(kv, step);
       }
     }
 }

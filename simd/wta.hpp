@@ -11,9 +11,13 @@ void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, 
 void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second);
 
 // Right-view winner-take-all from the left volume: the left column i and slot k meet the
-// right pixel whose slot in `best`/`best_k` is base - i + k, where base is that slot for
-// i = 0, k = 0. Keeps the first minimum in the fixed visiting order of the kernels.
-void wta_right_update_neon(const float* q, int n, int num, float* best, int32_t* best_k);
-void wta_right_update_scalar(const float* q, int n, int num, float* best, int32_t* best_k);
+// right pixel whose key sits at keys[-i + k] (keys points at the slot of i = 0, k = 0).
+// A key is the cost's float bits (negative costs count as 0) with the low 8 bits replaced
+// by k, so one unsigned minimum keeps the best cost and its slot; costs closer than
+// 2^-15 relative tie and the smaller k wins. num <= 256, a multiple of 4; start keys at
+// kNoRightMatch.
+constexpr uint32_t kNoRightMatch = 0xffffffffu;
+void wta_right_update_neon(const float* q, int n, int num, uint32_t* keys);
+void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys);
 
 }  // namespace sh::simd

@@ -259,15 +259,30 @@ TEST(WtaKernels, LeftNeonMatchesScalar) {
 
 TEST(WtaKernels, RightNeonMatchesScalar) {
   const int n = 41, num = 48;
-  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, 0, 30);
+  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, -5, 30);
   std::vector<float> costs(q.begin(), q.end());
   const int span = n + num;
-  std::vector<float> b1(span, 1e30f), b2 = b1;
-  std::vector<int32_t> k1(span, -1), k2 = k1;
-  sh::simd::wta_right_update_neon(costs.data(), n, num, b1.data() + n - 1, k1.data() + n - 1);
-  sh::simd::wta_right_update_scalar(costs.data(), n, num, b2.data() + n - 1, k2.data() + n - 1);
-  EXPECT_EQ(b1, b2);
+  std::vector<uint32_t> k1(span, sh::simd::kNoRightMatch), k2 = k1;
+  sh::simd::wta_right_update_neon(costs.data(), n, num, k1.data() + n - 1);
+  sh::simd::wta_right_update_scalar(costs.data(), n, num, k2.data() + n - 1);
   EXPECT_EQ(k1, k2);
+  // Each key holds the minimum over its diagonal, with the smallest slot among ties.
+  for (int s = 0; s < span - 1; ++s) {
+    float best = 1e30f;
+    int best_k = -1;
+    for (int i = 0; i < n; ++i) {
+      const int k = s - (n - 1) + i;
+      if (k < 0 || k >= num) continue;
+      const float v = std::max(0.0f, costs[i * num + k]);
+      if (v < best || (v == best && k < best_k)) {
+        best = v;
+        best_k = k;
+      }
+    }
+    if (best_k >= 0) {
+      EXPECT_EQ(static_cast<int>(k1[s] & 0xffu), best_k) << s;
+    }
+  }
 }
 
 }  // namespace

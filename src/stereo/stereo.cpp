@@ -88,7 +88,7 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
     }
     // Right pixel x - dmin - k sits at slot W - 1 - (x - dmin - k) of its row.
     const int base = W - 1 - x0 + dmin;
-    simd::wta_right_update_neon(q, n, num, s_.right_best_.row(y) + base, s_.right_k_.row(y) + base);
+    simd::wta_right_update_neon(q, n, num, s_.right_keys_.row(y) + base);
   }
 
  private:
@@ -107,8 +107,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       best_k_(config.width, config.height, 1),
       best_cost_(config.width, config.height, 1),
       second_cost_(config.width, config.height, 1),
-      right_best_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
-      right_k_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
+      right_keys_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
       filled_(config.width, config.height, 1),
       sink_(std::make_unique<WinnerSink>(*this)) {
   const int w = config.width, h = config.height;
@@ -150,9 +149,7 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   to_grey(right, right_grey_);
   census_.compute(left_grey_, right_grey_);
   guide_.compute(c.guide == GuideKind::rgb ? left : left_grey_);
-  std::fill(right_best_.pixels.begin(), right_best_.pixels.end(),
-            std::numeric_limits<float>::infinity());
-  std::fill(right_k_.pixels.begin(), right_k_.pixels.end(), 0);
+  std::fill(right_keys_.pixels.begin(), right_keys_.pixels.end(), simd::kNoRightMatch);
   aggregation_.run(census_, guide_, *sink_);
   check_consistency();
   if (c.fill_holes) {
@@ -169,12 +166,11 @@ void TraditionalStereo::check_consistency() {
   const int W = c.width, dmin = c.min_disparity;
   for (int y = 0; y < c.height; ++y) {
     const int16_t* bk = best_k_.row(y);
-    const int32_t* rk = right_k_.row(y);
-    const float* rb = right_best_.row(y);
+    const uint32_t* keys = right_keys_.row(y);
     float* right = result_.right_disparity.row(y);
     for (int xr = 0; xr < W; ++xr) {
-      const int s = W - 1 - xr;
-      right[xr] = std::isfinite(rb[s]) ? static_cast<float>(dmin + rk[s]) : kInvalid;
+      const uint32_t key = keys[W - 1 - xr];
+      right[xr] = key != simd::kNoRightMatch ? static_cast<float>(dmin + static_cast<int>(key & 0xffu)) : kInvalid;
     }
     uint8_t* occ = result_.occluded.row(y);
     uint8_t* uns = result_.unstable.row(y);

@@ -81,8 +81,7 @@ class TraditionalStereo {
   StereoResult result_;
   Image<std::int16_t> best_k_;
   ImageF32 best_cost_, second_cost_;
-  ImageF32 right_best_;
-  Image<std::int32_t> right_k_;
+  Image<std::uint32_t> right_keys_;  // see simd::wta_right_update_neon
   ImageF32 filled_;
   std::vector<float> median_bins_, space_weight_, colour_weight_;
   std::unique_ptr<WinnerSink> sink_;
