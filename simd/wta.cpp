@@ -1,7 +1,6 @@
 #include "wta.hpp"
 
 #include <cstddef>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -33,48 +32,46 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
 }
 
 // One pass keeping, per lane (k mod 8: two vectors, two short dependency chains), the best
-// value and its first index, and the second best value. The winner's flanks k1 - 1, k1,
-// k1 + 1 fall in three different lanes, so a lane whose best is a flank offers its second
-// best to M2, any other lane its best.
+// and the second best value; no indices in the loop. The first index of the minimum is then
+// searched in the lanes that hold it. The winner's flanks k1 - 1, k1, k1 + 1 fall in three
+// different lanes: a flank lane whose best sits on the flank offers its second best to M2,
+// every other lane its best.
 void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
-  const int32_t lane_k[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-  const int32x4_t step = vdupq_n_s32(8);
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
     float32x4_t b1[2], b2[2];
-    int32x4_t i1[2], kv[2];
     for (int h = 0; h < 2; ++h) {
       b1[h] = vld1q_f32(c + 4 * h);
       b2[h] = vdupq_n_f32(kInf);
-      i1[h] = kv[h] = vld1q_s32(lane_k + 4 * h);
     }
     for (int k = 8; k < num; k += 8)
       for (int h = 0; h < 2; ++h) {
-        kv[h] = vaddq_s32(kv[h], step);
         const float32x4_t v = vld1q_f32(c + k + 4 * h);
-        const uint32x4_t lower = vcltq_f32(v, b1[h]);
         b2[h] = vminq_f32(b2[h], vmaxq_f32(b1[h], v));  // the old best when v beats it
         b1[h] = vminq_f32(b1[h], v);
-        i1[h] = vbslq_s32(lower, kv[h], i1[h]);
       }
     float v1[8], v2[8];
-    int32_t k1[8];
     for (int h = 0; h < 2; ++h) {
       vst1q_f32(v1 + 4 * h, b1[h]);
       vst1q_f32(v2 + 4 * h, b2[h]);
-      vst1q_s32(k1 + 4 * h, i1[h]);
     }
-    int lane = 0;
-    for (int l = 1; l < 8; ++l)
-      if (v1[l] < v1[lane] || (v1[l] == v1[lane] && k1[l] < k1[lane])) lane = l;
-    const int kb = k1[lane];
-    float m2 = kInf;
+    float m1 = v1[0];
+    for (int l = 1; l < 8; ++l) m1 = v1[l] < m1 ? v1[l] : m1;
+    int kb = num;
     for (int l = 0; l < 8; ++l) {
-      const float offer = std::abs(k1[l] - kb) <= 1 ? v2[l] : v1[l];
-      m2 = offer < m2 ? offer : m2;
+      if (v1[l] != m1) continue;
+      int k = l;
+      while (c[k] != m1) k += 8;
+      kb = k < kb ? k : kb;
     }
+    float offer[8];
+    for (int l = 0; l < 8; ++l) offer[l] = v1[l];
+    for (int f = kb - 1; f <= kb + 1; ++f)
+      if (f >= 0 && f < num && c[f] == v1[f & 7]) offer[f & 7] = v2[f & 7];
+    float m2 = offer[0];
+    for (int l = 1; l < 8; ++l) m2 = offer[l] < m2 ? offer[l] : m2;
     best_k[i] = static_cast<int16_t>(kb);
-    best[i] = v1[lane];
+    best[i] = m1;
     second[i] = m2;
   }
 }
