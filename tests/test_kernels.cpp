@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "simd/census.hpp"
+#include "simd/colour.hpp"
 #include "simd/guided_kernels.hpp"
 #include "simd/hamming_cost.hpp"
 #include "simd/wta.hpp"
@@ -31,6 +32,20 @@ std::vector<float> random_floats(std::size_t n, float lo, float hi) {
   std::vector<float> v(n);
   for (auto& x : v) x = d(rng);
   return v;
+}
+
+TEST(ColourKernel, GreyNeonMatchesScalar) {
+  const int n = 16 * 5 + 7;
+  const auto rgb = random_vector<uint8_t>(3 * n, 0, 255);
+  std::vector<uint8_t> a(n), b(n);
+  sh::simd::rgb_to_grey_neon(rgb.data(), n, a.data());
+  sh::simd::rgb_to_grey_scalar(rgb.data(), n, b.data());
+  EXPECT_EQ(a, b);
+  const uint8_t white[3] = {255, 255, 255}, grey[3] = {77, 77, 77};
+  sh::simd::rgb_to_grey_neon(white, 1, a.data());
+  sh::simd::rgb_to_grey_neon(grey, 1, a.data() + 1);
+  EXPECT_EQ(a[0], 255);
+  EXPECT_EQ(a[1], 77);
 }
 
 struct CensusCase {
