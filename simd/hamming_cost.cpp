@@ -28,6 +28,8 @@ void cost_row_scalar(const Word* left, const Word* right_rev, int width, int x0,
     const Word l = left[x];
     const Word* r = right_rev + (width - 1 - x + dmin);
     uint16_t* c = out + static_cast<std::ptrdiff_t>(i) * num;
+    // Unrolled: on x86 this twin is the production kernel (see hamming_cost.hpp).
+#pragma GCC unroll 8
     for (int k = 0; k < num; ++k) c[k] = static_cast<uint16_t>(__builtin_popcountll(l ^ r[k]));
     if (has_invalid(width, x, dmin, num)) mark_invalid(width, x, dmin, num, invalid_cost, c);
   }
