@@ -19,15 +19,21 @@ struct SceneBar {
   const char* name;
   int num_disparities;
   double max_nonocc;  // percent
+  int subsample;      // 2: the default fast guided filter; 1: the exact one
 };
 
 class Middlebury : public ::testing::TestWithParam<SceneBar> {};
 
 TEST_P(Middlebury, NonoccludedBadPixelsUnderTheBar) {
-  const auto [name, num, bar] = GetParam();
+  const auto [name, num, bar, subsample] = GetParam();
   const sh::MiddleburyScene scene = sh::load_middlebury(kData + "/middlebury/" + name);
   sh::StereoConfig c;  // the defaults, plus the median refinement eval-stereo uses
   c.median_radius = 5;
+  if (subsample == 1) {  // the exact filter's own tuning
+    c.subsample = 1;
+    c.radius = 9;
+    c.eps = 0.0003f;
+  }
   c.width = scene.left.width;
   c.height = scene.left.height;
   c.num_disparities = num;
@@ -40,9 +46,12 @@ TEST_P(Middlebury, NonoccludedBadPixelsUnderTheBar) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
-                         ::testing::Values(SceneBar{"tsukuba", 16, 5.0}, SceneBar{"venus", 32, 1.5},
-                                           SceneBar{"teddy", 64, 9.0}),
-                         [](const auto& p) { return std::string(p.param.name); });
+                         ::testing::Values(SceneBar{"tsukuba", 16, 5.0, 2}, SceneBar{"venus", 32, 1.5, 2},
+                                           SceneBar{"teddy", 64, 9.0, 2}, SceneBar{"tsukuba", 16, 5.0, 1},
+                                           SceneBar{"venus", 32, 1.5, 1}, SceneBar{"teddy", 64, 9.0, 1}),
+                         [](const auto& p) {
+                           return std::string(p.param.name) + (p.param.subsample == 1 ? "_exact" : "_fast");
+                         });
 
 TEST(Middlebury, ScorerCountsBadPixelsPerMask) {
   sh::MiddleburyScene s;

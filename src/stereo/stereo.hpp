@@ -19,9 +19,9 @@ struct StereoConfig {
   int min_disparity = 0;
   int num_disparities = 64;  // multiple of 16, at most 256
   CensusWindow census{9, 7};
-  int radius = 9;            // guided filter box radius (full-resolution pixels)
-  int subsample = 1;         // 2: fast guided filter on every second pixel and row
-  float eps = 0.0003f;       // guided filter regulariser, intensity in [0, 1]
+  int radius = 11;           // guided filter box radius (full-resolution pixels)
+  int subsample = 2;         // 2: fast guided filter on every second pixel and row; 1: exact
+  float eps = 0.001f;        // guided filter regulariser, intensity in [0, 1]
   GuideKind guide = GuideKind::rgb;
   int lr_tolerance = 1;      // left-right check, pixels
   float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
