@@ -88,19 +88,21 @@ TEST(Allocations, CounterSeesAnAllocation) {
 
 void expect_no_frame_allocation(int threads) {
   const auto scene = sh::make_layered_scene(160, 120, 2);
-  for (auto guide : {sh::GuideKind::grey, sh::GuideKind::rgb}) {
+  for (auto guide : {sh::GuideKind::grey, sh::GuideKind::rgb})
+    for (int subsample : {1, 2}) {
       sh::StereoConfig c;
       c.width = 160;
       c.height = 120;
       c.num_disparities = scene.num_disparities;
       c.guide = guide;
+      c.subsample = subsample;
       c.threads = threads;
       c.cache_budget = 60000;  // several tiles
       sh::TraditionalStereo stereo(c);
       stereo.compute(scene.left, scene.right);
       EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0)
-          << "threads " << threads;
-  }
+          << "threads " << threads << " subsample " << subsample;
+    }
 }
 
 TEST(Allocations, StereoFrameDoesNotAllocate) { expect_no_frame_allocation(1); }
