@@ -39,9 +39,8 @@ const Pair& pair() {
 
 int all_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
-sh::StereoConfig config(int num, int threads, sh::GuideKind guide, int subsample = 1) {
+sh::StereoConfig config(int num, int threads, sh::GuideKind guide) {
   sh::StereoConfig c;
-  c.subsample = subsample;
   c.width = pair().left.width;
   c.height = pair().left.height;
   c.min_disparity = kMinDisparity;
@@ -101,6 +100,7 @@ void BM_Aggregation(benchmark::State& state) {
   report(state, frame_de(num));
 }
 
+// The default pipeline: the fast guided filter (subsample 2).
 void BM_TraditionalStereo(benchmark::State& state) {
   const auto& p = pair();
   const int num = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
@@ -110,12 +110,15 @@ void BM_TraditionalStereo(benchmark::State& state) {
   report(state, frame_de(num));
 }
 
-// The fast guided filter (subsample 2), grey and RGB guide.
-void BM_TraditionalStereoFast(benchmark::State& state) {
+// The exact guided filter (subsample 1) with its own tuning (radius 9, eps 0.0003).
+void BM_TraditionalStereoExact(benchmark::State& state) {
   const auto& p = pair();
   const int num = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
-  const bool rgb = state.range(2) != 0;
-  sh::TraditionalStereo stereo(config(num, threads, rgb ? sh::GuideKind::rgb : sh::GuideKind::grey, 2));
+  auto c = config(num, threads, state.range(2) != 0 ? sh::GuideKind::rgb : sh::GuideKind::grey);
+  c.subsample = 1;
+  c.radius = 9;
+  c.eps = 0.0003f;
+  sh::TraditionalStereo stereo(c);
   for (auto _ : state) stereo.compute(p.left, p.right);
   report(state, frame_de(num));
 }
@@ -129,7 +132,7 @@ void stereo_args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_Aggregation)->Apply(stereo_args);
 BENCHMARK(BM_TraditionalStereo)->Apply(stereo_args);
-BENCHMARK(BM_TraditionalStereoFast)->Apply(stereo_args);
+BENCHMARK(BM_TraditionalStereoExact)->Apply(stereo_args);
 
 #ifdef STEREOHAND_OPENCV_PEER
 cv::Mat as_mat(const sh::ImageU8& g) {
@@ -176,12 +179,14 @@ int main(int argc, char** argv) {
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const auto& s = reporter.seconds;
-  const auto ours = s.find("BM_TraditionalStereo/disp:64/threads:1/rgb:0/real_time");
-  for (const char* peer : {"BM_OpenCV_SGBM_3WAY/real_time", "BM_OpenCV_StereoBM/real_time"}) {
-    const auto it = s.find(peer);
-    if (ours != s.end() && it != s.end())
-      std::printf("ours (grey guide, 64 disparities, 1 thread) vs %s: %.2fx the speed\n", peer,
-                  it->second / ours->second);
+  for (const char* ours_name : {"BM_TraditionalStereo", "BM_TraditionalStereoExact"}) {
+    const auto ours = s.find(std::string(ours_name) + "/disp:64/threads:1/rgb:0/real_time");
+    for (const char* peer : {"BM_OpenCV_SGBM_3WAY/real_time", "BM_OpenCV_StereoBM/real_time"}) {
+      const auto it = s.find(peer);
+      if (ours != s.end() && it != s.end())
+        std::printf("%s (grey guide, 64 disparities, 1 thread) vs %s: %.2fx the speed\n", ours_name,
+                    peer, it->second / ours->second);
+    }
   }
   benchmark::Shutdown();
   return 0;
