@@ -27,7 +27,7 @@ ImageU16 disparity_x16(const ImageF32& disparity) {
   ImageU16 out(disparity.width, disparity.height, 1);
   for (std::size_t i = 0; i < disparity.pixels.size(); ++i) {
     const float d = disparity.pixels[i];
-    out.pixels[i] = d < 0 ? 0 : static_cast<std::uint16_t>(std::min(65535.0f, std::lround(d * 16.0f) * 1.0f));
+    out.pixels[i] = d < 0 ? 0 : static_cast<std::uint16_t>(std::min(65535L, std::lround(d * 16.0f)));
   }
   return out;
 }

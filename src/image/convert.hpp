@@ -7,12 +7,7 @@
 
 namespace sh {
 
-// ITU-R BT.601 luma in 8-bit fixed point; the weights sum to 256, so grey stays grey.
-inline std::uint8_t luma(const std::uint8_t* rgb) {
-  return static_cast<std::uint8_t>((77 * rgb[0] + 150 * rgb[1] + 29 * rgb[2] + 128) >> 8);
-}
-
-// dst must already have src's size; src is RGB or grey (copied).
+// BT.601 luma (simd/colour.hpp); dst must already have src's size; a grey src is copied.
 inline void to_grey(const ImageU8& src, ImageU8& dst) {
   const std::size_t n = dst.pixels.size();
   if (src.channels == 1) {

@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "core/error.hpp"
-#include "image/convert.hpp"
+#include "simd/colour.hpp"
 
 namespace sh {
 namespace {
@@ -158,8 +158,10 @@ ImageU8 read_png_grey(const std::string& path) {
   if (d.bit_depth == 16) throw Error("'" + path + "' is a 16-bit PNG; expected 8-bit");
   ImageU8 out(d.width, d.height, 1);
   const std::size_t n = static_cast<std::size_t>(d.width) * d.height;
-  for (std::size_t i = 0; i < n; ++i)
-    out.pixels[i] = d.channels == 3 ? luma(d.data + i * 3) : d.data[i];
+  if (d.channels == 3)
+    simd::rgb_to_grey_neon(d.data, static_cast<int>(n), out.pixels.data());
+  else
+    std::memcpy(out.pixels.data(), d.data, n);
   return out;
 }
 

@@ -9,7 +9,6 @@
 namespace sh {
 
 struct GuidedAggregation::Worker {
-  int n1, n2;  // columns of the vertical sums / of the coefficients for the widest tile
   std::vector<std::vector<std::uint16_t>> cost_ring;  // ring row -> [n1][num]
   std::vector<int> cost_ring_row;                      // image row held, -1 for none
   std::vector<std::vector<std::uint32_t>> sums;             // C + 1 planes [n1][num]
@@ -64,8 +63,6 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
   zero_coefficients_.assign(static_cast<std::size_t>(n2) * num, 0.0f);
   for (int t = 0; t < pool_.size(); ++t) {
     auto w = std::make_unique<Worker>();
-    w->n1 = n1;
-    w->n2 = n2;
     w->cost_ring.assign(ring_rows_, std::vector<std::uint16_t>(static_cast<std::size_t>(n1) * num));
     w->cost_ring_row.assign(ring_rows_, -1);
     w->sums.assign(C + 1, std::vector<std::uint32_t>(static_cast<std::size_t>(n1) * num));

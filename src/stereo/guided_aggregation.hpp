@@ -61,7 +61,6 @@ class GuidedAggregation {
   int ring_rows_;  // coefficient rows and cost rows kept per tile: 2r + 2
   std::vector<std::uint16_t> zero_costs_;
   std::vector<float> zero_coefficients_;
-  std::vector<float> full_gains_zero_;
   std::vector<std::unique_ptr<Worker>> workers_;
   ThreadPool pool_;
 };
