@@ -131,14 +131,14 @@ INSTANTIATE_TEST_SUITE_P(Ranges, HammingKernel,
                          });
 
 TEST(HammingKernel, SteppedColumnsAreTheDenseOnes) {
-  const int width = 90, num = 32, front = 0;
-  std::vector<uint64_t> left(width), right(width + num);
+  const int width = 90, num = 32, front = 0, dmin = 3;
+  std::vector<uint64_t> left(width), right(width + dmin + num);
   std::uniform_int_distribution<uint64_t> bits;
   for (auto& w : left) w = bits(rng) >> 2;
   for (auto& w : right) w = bits(rng) >> 2;
   std::vector<uint16_t> dense(static_cast<std::size_t>(width) * num), stepped(static_cast<std::size_t>(30) * num);
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 0, 1, width, 3, num, 31, dense.data());
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 1, 3, 30, 3, num, 31, stepped.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 0, 1, width, dmin, num, 31, dense.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 1, 3, 30, dmin, num, 31, stepped.data());
   for (int i = 0; i < 30; ++i)
     for (int k = 0; k < num; ++k) ASSERT_EQ(stepped[i * num + k], dense[(1 + 3 * i) * num + k]);
 }

@@ -19,8 +19,10 @@ GuideStatistics::GuideStatistics(int width, int height, int channels, int radius
       grid_height_((height + subsample - 1) / subsample),
       eps_(static_cast<double>(eps) * 255.0 * 255.0),
       grid_(subsample > 1 ? grid_width_ : 0, subsample > 1 ? grid_height_ : 0, channels),
-      padded_(grid_width_ + 4 * radius, grid_height_, channels),
-      constants_(grid_width_ + 2 * radius, grid_height_, simd::guide_constant_stride(channels)),
+      // One more column on the right: the subsampled filter also reads the column after
+      // the grid's last (see GuidedAggregation::run_tile).
+      padded_(grid_width_ + 4 * radius + 1, grid_height_, channels),
+      constants_(grid_width_ + 2 * radius + 1, grid_height_, simd::guide_constant_stride(channels)),
       gains_(width, height, channels) {
   if (channels != 1 && channels != 3) throw Error("guide must have 1 or 3 channels");
   if (subsample != 1 && subsample != 2) throw Error("guide subsample must be 1 or 2");
@@ -78,7 +80,7 @@ void GuideStatistics::compute(const ImageU8& guide) {
   for (int y = 0; y < h; ++y) {
     const uint8_t* src = grid->row(y);
     uint8_t* dst = padded_.row(y);
-    for (int x = -2 * r; x < w + 2 * r; ++x)
+    for (int x = -2 * r; x < w + 2 * r + 1; ++x)
       std::memcpy(dst + (x + 2 * r) * C, src + std::clamp(x, 0, w - 1) * C, C);
   }
 
@@ -101,7 +103,7 @@ void GuideStatistics::compute(const ImageU8& guide) {
   const int stride = simd::guide_constant_stride(C);
   for (int y = 0; y < h; ++y) {
     float* row = constants_.row(y);
-    for (int x = -r; x < w + r; ++x) {
+    for (int x = -r; x < w + r + 1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + std::clamp(x, 0, w - 1);
       float* k = row + (x + r) * stride;
       if (C == 1) {

@@ -25,9 +25,9 @@ class GuideStatistics {
   int grid_height() const { return grid_height_; }
   int channels() const { return channels_; }
   int radius() const { return radius_; }
-  // Grid guide values padded by 2r columns: row(y) points at column -2r.
+  // Grid guide values padded by 2r columns (2r + 1 on the right): row(y) points at column -2r.
   const std::uint8_t* padded_row(int y) const { return padded_.row(y); }
-  // Grid constants padded by r columns: row(y) points at column -r.
+  // Grid constants padded by r columns (r + 1 on the right): row(y) points at column -r.
   const float* constants_row(int y) const { return constants_.row(y); }
   // Full-resolution gains.
   const float* gains_row(int y) const { return gains_.row(y); }
