@@ -31,51 +31,6 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
   }
 }
 
-// One pass keeping, per lane (k mod 8: two vectors, two short dependency chains), the best
-// and the second best value; no indices in the loop. The first index of the minimum is then
-// searched in the lanes that hold it. The winner's flanks k1 - 1, k1, k1 + 1 fall in three
-// different lanes: a flank lane whose best sits on the flank offers its second best to M2,
-// every other lane its best.
-void wta_row_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
-  for (int i = 0; i < n; ++i) {
-    const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-    float32x4_t b1[2], b2[2];
-    for (int h = 0; h < 2; ++h) {
-      b1[h] = vld1q_f32(c + 4 * h);
-      b2[h] = vdupq_n_f32(kInf);
-    }
-    for (int k = 8; k < num; k += 8)
-      for (int h = 0; h < 2; ++h) {
-        const float32x4_t v = vld1q_f32(c + k + 4 * h);
-        b2[h] = vminq_f32(b2[h], vmaxq_f32(b1[h], v));  // the old best when v beats it
-        b1[h] = vminq_f32(b1[h], v);
-      }
-    float v1[8], v2[8];
-    for (int h = 0; h < 2; ++h) {
-      vst1q_f32(v1 + 4 * h, b1[h]);
-      vst1q_f32(v2 + 4 * h, b2[h]);
-    }
-    float m1 = v1[0];
-    for (int l = 1; l < 8; ++l) m1 = v1[l] < m1 ? v1[l] : m1;
-    int kb = num;
-    for (int l = 0; l < 8; ++l) {
-      if (v1[l] != m1) continue;
-      int k = l;
-      while (c[k] != m1) k += 8;
-      kb = k < kb ? k : kb;
-    }
-    float offer[8];
-    for (int l = 0; l < 8; ++l) offer[l] = v1[l];
-    for (int f = kb - 1; f <= kb + 1; ++f)
-      if (f >= 0 && f < num && c[f] == v1[f & 7]) offer[f & 7] = v2[f & 7];
-    float m2 = offer[0];
-    for (int l = 1; l < 8; ++l) m2 = offer[l] < m2 ? offer[l] : m2;
-    best_k[i] = static_cast<int16_t>(kb);
-    best[i] = m1;
-    second[i] = m2;
-  }
-}
-
 void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys) {
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
@@ -90,21 +45,66 @@ void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys) {
   }
 }
 
-void wta_right_update_neon(const float* q, int n, int num, uint32_t* keys) {
-  const uint32_t lane_k[4] = {0, 1, 2, 3};
-  const uint32x4_t k0 = vld1q_u32(lane_k), step = vdupq_n_u32(4), high = vdupq_n_u32(~0xffu);
+void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
+                uint32_t* keys) {
+  wta_row_scalar(q, n, num, best_k, best, second);
+  wta_right_update_scalar(q, n, num, keys);
+}
+
+// One pass over each column's costs for both views. Left: per lane (k mod 8: two vectors,
+// two short dependency chains) the best and the second best value, no indices in the loop;
+// the first index of the minimum is then searched in the lanes that hold it. The winner's
+// flanks k1 - 1, k1, k1 + 1 fall in three different lanes: a flank lane whose best sits on
+// the flank offers its second best to M2, every other lane its best. Right: the key minimum.
+void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
+              uint32_t* keys) {
+  const uint32_t lane_k[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  const uint32x4_t step = vdupq_n_u32(8), high = vdupq_n_u32(~0xffu);
   const float32x4_t zero = vdupq_n_f32(0.0f);
   for (int phase = 0; phase < kPhases; ++phase)
     for (int i = phase; i < n; i += kPhases) {
       const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
       uint32_t* key = keys - i;
-      uint32x4_t kv = k0;
-      for (int k = 0; k < num; k += 4) {
-        const uint32x4_t bits = vreinterpretq_u32_f32(vmaxq_f32(vld1q_f32(c + k), zero));
-        const uint32x4_t candidate = vorrq_u32(vandq_u32(bits, high), kv);
-        vst1q_u32(key + k, vminq_u32(vld1q_u32(key + k), candidate));
-        kv = vaddq_u32(kv, step);
+      float32x4_t b1[2], b2[2];
+      uint32x4_t kv[2];
+      for (int h = 0; h < 2; ++h) {
+        b1[h] = vdupq_n_f32(kInf);
+        b2[h] = vdupq_n_f32(kInf);
+        kv[h] = vld1q_u32(lane_k + 4 * h);
       }
+      for (int k = 0; k < num; k += 8)
+        for (int h = 0; h < 2; ++h) {
+          const float32x4_t v = vld1q_f32(c + k + 4 * h);
+          b2[h] = vminq_f32(b2[h], vmaxq_f32(b1[h], v));  // the old best when v beats it
+          b1[h] = vminq_f32(b1[h], v);
+          const uint32x4_t bits = vreinterpretq_u32_f32(vmaxq_f32(v, zero));
+          uint32_t* slot = key + k + 4 * h;
+          vst1q_u32(slot, vminq_u32(vld1q_u32(slot), vorrq_u32(vandq_u32(bits, high), kv[h])));
+          kv[h] = vaddq_u32(kv[h], step);
+        }
+      float v1[8], v2[8];
+      for (int h = 0; h < 2; ++h) {
+        vst1q_f32(v1 + 4 * h, b1[h]);
+        vst1q_f32(v2 + 4 * h, b2[h]);
+      }
+      float m1 = v1[0];
+      for (int l = 1; l < 8; ++l) m1 = v1[l] < m1 ? v1[l] : m1;
+      int kb = num;
+      for (int l = 0; l < 8; ++l) {
+        if (v1[l] != m1) continue;
+        int k = l;
+        while (c[k] != m1) k += 8;
+        kb = k < kb ? k : kb;
+      }
+      float offer[8];
+      for (int l = 0; l < 8; ++l) offer[l] = v1[l];
+      for (int f = kb - 1; f <= kb + 1; ++f)
+        if (f >= 0 && f < num && c[f] == v1[f & 7]) offer[f & 7] = v2[f & 7];
+      float m2 = offer[0];
+      for (int l = 1; l < 8; ++l) m2 = offer[l] < m2 ? offer[l] : m2;
+      best_k[i] = static_cast<int16_t>(kb);
+      best[i] = m1;
+      second[i] = m2;
     }
 }
 

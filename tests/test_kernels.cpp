@@ -250,38 +250,22 @@ TEST(GuidedKernels, SubsampledGreyNeonMatchesScalar) { check_subsampled_kernels<
 TEST(GuidedKernels, SubsampledRgbNeonMatchesScalar) { check_subsampled_kernels<3>(); }
 TEST(GuidedKernels, RgbNeonMatchesScalar) { check_guided_kernels<3>(); }
 
-TEST(WtaKernels, LeftNeonMatchesScalar) {
+TEST(WtaKernels, NeonMatchesScalar) {
   const int n = 37, num = 64;
-  // Coarse values force ties: the first minimum must win in both.
-  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, 0, 20);
+  // Coarse values force ties: the first minimum must win in both; some costs negative.
+  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, -3, 20);
   std::vector<float> costs(q.begin(), q.end());
   std::vector<int16_t> k1(n), k2(n);
   std::vector<float> b1(n), b2(n), s1(n), s2(n);
-  sh::simd::wta_row_neon(costs.data(), n, num, k1.data(), b1.data(), s1.data());
-  sh::simd::wta_row_scalar(costs.data(), n, num, k2.data(), b2.data(), s2.data());
+  const int span = n + num;
+  std::vector<uint32_t> r1(span, sh::simd::kNoRightMatch), r2 = r1;
+  sh::simd::wta_neon(costs.data(), n, num, k1.data(), b1.data(), s1.data(), r1.data() + n - 1);
+  sh::simd::wta_scalar(costs.data(), n, num, k2.data(), b2.data(), s2.data(), r2.data() + n - 1);
   EXPECT_EQ(k1, k2);
   EXPECT_EQ(b1, b2);
   EXPECT_EQ(s1, s2);
-  // Second best skips the best's flanks.
-  std::vector<float> one(num, 10.0f);
-  one[20] = 1.0f;
-  one[21] = 2.0f;
-  one[40] = 3.0f;
-  sh::simd::wta_row_neon(one.data(), 1, num, k1.data(), b1.data(), s1.data());
-  EXPECT_EQ(k1[0], 20);
-  EXPECT_EQ(s1[0], 3.0f);
-}
-
-TEST(WtaKernels, RightNeonMatchesScalar) {
-  const int n = 41, num = 48;
-  auto q = random_vector<int>(static_cast<std::size_t>(n) * num, -5, 30);
-  std::vector<float> costs(q.begin(), q.end());
-  const int span = n + num;
-  std::vector<uint32_t> k1(span, sh::simd::kNoRightMatch), k2 = k1;
-  sh::simd::wta_right_update_neon(costs.data(), n, num, k1.data() + n - 1);
-  sh::simd::wta_right_update_scalar(costs.data(), n, num, k2.data() + n - 1);
-  EXPECT_EQ(k1, k2);
-  // Each key holds the minimum over its diagonal, with the smallest slot among ties.
+  EXPECT_EQ(r1, r2);
+  // Each right key holds the minimum over its diagonal, with the smallest slot among ties.
   for (int s = 0; s < span - 1; ++s) {
     float best = 1e30f;
     int best_k = -1;
@@ -295,9 +279,24 @@ TEST(WtaKernels, RightNeonMatchesScalar) {
       }
     }
     if (best_k >= 0) {
-      EXPECT_EQ(static_cast<int>(k1[s] & 0xffu), best_k) << s;
+      EXPECT_EQ(static_cast<int>(r1[s] & 0xffu), best_k) << s;
     }
   }
+}
+
+TEST(WtaKernels, SecondBestSkipsTheWinnersFlanks) {
+  const int num = 64;
+  std::vector<float> one(num, 10.0f);
+  one[20] = 1.0f;
+  one[21] = 2.0f;
+  one[40] = 3.0f;
+  int16_t k;
+  float b, s;
+  std::vector<uint32_t> keys(num, sh::simd::kNoRightMatch);
+  sh::simd::wta_neon(one.data(), 1, num, &k, &b, &s, keys.data());
+  EXPECT_EQ(k, 20);
+  EXPECT_EQ(b, 1.0f);
+  EXPECT_EQ(s, 3.0f);
 }
 
 }  // namespace

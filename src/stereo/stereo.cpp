@@ -73,7 +73,8 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
     int16_t* bk = s_.best_k_.row(y) + x0;
     float* best = s_.best_cost_.row(y) + x0;
     float* second = s_.second_cost_.row(y) + x0;
-    simd::wta_row_neon(q, n, num, bk, best, second);
+    // Right pixel x - dmin - k sits at slot W - 1 - (x - dmin - k) of its row.
+    simd::wta_neon(q, n, num, bk, best, second, s_.right_keys_.row(y) + (W - 1 - x0 + dmin));
     float* disparity = s_.result_.raw_disparity.row(y) + x0;
     for (int i = 0; i < n; ++i) {
       const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
@@ -85,9 +86,6 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
       }
       disparity[i] = static_cast<float>(dmin + k) + offset;
     }
-    // Right pixel x - dmin - k sits at slot W - 1 - (x - dmin - k) of its row.
-    const int base = W - 1 - x0 + dmin;
-    simd::wta_right_update_neon(q, n, num, s_.right_keys_.row(y) + base);
   }
 
  private:
