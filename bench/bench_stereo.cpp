@@ -58,27 +58,39 @@ double frame_de(int num) { return double(pair().left.width) * pair().left.height
 
 void BM_Census(benchmark::State& state) {
   const auto& p = pair();
+  sh::ThreadPool pool(static_cast<int>(state.range(0)));
   sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, 64, 1);
-  for (auto _ : state) census.compute(p.left_grey, p.right_grey);
+  for (auto _ : state) census.compute(p.left_grey, p.right_grey, pool);
   state.counters["Mpx/s"] = benchmark::Counter(2.0 * p.left.width * p.left.height / 1e6,
                                                benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Census)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Census)->ArgName("threads")->Arg(1)->Arg(all_threads())->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Every cost row of the frame, rows spread over the threads.
 void BM_Cost(benchmark::State& state) {
   const auto& p = pair();
   const int num = static_cast<int>(state.range(0));
+  sh::ThreadPool pool(static_cast<int>(state.range(1)));
   sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, num, 1);
-  census.compute(p.left_grey, p.right_grey);
-  std::vector<uint16_t> row(static_cast<std::size_t>(p.left.width) * num);
-  for (auto _ : state)
-    for (int y = 0; y < p.left.height; ++y) {
-      census.row(y, 0, 1, p.left.width, row.data());
-      benchmark::DoNotOptimize(row.data());
+  census.compute(p.left_grey, p.right_grey, pool);
+  std::vector<std::vector<uint16_t>> rows(pool.size(), std::vector<uint16_t>(static_cast<std::size_t>(p.left.width) * num));
+  auto band = [&](int b, int w) {
+    for (int y = p.left.height * b / pool.size(); y < p.left.height * (b + 1) / pool.size(); ++y) {
+      census.row(y, 0, 1, p.left.width, rows[w].data());
+      benchmark::DoNotOptimize(rows[w].data());
     }
+  };
+  for (auto _ : state) pool.run(pool.size(), band);
   report(state, frame_de(num));
 }
-BENCHMARK(BM_Cost)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Cost)
+    ->ArgNames({"disp", "threads"})
+    ->Args({64, 1})
+    ->Args({64, all_threads()})
+    ->Args({128, 1})
+    ->Args({128, all_threads()})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 class NullSink final : public sh::AggregatedRowSink {
  public:
@@ -91,7 +103,8 @@ void BM_Aggregation(benchmark::State& state) {
   const bool rgb = state.range(2) != 0;
   const auto c = config(num, threads, rgb ? sh::GuideKind::rgb : sh::GuideKind::grey);
   sh::CensusCost census(c.width, c.height, c.census, c.min_disparity, num, 1);
-  census.compute(p.left_grey, p.right_grey);
+  sh::ThreadPool pool(1);
+  census.compute(p.left_grey, p.right_grey, pool);
   sh::GuideStatistics guide(c.width, c.height, rgb ? 3 : 1, c.radius, c.eps, 1);
   guide.compute(rgb ? p.left : p.left_grey);
   sh::GuidedAggregation aggregation({c.width, c.height, num, c.radius, rgb ? 3 : 1, threads, c.cache_budget});

@@ -32,15 +32,13 @@ CensusCost::CensusCost(int width, int height, CensusWindow window, int min_dispa
   if (wide_) {
     left64_.assign(pixels, 0);
     right64_.assign(right, 0);
-    row64_.assign(width, 0);
   } else {
     left32_.assign(pixels, 0);
     right32_.assign(right, 0);
-    row32_.assign(width, 0);
   }
 }
 
-void CensusCost::transform(const ImageU8& grey, bool reversed) {
+void CensusCost::transform(const ImageU8& grey, bool reversed, ThreadPool& pool) {
   // Replicate the border so the window never leaves the image.
   const int pw = padded_.width;
   for (int y = 0; y < padded_.height; ++y) {
@@ -50,30 +48,35 @@ void CensusCost::transform(const ImageU8& grey, bool reversed) {
     std::memcpy(dst + pad_x_, src, width_);
     std::memset(dst + pad_x_ + width_, src[width_ - 1], pw - pad_x_ - width_);
   }
-  for (int y = 0; y < height_; y += row_step_) {
-    const uint8_t* src = padded_.row(y + pad_y_) + pad_x_;
-    const std::size_t left_at = static_cast<std::size_t>(y) * width_;
-    const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_;
-    if (wide_) {
-      uint64_t* out = reversed ? row64_.data() : left64_.data() + left_at;
-      simd::census_row_u64_neon(src, pw, width_, window_.width, window_.height, out);
-      if (reversed) std::reverse_copy(row64_.begin(), row64_.end(), right64_.begin() + right_at);
-    } else {
-      uint32_t* out = reversed ? row32_.data() : left32_.data() + left_at;
-      simd::census_row_u32_neon(src, pw, width_, window_.width, window_.height, out);
-      if (reversed) std::reverse_copy(row32_.begin(), row32_.end(), right32_.begin() + right_at);
+  const int rows = (height_ + row_step_ - 1) / row_step_;
+  auto band = [&](int b, int) {
+    for (int r = rows * b / pool.size(); r < rows * (b + 1) / pool.size(); ++r) {
+      const int y = r * row_step_;
+      const uint8_t* src = padded_.row(y + pad_y_) + pad_x_;
+      const std::size_t at = reversed ? static_cast<std::size_t>(y) * right_stride_ + right_front_
+                                      : static_cast<std::size_t>(y) * width_;
+      if (wide_) {
+        uint64_t* out = (reversed ? right64_.data() : left64_.data()) + at;
+        simd::census_row_u64_neon(src, pw, width_, window_.width, window_.height, out);
+        if (reversed) std::reverse(out, out + width_);
+      } else {
+        uint32_t* out = (reversed ? right32_.data() : left32_.data()) + at;
+        simd::census_row_u32_neon(src, pw, width_, window_.width, window_.height, out);
+        if (reversed) std::reverse(out, out + width_);
+      }
     }
-  }
+  };
+  pool.run(pool.size(), band);
 }
 
-void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey) {
+void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey, ThreadPool& pool) {
   for (const ImageU8* g : {&left_grey, &right_grey})
     if (g->width != width_ || g->height != height_ || g->channels != 1)
       throw Error("census: expected a " + std::to_string(width_) + "x" + std::to_string(height_) +
                   " grey image, got " + std::to_string(g->width) + "x" +
                   std::to_string(g->height) + "x" + std::to_string(g->channels));
-  transform(left_grey, false);
-  transform(right_grey, true);
+  transform(left_grey, false, pool);
+  transform(right_grey, true, pool);
 }
 
 void CensusCost::row(int y, int x0, int step, int n, std::uint16_t* out) const {

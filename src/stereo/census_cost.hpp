@@ -2,6 +2,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/thread_pool.hpp"
 #include "image/image.hpp"
 #include "stereo/cost_source.hpp"
 
@@ -22,7 +23,8 @@ class CensusCost final : public CostSource {
   CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities,
              int row_step);
 
-  void compute(const ImageU8& left_grey, const ImageU8& right_grey);
+  // Rows are spread over the pool's workers.
+  void compute(const ImageU8& left_grey, const ImageU8& right_grey, ThreadPool& pool);
 
   int width() const override { return width_; }
   int height() const override { return height_; }
@@ -34,7 +36,7 @@ class CensusCost final : public CostSource {
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override;
 
  private:
-  void transform(const ImageU8& grey, bool reversed);
+  void transform(const ImageU8& grey, bool reversed, ThreadPool& pool);
 
   int width_, height_;
   CensusWindow window_;
@@ -46,8 +48,6 @@ class CensusCost final : public CostSource {
   int right_stride_;  // words per reversed right row
   std::vector<std::uint32_t> left32_, right32_;
   std::vector<std::uint64_t> left64_, right64_;
-  std::vector<std::uint32_t> row32_;
-  std::vector<std::uint64_t> row64_;
 };
 
 }  // namespace sh

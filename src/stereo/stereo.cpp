@@ -144,24 +144,28 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
     throw Error("stereo: an RGB guide needs colour images");
   to_grey(left, left_grey_);
   to_grey(right, right_grey_);
-  census_.compute(left_grey_, right_grey_);
+  census_.compute(left_grey_, right_grey_, aggregation_.pool());
   guide_.compute(c.guide == GuideKind::rgb ? left : left_grey_);
   std::fill(right_keys_.pixels.begin(), right_keys_.pixels.end(), simd::kNoRightMatch);
   aggregation_.run(census_, guide_, *sink_);
-  check_consistency();
-  if (c.fill_holes) {
-    fill_holes();
-    if (c.median_radius > 0) weighted_median(left);
-  } else {
+  ThreadPool& pool = aggregation_.pool();
+  auto finish = [&](int b, int) {
+    const int y0 = c.height * b / pool.size(), y1 = c.height * (b + 1) / pool.size();
+    check_consistency(y0, y1);
+    if (c.fill_holes) fill_holes(y0, y1);
+  };
+  pool.run(pool.size(), finish);
+  if (!c.fill_holes)
     result_.disparity.pixels = result_.raw_disparity.pixels;
-  }
+  else if (c.median_radius > 0)
+    weighted_median(left);
   return result_;
 }
 
-void TraditionalStereo::check_consistency() {
+void TraditionalStereo::check_consistency(int y0, int y1) {
   const StereoConfig& c = config_;
   const int W = c.width, dmin = c.min_disparity;
-  for (int y = 0; y < c.height; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const int16_t* bk = best_k_.row(y);
     const uint32_t* keys = right_keys_.row(y);
     float* right = result_.right_disparity.row(y);
@@ -193,9 +197,9 @@ void TraditionalStereo::check_consistency() {
 
 // Occluded pixels take the farther (smaller) of the nearest consistent disparities to
 // their left and right on the same row: occlusions belong to the background.
-void TraditionalStereo::fill_holes() {
+void TraditionalStereo::fill_holes(int y0, int y1) {
   const int W = config_.width;
-  for (int y = 0; y < config_.height; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const float* raw = result_.raw_disparity.row(y);
     const uint8_t* occ = result_.occluded.row(y);
     float* out = result_.disparity.row(y);

@@ -69,8 +69,9 @@ class TraditionalStereo {
  private:
   class WinnerSink;
 
-  void check_consistency();
-  void fill_holes();
+  // Rows [y0, y1); rows are independent, so workers take bands.
+  void check_consistency(int y0, int y1);
+  void fill_holes(int y0, int y1);
   void weighted_median(const ImageU8& left);
 
   StereoConfig config_;
