@@ -68,6 +68,15 @@ add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/s
                          src/eval/colormap.cpp)
 target_link_libraries(sh_io PUBLIC sh_pipeline PNG::PNG)
 
+# STB replay needs libmatio (host builds; the cross builds leave it out).
+find_library(MATIO_LIBRARY matio)
+find_path(MATIO_INCLUDE_DIR matio.h)
+if(MATIO_LIBRARY AND MATIO_INCLUDE_DIR)
+  add_library(sh_stb STATIC src/input/stb.cpp)
+  target_include_directories(sh_stb SYSTEM PRIVATE ${MATIO_INCLUDE_DIR})
+  target_link_libraries(sh_stb PUBLIC sh_io PRIVATE ${MATIO_LIBRARY})
+endif()
+
 add_executable(stereohand src/app/main.cpp src/app/commands.cpp)
 target_link_libraries(stereohand PRIVATE sh_io)
 install(TARGETS stereohand)

@@ -1,0 +1,35 @@
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "image/image.hpp"
+
+namespace sh {
+
+// 21 hand joints in the STB order (0 palm centre; 1-4 little MCP..tip; 5-8 ring;
+// 9-12 middle; 13-16 index; 17-20 thumb), millimetres in the left camera's frame.
+using HandJoints = std::array<std::array<float, 3>, 21>;
+
+// One rectified stereo frame and whatever ground truth the source knows.
+struct StereoFrame {
+  int index = 0;
+  std::int64_t timestamp_ns = 0;  // capture time
+  ImageU8 left, right;            // RGB
+  bool has_joints = false;
+  HandJoints joints{};
+  bool has_depth = false;
+  ImageU16 depth_mm;              // active depth sensor's view, 0 = no reading
+};
+
+// Every frame source (replayed files, generated scenes, cameras) behind one interface.
+// The source owns the frame it returns and reuses it for the next one.
+class StereoSource {
+ public:
+  virtual ~StereoSource() = default;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  // The next frame, or nullptr at the end. Throws sh::Error on unreadable input.
+  virtual const StereoFrame* next() = 0;
+};
+
+}  // namespace sh
