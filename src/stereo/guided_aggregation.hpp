@@ -25,7 +25,8 @@ struct AggregationConfig {
   int radius = 4;
   int guide_channels = 1;
   int threads = 1;
-  // Working set of one worker's ring of coefficient rows; sets the column tile width.
+  // Bytes one worker may keep in cache (its rings of cost and coefficient rows): sets
+  // the column tile width.
   std::size_t cache_budget = std::size_t{1} << 20;
   // 2: He & Sun's fast guided filter, box sums and coefficients on every second pixel
   // and row (radius in grid pixels), output interpolated back to full resolution.

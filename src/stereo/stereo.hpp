@@ -20,7 +20,9 @@ struct StereoConfig {
   int num_disparities = 64;  // multiple of 16, at most 256
   CensusWindow census{9, 7};
   int radius = 11;           // guided filter box radius (full-resolution pixels)
-  int subsample = 2;         // 2: fast guided filter on every second pixel and row; 1: exact
+  // 2: fast guided filter on every second pixel and row (box radius (radius + 1) / 2 on
+  // that grid); 1: the exact filter at every pixel.
+  int subsample = 2;
   float eps = 0.001f;        // guided filter regulariser, intensity in [0, 1]
   GuideKind guide = GuideKind::rgb;
   int lr_tolerance = 1;      // left-right check, pixels
