@@ -60,7 +60,9 @@ TEST(StbReplay, ReadsTheFirstPairWithItsLabel) {
 class StbBadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / "stereohand-stb-bad";
+    // One folder per test: ctest runs them in parallel.
+    root_ = fs::temp_directory_path() /
+            ("stereohand-stb-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(root_);
     fs::create_directories(root_ / "images" / "B9Test");
     fs::create_directories(root_ / "labels");
