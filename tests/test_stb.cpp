@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "core/error.hpp"
 #include "image/png_io.hpp"
@@ -71,29 +72,27 @@ class StbBadInput : public ::testing::Test {
   fs::path root_;
 };
 
-TEST_F(StbBadInput, MatFileWithoutHandPara) {
-  const std::string mat = (root_ / "labels" / "B9Test_BB.mat").string();
-  mat_t* m = Mat_CreateVer(mat.c_str(), nullptr, MAT_FT_MAT5);
+// A MATLAB v5 file holding one rows x cols double matrix of ones named `name`.
+void write_mat(const std::string& path, const char* name, std::size_t rows, std::size_t cols) {
+  mat_t* m = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
   ASSERT_NE(m, nullptr);
-  size_t dims[2] = {1, 1};
-  double value = 1;
-  matvar_t* v = Mat_VarCreate("somethingElse", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &value, 0);
+  size_t dims[2] = {rows, cols};
+  std::vector<double> values(rows * cols, 1.0);
+  matvar_t* v = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, values.data(), 0);
   Mat_VarWrite(m, v, MAT_COMPRESSION_NONE);
   Mat_VarFree(v);
   Mat_Close(m);
+}
+
+TEST_F(StbBadInput, MatFileWithoutHandPara) {
+  const std::string mat = (root_ / "labels" / "B9Test_BB.mat").string();
+  write_mat(mat, "somethingElse", 1, 1);
   expect_error([&] { sh::load_stb_labels(mat); }, "no variable handPara");
 }
 
 TEST_F(StbBadInput, HandParaOfTheWrongShape) {
   const std::string mat = (root_ / "labels" / "B9Test_BB.mat").string();
-  mat_t* m = Mat_CreateVer(mat.c_str(), nullptr, MAT_FT_MAT5);
-  ASSERT_NE(m, nullptr);
-  size_t dims[2] = {3, 20};
-  std::vector<double> values(60, 1.0);
-  matvar_t* v = Mat_VarCreate("handPara", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, values.data(), 0);
-  Mat_VarWrite(m, v, MAT_COMPRESSION_NONE);
-  Mat_VarFree(v);
-  Mat_Close(m);
+  write_mat(mat, "handPara", 3, 20);
   expect_error([&] { sh::load_stb_labels(mat); }, "3 x 21 x N");
 }
 

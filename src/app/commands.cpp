@@ -105,7 +105,6 @@ void add_demo(CLI::App& app) {
       "demo", "Run the stereo on a scene the binary generates (no input files needed)");
   auto opts = std::make_shared<StereoOptions>();
   auto out = std::make_shared<std::string>("stereohand-demo");
-  auto size = std::make_shared<std::string>("640x480");
   auto seed = std::make_shared<unsigned>(1);
   cmd->add_option("-o,--out", *out, "Output folder for the PNGs")->capture_default_str();
   cmd->add_option("--seed", *seed, "Scene seed")->capture_default_str();
