@@ -63,6 +63,15 @@ target_include_directories(sh_pipeline PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(sh_pipeline PUBLIC sh_simd Threads::Threads)
 target_compile_definitions(sh_pipeline PUBLIC STEREOHAND_CACHE_BUDGET=${STEREOHAND_CACHE_BUDGET})
 
+# Synthetic stereo hand scenes with ground truth (emulated input; no I/O here).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+add_library(sh_synth STATIC
+  src/input/rig.cpp
+  src/synth/hand.cpp src/synth/motion.cpp src/synth/scene.cpp src/synth/render.cpp
+  src/synth/synth_source.cpp)
+target_include_directories(sh_synth PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(sh_synth PUBLIC Eigen3::Eigen)
+
 # Files and evaluation.
 add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp
                          src/eval/colormap.cpp)

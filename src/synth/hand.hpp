@@ -1,0 +1,55 @@
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+
+#include "input/stereo_source.hpp"
+
+namespace sh::synth {
+
+// 26 degrees of freedom: the palm centre's position (mm, left camera frame), the hand's
+// rotation (radians; R = Rz * Ry * Rx * R0, R0 = palm facing the camera, fingers up), and
+// four angles per finger in the STB finger order (little, ring, middle, index, thumb):
+// base flexion, base abduction, middle flexion, distal flexion.
+enum Dof : int { tx, ty, tz, rx, ry, rz, first_finger_dof };
+constexpr int kDofs = 26;
+constexpr int kFingers = 5;
+constexpr int finger_dof(int finger, int angle) { return first_finger_dof + 4 * finger + angle; }
+using HandPose = std::array<float, kDofs>;
+
+struct DofLimits {
+  HandPose lo, hi;
+};
+const DofLimits& finger_limits();  // the angles; position and rotation are unbounded
+HandPose clamp_to_limits(HandPose pose);
+
+enum class Handedness { left, right };
+
+// The generator's own hand geometry (tapered capsules, not the tracker's spheres).
+struct HandShape {
+  float scale = 1.0f;  // 1 = the STB subject's bone lengths (from its labels)
+  Handedness side = Handedness::left;
+};
+
+// A tapered capsule: the convex hull of two spheres.
+struct Capsule {
+  Eigen::Vector3f a, b;
+  float ra, rb;
+};
+
+enum class HandPart { palm, finger, forearm };
+
+struct HandGeometry {
+  HandJoints joints{};                 // STB order, mm
+  std::array<float, 21> joint_radius;  // the finger's radius at each joint
+  static constexpr int kCapsules = 22;
+  std::array<Capsule, kCapsules> capsules;
+  std::array<HandPart, kCapsules> parts;
+  Eigen::Vector3f palm_centre, palm_axes;  // ellipsoid half-axes (mm)
+  Eigen::Matrix3f palm_rotation;           // hand frame -> camera
+  Eigen::Vector3f wrist, forearm_direction;
+};
+
+HandGeometry pose_hand(const HandPose& pose, const HandShape& shape);
+
+}  // namespace sh::synth

@@ -1,0 +1,117 @@
+#include "synth/synth_source.hpp"
+
+#include <cmath>
+#include <utility>
+
+#include "core/error.hpp"
+#include "synth/rng.hpp"
+
+namespace sh::synth {
+namespace {
+
+constexpr std::int64_t kFramePeriodNs = 1'000'000'000 / 30;
+
+std::uint64_t session_key(const SynthOptions& o) { return key(o.seed, static_cast<std::uint64_t>(o.background)); }
+
+// The two sensors respond differently (paper, Sec. 3): gains, white balance, offset and
+// gamma drawn per session.
+CameraResponse draw_response(Random& rng, bool right) {
+  CameraResponse r;
+  const float gain = 0.72f * (right ? (rng.uniform() < 0.5f ? rng.uniform(0.78f, 0.88f) : rng.uniform(1.1f, 1.2f))
+                                    : rng.uniform(0.95f, 1.05f));
+  for (int c = 0; c < 3; ++c) r.gain[c] = gain * rng.uniform(0.93f, 1.07f);
+  r.offset = right ? rng.uniform(0.02f, 0.05f) : rng.uniform(0.0f, 0.02f);
+  r.gamma = right ? rng.uniform(1.8f, 2.0f) : rng.uniform(2.1f, 2.3f);
+  return r;
+}
+
+}  // namespace
+
+void SynthOptions::validate() const {
+  rig.validate();
+  if (frames < 1) throw Error("--frames must be at least 1; got " + std::to_string(frames));
+  if (hand_scale != 0 && !(hand_scale >= 0.5f && hand_scale <= 1.5f))
+    throw Error("hand scale must lie in 0.5 .. 1.5; got " + std::to_string(hand_scale));
+  if (!(std::abs(render.misalign_px) <= 5.0f))
+    throw Error("vertical misalignment must lie within +-5 px; got " + std::to_string(render.misalign_px));
+}
+
+SynthOptions SynthOptions::training() const {
+  SynthOptions t = *this;
+  t.motion = Motion::training;
+  t.frames = kTrainingFrames;
+  return t;
+}
+
+SynthSequence::SynthSequence(const SynthOptions& options)
+    : options_((options.validate(), options)),
+      scene_({options.background, options.seed, options.side, options.sleeve, options.motion == Motion::training},
+             options.rig),
+      poses_(options.motion, key(session_key(options), static_cast<std::uint64_t>(options.motion)), options.side) {
+  Random rng(key(session_key(options), 0x5E55));
+  shape_.side = options.side;
+  shape_.scale = options.hand_scale > 0 ? options.hand_scale : rng.uniform(0.9f, 1.1f);
+  response_[0] = draw_response(rng, false);
+  response_[1] = draw_response(rng, true);
+  skin_shift_ = options.motion == Motion::training
+                    ? 0.0f
+                    : uniform(key(session_key(options), 0x5C1, static_cast<std::uint64_t>(options.motion)), -0.05f, 0.05f);
+}
+
+SynthTruth SynthSequence::truth(int frame) const {
+  SynthTruth t;
+  t.pose = poses_.at(frame);
+  t.hand_scale = shape_.scale;
+  t.geometry = pose_hand(t.pose, shape_);
+  t.joints = t.geometry.joints;
+  return t;
+}
+
+void SynthSequence::render(int frame, Renderer& renderer, RenderedFrame& out) const {
+  FrameScene scene;
+  scene_.compose(pose_hand(poses_.at(frame), shape_), frame, skin_shift_, scene);
+  renderer.render(scene, response_[0], response_[1], key(session_key(options_), 0x9015E, frame), out);
+}
+
+RenderedFrame make_rendered_frame(const StereoRig& rig) {
+  RenderedFrame f;
+  f.left = ImageU8(rig.width, rig.height, 3);
+  f.right = ImageU8(rig.width, rig.height, 3);
+  f.depth_mm = ImageU16(rig.width, rig.height);
+  f.disparity = ImageF32(rig.width, rig.height);
+  f.parts = ImageU8(rig.width, rig.height);
+  f.mask = ImageU8(rig.width, rig.height);
+  return f;
+}
+
+SynthSource::SynthSource(const SynthOptions& options)
+    : sequence_(options), renderer_(options.rig, options.render), rendered_(make_rendered_frame(options.rig)) {
+  RenderedFrame spare = make_rendered_frame(options.rig);
+  frame_.left = std::move(spare.left);
+  frame_.right = std::move(spare.right);
+  frame_.depth_mm = std::move(spare.depth_mm);
+  frame_.mask = std::move(spare.mask);
+  frame_.disparity = std::move(spare.disparity);
+}
+
+const StereoFrame* SynthSource::next() {
+  if (next_ >= sequence_.options().frames) return nullptr;
+  sequence_.render(next_, renderer_, rendered_);
+  // Hand the rendered buffers to the frame and take its previous ones back for reuse.
+  std::swap(frame_.left, rendered_.left);
+  std::swap(frame_.right, rendered_.right);
+  std::swap(frame_.depth_mm, rendered_.depth_mm);
+  std::swap(frame_.mask, rendered_.mask);
+  std::swap(frame_.disparity, rendered_.disparity);
+  const SynthTruth t = sequence_.truth(next_);
+  frame_.index = next_;
+  frame_.timestamp_ns = next_ * kFramePeriodNs;
+  frame_.has_joints = frame_.has_depth = frame_.has_mask = frame_.has_disparity = frame_.has_pose = true;
+  frame_.joints = t.joints;
+  frame_.pose = t.pose;
+  frame_.hand_scale = t.hand_scale;
+  ++next_;
+  return &frame_;
+}
+
+}  // namespace sh::synth

@@ -1,0 +1,75 @@
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "input/rig.hpp"
+#include "input/stereo_source.hpp"
+#include "synth/motion.hpp"
+#include "synth/render.hpp"
+#include "synth/scene.hpp"
+
+namespace sh::synth {
+
+struct SynthOptions {
+  Background background = Background::b1;
+  Motion motion = Motion::counting;
+  int frames = 1500;
+  std::uint64_t seed = 1;
+  StereoRig rig;                         // STB's Bumblebee2 unless given
+  Handedness side = Handedness::left;    // STB's subjects show the left hand
+  float hand_scale = 0;                  // 0: drawn per session, 0.9 .. 1.1
+  bool sleeve = true;                    // dark sleeve from the wrist, else a bare forearm
+  RenderOptions render;
+
+  void validate() const;  // throws sh::Error naming the bad option
+  std::string sequence_name() const { return to_string(background) + to_string(motion); }
+  SynthOptions training() const;  // the same session's skin-model training sequence
+};
+constexpr int kTrainingFrames = 100;
+
+// The ground truth of one frame.
+struct SynthTruth {
+  HandPose pose;
+  float hand_scale;
+  HandJoints joints;
+  HandGeometry geometry;
+};
+
+// A synthetic sequence as a pure function of its options and the frame number.
+class SynthSequence {
+ public:
+  explicit SynthSequence(const SynthOptions& options);
+  const SynthOptions& options() const { return options_; }
+  SynthTruth truth(int frame) const;
+  void render(int frame, Renderer& renderer, RenderedFrame& out) const;
+  const CameraResponse& response(int camera) const { return response_[camera]; }
+
+ private:
+  SynthOptions options_;
+  SceneModel scene_;
+  PoseSequence poses_;
+  HandShape shape_;
+  float skin_shift_;
+  CameraResponse response_[2];
+};
+
+RenderedFrame make_rendered_frame(const StereoRig& rig);
+
+// The same sequence live, as a frame source (fixed memory after construction).
+class SynthSource final : public StereoSource {
+ public:
+  explicit SynthSource(const SynthOptions& options);
+  int width() const override { return sequence_.options().rig.width; }
+  int height() const override { return sequence_.options().rig.height; }
+  const StereoFrame* next() override;
+  const SynthSequence& sequence() const { return sequence_; }
+
+ private:
+  SynthSequence sequence_;
+  Renderer renderer_;
+  RenderedFrame rendered_;
+  StereoFrame frame_;
+  int next_ = 0;
+};
+
+}  // namespace sh::synth
