@@ -8,6 +8,7 @@
 
 #include "eval/scene.hpp"
 #include "stereo/stereo.hpp"
+#include "synth/synth_source.hpp"
 
 namespace {
 std::atomic<bool> counting{false};
@@ -107,5 +108,17 @@ void expect_no_frame_allocation(int threads) {
 
 TEST(Allocations, StereoFrameDoesNotAllocate) { expect_no_frame_allocation(1); }
 TEST(Allocations, ThreadedStereoFrameDoesNotAllocate) { expect_no_frame_allocation(2); }
+
+TEST(Allocations, SyntheticFrameDoesNotAllocate) {
+  sh::synth::SynthOptions o;
+  o.background = sh::synth::Background::b5;  // animated
+  o.rig.width = 160, o.rig.height = 120;
+  o.rig.fx = o.rig.fy = 205.7f;
+  o.rig.cx = 79.6f, o.rig.cy = 62.6f;
+  o.frames = 3;
+  sh::synth::SynthSource source(o);
+  source.next();
+  EXPECT_EQ(allocations_during([&] { EXPECT_NE(source.next(), nullptr); }), 0);
+}
 
 }  // namespace

@@ -116,3 +116,49 @@ TEST_F(Cli, HelpOnEverySubcommand) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST_F(Cli, SynthBadOptions) {
+  const std::string out = " -o " + path("synth");
+  expect_failure(run("synth --background B7" + out), "unknown background 'B7'");
+  expect_failure(run("synth --poses dancing" + out), "unknown pose set 'dancing'");
+  expect_failure(run("synth --width 0" + out), "camera size 0x480");
+  expect_failure(run("synth --baseline -60" + out), "baseline must be positive");
+  expect_failure(run("synth --frames 0" + out), "--frames must be at least 1");
+  expect_failure(run("synth --rig kinect" + out), "unknown rig 'kinect'");
+  expect_failure(run("synth --hand both" + out), "--hand must be left or right");
+  expect_failure(run("synth-sheet --background B1,B0 -o " + path("s.png")), "unknown background 'B0'");
+  EXPECT_FALSE(std::filesystem::exists(path("synth") + "/images"));
+}
+
+TEST_F(Cli, SynthSameSeedSameBytes) {
+  const std::string opts = " --background B3 --poses random --frames 2 --training-frames 2 --rig rpi --seed 5";
+  for (const char* d : {"a", "b"}) {
+    const Outcome r = run("synth" + opts + " -o " + path(d));
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  ASSERT_EQ(run("synth --background B3 --poses random --frames 2 --no-training --rig rpi --seed 6 -o " + path("c")).status, 0);
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "a")) {
+    if (!e.is_regular_file()) continue;
+    const auto rel = std::filesystem::relative(e.path(), dir_ / "a");
+    EXPECT_EQ(slurp(e.path()), slurp(dir_ / "b" / rel)) << rel;
+    ++files;
+  }
+  EXPECT_EQ(files, 2 * (2 * 6 + 1) + 3 * 2);  // two sequences of 2 frames, rig.txt, 3 label files each
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "a" / "images" / "B3Training" / "BB_left_1.png"));
+  EXPECT_NE(slurp(dir_ / "a" / "images" / "B3Random" / "BB_left_0.png"),
+            slurp(dir_ / "c" / "images" / "B3Random" / "BB_left_0.png"));
+  // The stereo evaluation reads what the generator wrote.
+  const Outcome e = run("eval-hand-stereo " + path("a") + "/images/B3Random");
+  EXPECT_EQ(e.status, 0) << e.output;
+  EXPECT_NE(e.output.find("hand_mae_px="), std::string::npos) << e.output;
+}
+
+}  // namespace

@@ -1,6 +1,5 @@
 // STB layout replay on ../shared/data/stb (B1Counting: frame 0 images, all 1500 labels).
 #include <gtest/gtest.h>
-#include <matio.h>
 
 #include <cmath>
 #include <filesystem>
@@ -11,6 +10,7 @@
 #include "core/error.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
+#include "synth/write_sequence.hpp"
 
 namespace {
 
@@ -73,26 +73,19 @@ class StbBadInput : public ::testing::Test {
 };
 
 // A MATLAB v5 file holding one rows x cols double matrix of ones named `name`.
-void write_mat(const std::string& path, const char* name, std::size_t rows, std::size_t cols) {
-  mat_t* m = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
-  ASSERT_NE(m, nullptr);
-  size_t dims[2] = {rows, cols};
-  std::vector<double> values(rows * cols, 1.0);
-  matvar_t* v = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, values.data(), 0);
-  Mat_VarWrite(m, v, MAT_COMPRESSION_NONE);
-  Mat_VarFree(v);
-  Mat_Close(m);
+void write_ones(const std::string& path, const char* name, std::size_t rows, std::size_t cols) {
+  sh::write_mat(path, {{name, {rows, cols}, std::vector<double>(rows * cols, 1.0)}});
 }
 
 TEST_F(StbBadInput, MatFileWithoutHandPara) {
   const std::string mat = (root_ / "labels" / "B9Test_BB.mat").string();
-  write_mat(mat, "somethingElse", 1, 1);
+  write_ones(mat, "somethingElse", 1, 1);
   expect_error([&] { sh::load_stb_labels(mat); }, "no variable handPara");
 }
 
 TEST_F(StbBadInput, HandParaOfTheWrongShape) {
   const std::string mat = (root_ / "labels" / "B9Test_BB.mat").string();
-  write_mat(mat, "handPara", 3, 20);
+  write_ones(mat, "handPara", 3, 20);
   expect_error([&] { sh::load_stb_labels(mat); }, "3 x 21 x N");
 }
 
@@ -120,6 +113,60 @@ TEST_F(StbBadInput, DepthIsRedPlus256Green) {
   const sh::ImageU16 d = sh::read_stb_depth(png);
   EXPECT_EQ(d.pixels[0], 2 * 256 + 0x34);
   EXPECT_EQ(d.pixels[1], 0xff);
+}
+
+}  // namespace
+
+namespace {
+
+// A synthetic sequence written in the STB layout reads back as the same frames.
+TEST(SyntheticStb, WrittenSequenceReplaysAsTheLiveSource) {
+  const fs::path root = fs::temp_directory_path() / "stereohand-synth-roundtrip";
+  fs::remove_all(root);
+  sh::synth::SynthOptions o;
+  o.background = sh::synth::Background::b4;
+  o.motion = sh::synth::Motion::random;
+  o.frames = 3;
+  o.rig.baseline_mm = 60;  // not STB's: read back from rig.txt
+  sh::ThreadPool pool(2);
+  int reported = 0;
+  sh::synth::write_sequence(o, root.string(), pool, [&](int done) { reported = std::max(reported, done); });
+  EXPECT_EQ(reported, 3);
+  for (const char* f : {"BB_left_2.png", "BB_right_2.png", "SK_color_2.png", "SK_depth_2.png", "mask_2.png",
+                        "BB_disp_2.png", "rig.txt"})
+    EXPECT_TRUE(fs::is_regular_file(root / "images" / "B4Random" / f)) << f;
+  EXPECT_TRUE(fs::is_regular_file(root / "labels" / "B4Random_SK.mat"));
+
+  sh::StbReplay replay((root / "images" / "B4Random").string());
+  EXPECT_EQ(replay.frames(), 3);
+  EXPECT_FLOAT_EQ(replay.rig().baseline_mm, 60.0f);
+  sh::synth::SynthSource live(o);
+  for (int i = 0; i < 3; ++i) {
+    const sh::StereoFrame* a = replay.next();
+    const sh::StereoFrame* b = live.next();
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->left.pixels, b->left.pixels);
+    EXPECT_EQ(a->right.pixels, b->right.pixels);
+    EXPECT_EQ(a->depth_mm.pixels, b->depth_mm.pixels);
+    EXPECT_EQ(a->mask.pixels, b->mask.pixels);
+    ASSERT_TRUE(a->has_disparity && a->has_pose);
+    for (std::size_t k = 0; k < a->disparity.pixels.size(); k += 97)
+      EXPECT_NEAR(a->disparity.pixels[k], b->disparity.pixels[k], 0.5f / sh::kDisparityPngScale + 1e-3f);
+    for (int j = 0; j < 21; ++j)
+      for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(a->joints[j][c], b->joints[j][c]);
+    for (int k = 0; k < 26; ++k) EXPECT_FLOAT_EQ(a->pose[k], b->pose[k]);
+    EXPECT_FLOAT_EQ(a->hand_scale, b->hand_scale);
+  }
+  fs::remove_all(root);
+}
+
+TEST_F(StbBadInput, RigFileWithATypo) {
+  fs::copy_file(kStb + "/labels/B1Counting_BB.mat", root_ / "labels" / "B9Test_BB.mat");
+  fs::copy_file(kStb + "/images/B1Counting/BB_left_0.png", root_ / "images" / "B9Test" / "BB_left_0.png");
+  std::ofstream(root_ / "images" / "B9Test" / "rig.txt") << sh::to_text(sh::StereoRig{}) << "basline_mm = 3\n";
+  expect_error([&] { sh::StbReplay replay((root_ / "images" / "B9Test").string()); }, "unknown key 'basline_mm'");
+  std::ofstream(root_ / "images" / "B9Test" / "rig.txt") << "width = 640\nfx = lots\n";
+  expect_error([&] { sh::StbReplay replay((root_ / "images" / "B9Test").string()); }, "rig.txt:2");
 }
 
 }  // namespace

@@ -8,5 +8,10 @@ namespace sh::app {
 void add_demo(CLI::App& app);
 void add_stereo(CLI::App& app);
 void add_eval_stereo(CLI::App& app);
+void add_synth_sheet(CLI::App& app);
+#ifdef STEREOHAND_HAVE_STB
+void add_synth(CLI::App& app);
+void add_eval_hand_stereo(CLI::App& app);
+#endif
 
 }  // namespace sh::app

@@ -10,6 +10,11 @@ int main(int argc, char** argv) {
   sh::app::add_demo(app);
   sh::app::add_stereo(app);
   sh::app::add_eval_stereo(app);
+  sh::app::add_synth_sheet(app);
+#ifdef STEREOHAND_HAVE_STB
+  sh::app::add_synth(app);
+  sh::app::add_eval_hand_stereo(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

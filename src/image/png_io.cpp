@@ -124,6 +124,8 @@ void write(const std::string& path, int width, int height, int channels, int bit
                bit_depth, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 3);
+  // One fixed filter: adaptive filtering costs a third more time for little gain here.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(png, info);
   if (bit_depth == 16) png_set_swap(png);
   const std::size_t row_bytes = static_cast<std::size_t>(width) * channels * bit_depth / 8;

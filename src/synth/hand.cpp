@@ -47,6 +47,18 @@ constexpr float deg(float d) { return d * std::numbers::pi_v<float> / 180.0f; }
 
 }  // namespace
 
+// Capsule order in pose_hand: per finger its three bones, then its metacarpal.
+std::array<int, 2> joint_capsules(int joint) {
+  if (joint == 0) return {-1, -1};
+  const int f = (joint - 1) / 4, k = (joint - 1) % 4;
+  switch (k) {
+    case 0: return {4 * f, 4 * f + 3};
+    case 1: return {4 * f, 4 * f + 1};
+    case 2: return {4 * f + 1, 4 * f + 2};
+    default: return {4 * f + 2, -1};
+  }
+}
+
 const DofLimits& finger_limits() {
   static const DofLimits limits = [] {
     DofLimits l;
@@ -107,7 +119,8 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
     for (int k = 0; k < 4; ++k) {
       const Vector3f p = to_camera(chain[k]);
       g.joints[1 + 4 * f + k] = {p.x(), p.y(), p.z()};
-      g.joint_radius[1 + 4 * f + k] = s * spec.radius[k];
+      // At the base the knuckles and the metacarpal widen the hand a little.
+      g.joint_radius[1 + 4 * f + k] = s * (spec.radius[k] + (k == 0 ? 1.0f : 0.0f));
     }
     // The tip label sits just inside the finger's end, as on a labelled fingertip.
     const Vector3f tip_centre = chain[3] - 0.8f * spec.radius[3] * (frame * spec.direction);

@@ -41,7 +41,7 @@ enum class HandPart { palm, finger, forearm };
 
 struct HandGeometry {
   HandJoints joints{};                 // STB order, mm
-  std::array<float, 21> joint_radius;  // the finger's radius at each joint
+  std::array<float, 21> joint_radius;  // the hand's radius around each joint
   static constexpr int kCapsules = 22;
   std::array<Capsule, kCapsules> capsules;
   std::array<HandPart, kCapsules> parts;
@@ -51,5 +51,9 @@ struct HandGeometry {
 };
 
 HandGeometry pose_hand(const HandPose& pose, const HandShape& shape);
+
+// The capsules (indices into HandGeometry::capsules) that hold a joint (-1: none); the
+// palm centre lies in the palm ellipsoid instead.
+std::array<int, 2> joint_capsules(int joint);
 
 }  // namespace sh::synth

@@ -29,7 +29,7 @@ inline float hit_capsule(const Eigen::Vector3f& o, const Eigen::Vector3f& v, con
   const Eigen::Vector3f axis = c.b - c.a;
   const float length = axis.norm();
   bool on_band = false;
-  Eigen::Vector3f band_normal;
+  Eigen::Vector3f band_normal = Eigen::Vector3f::Zero();
   if (length > std::abs(c.ra - c.rb) + 1e-3f) {
     const Eigen::Vector3f u = axis / length;
     const float sin_t = (c.ra - c.rb) / length, cos2 = 1 - sin_t * sin_t, cos_t = std::sqrt(cos2);
@@ -48,7 +48,7 @@ inline float hit_capsule(const Eigen::Vector3f& o, const Eigen::Vector3f& v, con
         const float along = t * cos_t - rho * sin_t;
         if (rho < 0 || along < 0 || along > length * cos_t) continue;
         const Eigen::Vector3f radial = (w + s * v - t * u) / std::max(rho, 1e-6f);
-        best = s, on_band = true, band_normal = sin_t * u + cos_t * radial;
+        best = s, on_band = true, band_normal = (sin_t * u + cos_t * radial).normalized();
       }
     }
   }

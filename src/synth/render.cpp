@@ -123,7 +123,7 @@ void Renderer::shade(const FrameScene& scene, int camera) {
         // Below nh = 1 - 7 / shininess the lobe is under 0.1 % of its peak.
         if (nh > 1 - 7.0f / shininess) lobe = specular * power(nh, shininess);
       }
-      const Vector3f c = light.intensity * ((light.ambient + diffuse) * albedo + Vector3f::Constant(lobe));
+      const Vector3f c = light.intensity * ((light.ambient + light.diffuse * diffuse) * albedo + Vector3f::Constant(lobe));
       float* out = view.radiance.pixels.data() + 3 * i;
       out[0] = c.x(), out[1] = c.y(), out[2] = c.z();
       view.part.pixels[i] = static_cast<std::uint8_t>(part);

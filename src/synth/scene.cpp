@@ -337,11 +337,11 @@ SceneModel::SceneModel(const SceneOptions& options, const StereoRig& rig)
       backdrop_(options.background, rig, plane_z_, key(options.seed, static_cast<std::uint64_t>(options.background)),
                 options.is_static) {
   Random rng(key(options.seed, static_cast<std::uint64_t>(options.background), 0x5CE));
-  // Room light above and to the side; B2 is the dark scene, B3's lamp puts its highlight on
-  // the glossy board in view.
+  // Indoor light: much of it diffuse, a lamp above and to the side. B2 is the dark scene,
+  // B3's lamp puts its highlight on the glossy board in view.
   light_ = {Vector3f(rng.uniform(-500, -200), rng.uniform(-700, -400), rng.uniform(-300, 0)), rng.uniform(0.9f, 1.1f),
-            0.3f};
-  if (options.background == Background::b2) light_.intensity *= 0.55f, light_.ambient = 0.2f;
+            0.5f, 0.7f};
+  if (options.background == Background::b2) light_.intensity *= 0.55f, light_.ambient = 0.35f;
   if (options.background == Background::b3)
     light_.position = Vector3f(rng.uniform(100, 300), rng.uniform(-350, -200), rng.uniform(-100, 100));
   // Skin tones from fair to dark; each session has its own.

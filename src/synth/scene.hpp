@@ -31,7 +31,7 @@ struct Shape {
 
 struct Light {
   Eigen::Vector3f position;  // a point light without fall-off (a lamp in the room)
-  float intensity, ambient;
+  float intensity, ambient, diffuse;
 };
 
 // An RGB image in linear albedo, laid over a rectangle of the background plane.
@@ -102,6 +102,10 @@ struct SceneOptions {
   bool sleeve = true;
   bool is_static = false;
 };
+
+// compose() adds the hand first: its capsules keep their HandGeometry indices and the palm
+// ellipsoid follows them.
+constexpr int kPalmShape = HandGeometry::kCapsules;
 
 class SceneModel {
  public:

@@ -30,6 +30,7 @@ CameraResponse draw_response(Random& rng, bool right) {
 void SynthOptions::validate() const {
   rig.validate();
   if (frames < 1) throw Error("--frames must be at least 1; got " + std::to_string(frames));
+  if (training_frames < 1) throw Error("--training-frames must be at least 1; got " + std::to_string(training_frames));
   if (hand_scale != 0 && !(hand_scale >= 0.5f && hand_scale <= 1.5f))
     throw Error("hand scale must lie in 0.5 .. 1.5; got " + std::to_string(hand_scale));
   if (!(std::abs(render.misalign_px) <= 5.0f))
@@ -39,7 +40,7 @@ void SynthOptions::validate() const {
 SynthOptions SynthOptions::training() const {
   SynthOptions t = *this;
   t.motion = Motion::training;
-  t.frames = kTrainingFrames;
+  t.frames = training_frames;
   return t;
 }
 

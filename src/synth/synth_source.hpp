@@ -19,13 +19,13 @@ struct SynthOptions {
   Handedness side = Handedness::left;    // STB's subjects show the left hand
   float hand_scale = 0;                  // 0: drawn per session, 0.9 .. 1.1
   bool sleeve = true;                    // dark sleeve from the wrist, else a bare forearm
+  int training_frames = 100;             // the skin-model training sequence's length
   RenderOptions render;
 
   void validate() const;  // throws sh::Error naming the bad option
   std::string sequence_name() const { return to_string(background) + to_string(motion); }
   SynthOptions training() const;  // the same session's skin-model training sequence
 };
-constexpr int kTrainingFrames = 100;
 
 // The ground truth of one frame.
 struct SynthTruth {
