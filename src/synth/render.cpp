@@ -13,6 +13,9 @@ using Eigen::Vector3f;
 constexpr int kLutSize = 4096;
 constexpr float kDepthMin = 200, kDepthMax = 2500;  // the active sensor's range (mm)
 
+// One division instead of Eigen's three.
+Vector3f unit(const Vector3f& v) { return v * (1.0f / std::sqrt(v.squaredNorm())); }
+
 float power(float x, int n) {  // by squaring
   float result = 1;
   for (; n > 0; n >>= 1, x *= x)
@@ -74,12 +77,14 @@ void Renderer::cast(const FrameScene& scene, int camera) {
       y0 = std::max(0, static_cast<int>(std::floor(cy + rig_.fy * v0)));
       y1 = std::min(h - 1, static_cast<int>(std::ceil(cy + rig_.fy * v1)));
     }
+    const float inv_fx = 1.0f / rig_.fx;
     for (int y = y0; y <= y1; ++y) {
+      const float ray_y = (y - cy) / rig_.fy;
       float* z = view.z.row(y);
       float* n = view.normal.row(y);
       std::uint8_t* id = view.shape.data() + static_cast<std::size_t>(y) * w;
       for (int x = x0; x <= x1; ++x) {
-        const Vector3f ray((x - rig_.cx) / rig_.fx, (y - cy) / rig_.fy, 1.0f);  // s = depth
+        const Vector3f ray((x - rig_.cx) * inv_fx, ray_y, 1.0f);  // s = depth
         Vector3f normal;
         const float s = shape.kind == Shape::Kind::capsule ? hit_capsule(origin, ray, shape.capsule, &normal)
                                                      : hit_ellipsoid(origin, ray, shape.ellipsoid, &normal);
@@ -98,11 +103,13 @@ void Renderer::shade(const FrameScene& scene, int camera) {
   const Vector3f origin(camera == 0 ? 0.0f : rig_.baseline_mm, 0, 0);
   const float cy = rig_.cy + (camera == 1 ? options_.misalign_px : 0.0f);
   const Light& light = scene.light;
-  for (int y = 0; y < rig_.height; ++y)
+  const float inv_fx = 1.0f / rig_.fx;
+  for (int y = 0; y < rig_.height; ++y) {
+    const float ray_y = (y - cy) / rig_.fy;
     for (int x = 0; x < rig_.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * rig_.width + x;
       const float z = view.z.pixels[i];
-      const Vector3f p = origin + z * Vector3f((x - rig_.cx) / rig_.fx, (y - cy) / rig_.fy, 1.0f);
+      const Vector3f p = origin + z * Vector3f((x - rig_.cx) * inv_fx, ray_y, 1.0f);
       const Vector3f n(view.normal.pixels[3 * i], view.normal.pixels[3 * i + 1], view.normal.pixels[3 * i + 2]);
       Vector3f albedo;
       float specular;
@@ -115,11 +122,11 @@ void Renderer::shade(const FrameScene& scene, int camera) {
         const Material& m = scene.materials[scene.shapes[view.shape[i] - 1].material];
         albedo = m.albedo, specular = m.specular, shininess = m.shininess, part = m.part;
       }
-      const Vector3f to_light = (light.position - p).normalized();
+      const Vector3f to_light = unit(light.position - p);
       const float diffuse = std::max(0.0f, n.dot(to_light));
       float lobe = 0;
       if (specular > 0 && diffuse > 0) {
-        const float nh = n.dot((to_light + (origin - p).normalized()).normalized());
+        const float nh = n.dot(unit(to_light + unit(origin - p)));
         // Below nh = 1 - 7 / shininess the lobe is under 0.1 % of its peak.
         if (nh > 1 - 7.0f / shininess) lobe = specular * power(nh, shininess);
       }
@@ -128,6 +135,7 @@ void Renderer::shade(const FrameScene& scene, int camera) {
       out[0] = c.x(), out[1] = c.y(), out[2] = c.z();
       view.part.pixels[i] = static_cast<std::uint8_t>(part);
     }
+  }
 }
 
 void Renderer::blur(View& v) {

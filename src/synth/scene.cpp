@@ -283,8 +283,7 @@ void Backdrop::animate(int frame, FrameScene::BackdropFrame& out) const {
       const std::uint64_t k = key(seed_, 0xB5, i);
       const float bx = uniform(k, -500, 500) + 400 * std::sin(uniform(k + 1, 0.02f, 0.06f) * t + uniform(k + 2, 0, 6));
       const float by = uniform(k + 3, -300, 300) + 250 * std::cos(uniform(k + 4, 0.02f, 0.05f) * t);
-      out.blobs[i] = {bx, by, uniform(k + 5, 60, 160), 0};
-      out.blob_colour[i] = Vector3f(uniform(k + 6), uniform(k + 7), uniform(k + 8));
+      out.blobs[i] = {bx, by, uniform(k + 5, 60, 160), {uniform(k + 6), uniform(k + 7), uniform(k + 8)}};
     }
   }
 }
@@ -301,9 +300,9 @@ Vector3f Backdrop::albedo(float x, float y, const FrameScene::BackdropFrame& f) 
       const float span = 0.8f * base_.width * base_.mm_per_texel;
       Vector3f c = base_.sample(base_.x0 + std::fmod(x - base_.x0 + f.scroll_x, span), y + f.scroll_y);
       for (int i = 0; i < f.blob_count; ++i) {
-        const Eigen::Vector4f& b = f.blobs[i];
-        const float d2 = (x - b.x()) * (x - b.x()) + (y - b.y()) * (y - b.y());
-        if (d2 < b.z() * b.z()) c = f.blob_colour[i] * (1.0f - 0.3f * std::sqrt(d2) / b.z());
+        const auto& b = f.blobs[i];
+        const float d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
+        if (d2 < b.radius * b.radius) c = Vector3f(b.rgb[0], b.rgb[1], b.rgb[2]) * (1.0f - 0.3f * std::sqrt(d2) / b.radius);
       }
       return c;
     }

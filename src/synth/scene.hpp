@@ -65,8 +65,11 @@ struct FrameScene {
     float scroll_x = 0, scroll_y = 0;
     int slide = 0, next_slide = 0;
     float fade = 0;
-    std::array<Eigen::Vector4f, 5> blobs{};  // x, y, radius (mm); colour index in blob_colour
-    std::array<Eigen::Vector3f, 5> blob_colour{};
+    struct Blob {
+      float x, y, radius;  // mm on the plane
+      float rgb[3];
+    };
+    std::array<Blob, 5> blobs{};
     int blob_count = 0;
   } backdrop_frame;
   int frame = 0;
