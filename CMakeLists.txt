@@ -58,9 +58,12 @@ endif()
 add_library(sh_pipeline STATIC
   src/core/thread_pool.cpp
   src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp
-  src/stereo/stereo.cpp)
+  src/stereo/stereo.cpp
+  src/skin/background_gmm.cpp src/skin/skin_model.cpp
+  src/segment/hand_segmenter.cpp)
+find_package(ZLIB REQUIRED)  # CRC-32 of model files
 target_include_directories(sh_pipeline PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(sh_pipeline PUBLIC sh_simd Threads::Threads)
+target_link_libraries(sh_pipeline PUBLIC sh_simd Threads::Threads PRIVATE ZLIB::ZLIB)
 target_compile_definitions(sh_pipeline PUBLIC STEREOHAND_CACHE_BUDGET=${STEREOHAND_CACHE_BUDGET})
 
 # Synthetic stereo hand scenes with ground truth (emulated input; no I/O here).
@@ -89,6 +92,7 @@ endif()
 add_executable(stereohand src/app/main.cpp src/app/commands.cpp src/app/synth_commands.cpp)
 target_link_libraries(stereohand PRIVATE sh_io sh_synth)
 if(TARGET sh_stb)
+  target_sources(stereohand PRIVATE src/app/seg_commands.cpp)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)
 endif()

@@ -8,6 +8,9 @@
 
 #include "eval/scene.hpp"
 #include "stereo/stereo.hpp"
+#include "segment/hand_segmenter.hpp"
+#include "skin/background_gmm.hpp"
+#include "skin/skin_model.hpp"
 #include "synth/synth_source.hpp"
 
 namespace {
@@ -108,6 +111,21 @@ void expect_no_frame_allocation(int threads) {
 
 TEST(Allocations, StereoFrameDoesNotAllocate) { expect_no_frame_allocation(1); }
 TEST(Allocations, ThreadedStereoFrameDoesNotAllocate) { expect_no_frame_allocation(2); }
+
+TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
+  const auto scene = sh::make_layered_scene(160, 120, 2);
+  const sh::SkinModel skin = sh::SkinModel::generic();
+  sh::BackgroundGmm gmm(160, 120);
+  sh::HandSegmenter segmenter(160, 120, 1000.0f);
+  sh::ImageU8 p_skin(160, 120), fg(160, 120);
+  auto frame = [&] {
+    gmm.apply(scene.left, fg);
+    skin.lookup(scene.left, p_skin);
+    segmenter.segment(p_skin, scene.disparity);
+  };
+  frame();
+  EXPECT_EQ(allocations_during(frame), 0);
+}
 
 TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   sh::synth::SynthOptions o;

@@ -12,6 +12,7 @@ void add_synth_sheet(CLI::App& app);
 #ifdef STEREOHAND_HAVE_STB
 void add_synth(CLI::App& app);
 void add_eval_hand_stereo(CLI::App& app);
+void add_eval_seg(CLI::App& app);
 #endif
 
 }  // namespace sh::app

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
 #ifdef STEREOHAND_HAVE_STB
   sh::app::add_synth(app);
   sh::app::add_eval_hand_stereo(app);
+  sh::app::add_eval_seg(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -348,8 +348,8 @@ SceneModel::SceneModel(const SceneOptions& options, const StereoRig& rig)
   skin_ = Vector3f(0.80f, 0.58f, 0.47f) + tone * Vector3f(-0.38f, -0.32f, -0.28f);
   skin_ = skin_.cwiseProduct(Vector3f(rng.uniform(0.95f, 1.05f), rng.uniform(0.95f, 1.05f), rng.uniform(0.95f, 1.05f)));
   const float dark = rng.uniform(0.03f, 0.08f);
-  sleeve_ = Vector3f(dark, dark, dark * rng.uniform(1.0f, 1.4f));
-  jacket_ = Vector3f(rng.uniform(0.05f, 0.3f), rng.uniform(0.05f, 0.3f), rng.uniform(0.05f, 0.35f));
+  // The sleeve is the user's jacket's, as in STB.
+  jacket_ = Vector3f(dark, dark, dark * rng.uniform(1.0f, 1.4f));
   hair_ = Vector3f(0.04f, 0.03f, 0.03f) * rng.uniform(0.8f, 2.0f);
   // The user sits behind the hand, the face at one side of the view (as in STB).
   const float hz = rng.uniform(950, 1100);
@@ -389,7 +389,7 @@ void SceneModel::compose(const HandGeometry& hand, int frame, float skin_shift, 
   if (options_.sleeve) {
     const Capsule& arm = hand.capsules[HandGeometry::kCapsules - 1];
     const Vector3f start = hand.wrist + 0.6f * arm.ra * hand.forearm_direction;
-    out.add_capsule({start, arm.b, arm.ra + 4, arm.rb + 8}, out.add_material({sleeve_, 0.05f, 8, Part::sleeve}));
+    out.add_capsule({start, arm.b, arm.ra + 4, arm.rb + 8}, out.add_material({jacket_, 0.05f, 8, Part::sleeve}));
   }
   // The user's head, hair, neck and shoulders.
   const int face_m = out.add_material({skin_ * 0.97f, 0.15f, 14, Part::face});

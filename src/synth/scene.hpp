@@ -122,7 +122,7 @@ class SceneModel {
   float plane_z_;
   Backdrop backdrop_;
   Light light_;
-  Eigen::Vector3f skin_, sleeve_, jacket_, hair_;
+  Eigen::Vector3f skin_, jacket_, hair_;
   Eigen::Vector3f head_;  // the user's head centre
   struct Walker {
     float x0, z, speed, phase;

@@ -1,0 +1,147 @@
+// Hand segmentation on STB-layout sequences: the skin model's training and eval-seg.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "image/png_io.hpp"
+#include "input/stb.hpp"
+#include "segment/hand_segmenter.hpp"
+#include "skin/background_gmm.hpp"
+#include "skin/skin_model.hpp"
+#include "stereo/stereo.hpp"
+
+namespace sh::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// images/B1Counting -> images/B1Training: the background's training sequence beside it.
+std::string training_dir(const std::string& sequence_dir) {
+  fs::path dir = fs::path(sequence_dir).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();
+  const std::string name = dir.filename().string();
+  if (name.size() < 2 || name[0] != 'B') throw Error("cannot tell the background of sequence '" + name + "'");
+  return (dir.parent_path() / (name.substr(0, 2) + "Training")).string();
+}
+
+struct Agreement {
+  long tp = 0, fp = 0, fn = 0;
+  void add(const ImageU8& mask, const ImageU8& truth) {
+    for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
+      const bool m = mask.pixels[i], t = truth.pixels[i];
+      tp += m && t, fp += m && !t, fn += !m && t;
+    }
+  }
+  double f1() const { return tp ? 2.0 * tp / (2.0 * tp + fp + fn) : 0.0; }
+  double iou() const { return tp ? static_cast<double>(tp) / (tp + fp + fn) : 0.0; }
+};
+
+SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
+  StbReplay replay(training);
+  BackgroundGmm gmm(replay.width(), replay.height());
+  SkinTrainer trainer;
+  ImageU8 foreground(replay.width(), replay.height());
+  Agreement agreement;
+  while (const StereoFrame* f = replay.next()) {
+    gmm.apply(f->left, foreground);
+    if (gmm.frames_seen() <= 1) continue;  // the first frame is all new
+    trainer.add(f->left, foreground);
+    if (f->has_mask) agreement.add(foreground, f->mask);
+  }
+  if (trainer.hand_pixels() == 0) throw Error("training sequence '" + training + "' shows no moving hand");
+  if (foreground_f1) *foreground_f1 = agreement.f1();
+  return trainer.model();
+}
+
+}  // namespace
+
+void add_eval_seg(CLI::App& app) {
+  auto* cmd = app.add_subcommand("eval-seg", "Hand segmentation of an STB-layout sequence against its GT masks");
+  auto dir = std::make_shared<std::string>();
+  auto stereo_kind = std::make_shared<std::string>("constrained");
+  auto skin_kind = std::make_shared<std::string>("trained");
+  auto frames = std::make_shared<int>(0);
+  auto step = std::make_shared<int>(1);
+  auto threads = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  auto save = std::make_shared<std::string>();
+  cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
+  cmd->add_option("SEQ_DIR", *dir, "ROOT/images/SEQ (with mask_i.png; the skin model trains on ROOT/images/<B>Training)")
+      ->required();
+  cmd->add_option("--stereo", *stereo_kind, "traditional or constrained")
+      ->check(CLI::IsMember({"traditional", "constrained"}))
+      ->capture_default_str();
+  cmd->add_option("--skin", *skin_kind, "trained, generic (Jones & Rehg) or gt (the GT mask: manual segmentation)")
+      ->check(CLI::IsMember({"trained", "generic", "gt"}))
+      ->capture_default_str();
+  cmd->add_option("--frames", *frames, "Frames to evaluate (0 = all)");
+  cmd->add_option("--step", *step, "Evaluate every step-th frame")->capture_default_str();
+  cmd->add_option("--threads", *threads, "Stereo worker threads")->capture_default_str();
+  cmd->callback([=] {
+    if (*step < 1) throw Error("--step must be at least 1");
+    StbReplay replay(*dir);
+    const StereoRig& rig = replay.rig();
+    SkinModel skin;
+    if (*skin_kind == "trained") {
+      double f1 = 0;
+      skin = train_skin_model(training_dir(*dir), &f1);
+      std::printf("skin model trained on %s (background subtraction F1 against GT %.3f)\n",
+                  training_dir(*dir).c_str(), f1);
+    } else if (*skin_kind == "generic") {
+      skin = SkinModel::generic();
+    }
+    StereoConfig config;
+    config.width = replay.width();
+    config.height = replay.height();
+    config.min_disparity = static_cast<int>(rig.disparity(1000.0f)) / 16 * 16;
+    config.num_disparities =
+        std::min(256, (static_cast<int>(rig.disparity(280.0f)) - config.min_disparity + 15) / 16 * 16);
+    config.threads = *threads;
+    config.validate();
+    if (*stereo_kind == "constrained") throw Error("constrained stereo is not built yet");
+    TraditionalStereo stereo(config);
+    HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
+    ImageU8 p_skin(config.width, config.height);
+    const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
+    double iou_sum = 0, mae_sum = 0;
+    int evaluated = 0;
+    for (int n = 0; n < limit; ++n) {
+      const StereoFrame* f = replay.next();
+      if (!f) break;
+      if (n % *step) continue;
+      if (!f->has_mask || !f->has_disparity)
+        throw Error("frame " + std::to_string(n) + " of '" + *dir + "' has no GT mask or disparity");
+      if (*skin_kind == "gt")
+        p_skin.pixels = f->mask.pixels;
+      else
+        skin.lookup(f->left, p_skin);
+      const StereoResult& r = stereo.compute(f->left, f->right);
+      const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, r.disparity);
+      Agreement a;
+      a.add(mask, f->mask);
+      if (!save->empty()) {
+        fs::create_directories(*save);
+        write_png(*save + "/skin_" + std::to_string(n) + ".png", p_skin);
+        write_png(*save + "/hand_" + std::to_string(n) + ".png", mask);
+      }
+      double abs_sum = 0;
+      long pixels = 0;
+      for (std::size_t i = 0; i < f->mask.pixels.size(); ++i)
+        if (f->mask.pixels[i] && r.disparity.pixels[i] >= 0)
+          abs_sum += std::abs(r.disparity.pixels[i] - f->disparity.pixels[i]), ++pixels;
+      iou_sum += a.iou();
+      mae_sum += pixels ? abs_sum / pixels : 0;
+      ++evaluated;
+    }
+    if (evaluated == 0) throw Error("no frames evaluated");
+    std::printf("%s: %d frames, %s stereo, %s skin model\n", dir->c_str(), evaluated, stereo_kind->c_str(),
+                skin_kind->c_str());
+    std::printf("iou=%.4f hand_mae_px=%.3f\n", iou_sum / evaluated, mae_sum / evaluated);
+  });
+}
+
+}  // namespace sh::app

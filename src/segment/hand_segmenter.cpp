@@ -1,0 +1,137 @@
+#include "segment/hand_segmenter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace sh {
+
+HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const SegmenterConfig& config)
+    : width_(width),
+      height_(height),
+      focal_baseline_(focal_baseline),
+      config_(config),
+      min_area_(std::max(1, static_cast<int>(config.min_area * width * height))),
+      candidate_(width, height),
+      mask_(width, height),
+      depth_(width, height),
+      p_hand_(width, height),
+      box_rows_(width, height),
+      labels_(static_cast<std::size_t>(width) * height),
+      queue_(static_cast<std::size_t>(width) * height),
+      area_(static_cast<std::size_t>(width) * height + 1),
+      area_median_(static_cast<std::size_t>(width) * height + 1),
+      scratch_(static_cast<std::size_t>(width) * height) {
+  if (!(focal_baseline > 0)) throw Error("hand segmenter: focal length x baseline must be positive");
+  if (!(config.sigma_mm > 0)) throw Error("hand segmenter: sigma_d must be positive");
+}
+
+const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& disparity) {
+  if (skin.width != width_ || skin.height != height_ || disparity.width != width_ || disparity.height != height_)
+    throw Error("hand segmenter: input size differs from " + std::to_string(width_) + "x" + std::to_string(height_));
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  disparity_ = &disparity;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = disparity.pixels[i];
+    depth_.pixels[i] = d > 0 ? focal_baseline_ / d : -1.0f;
+  }
+  if (!found_) {  // start: the nearest large region of likely skin
+    const auto start = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));
+    for (std::size_t i = 0; i < n; ++i)
+      candidate_.pixels[i] = skin.pixels[i] >= start && depth_.pixels[i] > 0 ? 255 : 0;
+    const int region = pick_region(-1);
+    if (region == 0) {
+      std::fill(mask_.pixels.begin(), mask_.pixels.end(), 0);
+      return mask_;
+    }
+    depth_mm_ = median_depth(region);
+  }
+  const float inv = 1.0f / (2 * config_.sigma_mm * config_.sigma_mm);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = depth_.pixels[i];
+    p_hand_.pixels[i] = z > 0 ? skin.pixels[i] * (1.0f / 255) * std::exp(-(z - depth_mm_) * (z - depth_mm_) * inv) : 0;
+  }
+  smooth(p_hand_);
+  for (std::size_t i = 0; i < n; ++i)
+    candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
+  const int hand = pick_region(depth_mm_);
+  found_ = hand != 0;
+  for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
+  if (found_) depth_mm_ = median_depth(hand);
+  return mask_;
+}
+
+// Box mean of radius r, the border replicated: rows into box_rows_, then columns back.
+void HandSegmenter::smooth(ImageF32& image) {
+  const int r = config_.smooth_radius;
+  if (r == 0) return;
+  const float norm = 1.0f / ((2 * r + 1) * (2 * r + 1));
+  for (int y = 0; y < height_; ++y) {
+    const float* in = image.row(y);
+    float* out = box_rows_.row(y);
+    float sum = 0;
+    for (int x = -r - 1; x < r; ++x) sum += in[std::clamp(x, 0, width_ - 1)];
+    for (int x = 0; x < width_; ++x) {
+      sum += in[std::min(x + r, width_ - 1)] - in[std::max(x - r - 1, 0)];
+      out[x] = sum;
+    }
+  }
+  for (int x = 0; x < width_; ++x) {
+    float sum = 0;
+    for (int y = -r - 1; y < r; ++y) sum += box_rows_.at(x, std::clamp(y, 0, height_ - 1));
+    for (int y = 0; y < height_; ++y) {
+      sum += box_rows_.at(x, std::min(y + r, height_ - 1)) - box_rows_.at(x, std::max(y - r - 1, 0));
+      image.at(x, y) = sum * norm;
+    }
+  }
+}
+
+int HandSegmenter::pick_region(float target) {
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  std::fill(labels_.begin(), labels_.end(), 0);
+  regions_ = 0;
+  for (std::size_t seed = 0; seed < n; ++seed) {
+    if (!candidate_.pixels[seed] || labels_[seed]) continue;
+    const int label = ++regions_;
+    std::size_t head = 0, tail = 0;
+    queue_[tail++] = static_cast<int>(seed);
+    labels_[seed] = label;
+    const float* d = disparity_->pixels.data();
+    while (head < tail) {
+      const int i = queue_[head++];
+      const int x = i % width_, y = i / width_;
+      for (const int j : {x > 0 ? i - 1 : -1, x + 1 < width_ ? i + 1 : -1, y > 0 ? i - width_ : -1,
+                          y + 1 < height_ ? i + width_ : -1})
+        if (j >= 0 && candidate_.pixels[j] && !labels_[j] && std::abs(d[j] - d[i]) <= config_.max_step * std::max(d[i], d[j]) + 1)
+          labels_[j] = label, queue_[tail++] = j;
+    }
+    area_[label] = static_cast<int>(tail);
+  }
+  // Among the regions within sigma_d of the target depth (at the start: of the nearest
+  // region), the largest: fingertips split off by a stereo error do not win over the hand.
+  float nearest = 1e9f;
+  for (int label = 1; label <= regions_; ++label) {
+    area_median_[label] = area_[label] >= min_area_ ? median_depth(label) : -1.0f;
+    if (area_median_[label] > 0) nearest = std::min(nearest, area_median_[label]);
+  }
+  if (target < 0) target = nearest;
+  int best = 0;
+  for (int label = 1; label <= regions_; ++label)
+    if (area_median_[label] > 0 && std::abs(area_median_[label] - target) <= config_.sigma_mm &&
+        (best == 0 || area_[label] > area_[best]))
+      best = label;
+  return best;
+}
+
+float HandSegmenter::median_depth(int label) {
+  std::size_t count = 0;
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  for (std::size_t i = 0; i < n; ++i)
+    if (labels_[i] == label && depth_.pixels[i] > 0) scratch_[count++] = depth_.pixels[i];
+  if (count == 0) return 1e9f;
+  std::nth_element(scratch_.begin(), scratch_.begin() + count / 2, scratch_.begin() + count);
+  return scratch_[count / 2];
+}
+
+}  // namespace sh

@@ -1,0 +1,62 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "image/image.hpp"
+
+namespace sh {
+
+// The paper's hand segmentation (Sec. 4.3): P_hand(c, d) = P_skin(c) N(d; mu_d, sigma_d),
+// N with peak 1, mu_d the hand's depth in the previous frame, hand pixel where P_hand >
+// threshold. P_hand is averaged over a small box first: sensor noise scatters a pixel's
+// colour over neighbouring histogram bins. The hand is the largest connected region of
+// hand pixels whose median depth lies within sigma_d of mu_d; neighbours connect only
+// where the disparity is continuous, so a hand in front of skin-coloured things stays
+// apart from them. With no previous frame (start, or the hand was lost) mu_d is the median
+// depth of the largest region of likely skin (P_skin >= start_skin) near the nearest one.
+struct SegmenterConfig {
+  float sigma_mm = 150;
+  float threshold = 0.1f;
+  float start_skin = 0.25f;
+  float min_area = 0.0015f;  // of the image, for a region to count as a hand
+  float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
+  int smooth_radius = 2;     // box over which P_hand is averaged
+};
+
+class HandSegmenter {
+ public:
+  // focal_baseline = fx * baseline (px mm): depth = focal_baseline / disparity.
+  HandSegmenter(int width, int height, float focal_baseline, const SegmenterConfig& config = {});
+
+  // P_skin in 1/255 steps, disparity in px (< 0 = invalid). Returns the hand mask (255).
+  const ImageU8& segment(const ImageU8& skin, const ImageF32& disparity);
+
+  bool found() const { return found_; }
+  float hand_depth_mm() const { return depth_mm_; }
+  void reset() { found_ = false; }
+  const ImageU8& mask() const { return mask_; }
+
+ private:
+  // 4-connected regions of candidate_; returns the largest region (label >= 1) of at
+  // least min_area_ pixels whose median depth lies within sigma_d of `target` (target < 0:
+  // of the nearest such region), 0 if none.
+  int pick_region(float target);
+  float median_depth(int label);
+  void smooth(ImageF32& image);
+
+  int width_, height_;
+  float focal_baseline_;
+  SegmenterConfig config_;
+  int min_area_;
+  ImageU8 candidate_, mask_;
+  ImageF32 depth_, p_hand_, box_rows_;
+  const ImageF32* disparity_ = nullptr;
+  std::vector<int> labels_, queue_, area_;
+  std::vector<float> area_median_;  // per region, -1 if too small
+  std::vector<float> scratch_;
+  int regions_ = 0;
+  bool found_ = false;
+  float depth_mm_ = 0;
+};
+
+}  // namespace sh

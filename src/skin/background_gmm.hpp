@@ -1,0 +1,44 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "image/image.hpp"
+
+namespace sh {
+
+// Adaptive Gaussian-mixture background subtraction after Zivkovic (2004), "Improved
+// adaptive Gaussian mixture model for background subtraction": per pixel up to
+// kMaxComponents isotropic RGB Gaussians whose number adapts (components whose weight the
+// Dirichlet prior c_T drives below zero are dropped). Memory is fixed at construction.
+struct BackgroundGmmConfig {
+  int history = 500;            // T: the learning rate is 1 / T once T frames are seen
+  float var_threshold = 16;     // squared Mahalanobis distance: background match
+  float var_threshold_gen = 9;  // squared Mahalanobis distance: update an existing component
+  float var_init = 15;          // variance of a new component (8-bit units squared)
+  float var_min = 4, var_max = 75;
+  float complexity = 0.05f;     // c_T
+  float background_ratio = 0.9f;  // 1 - c_f: weight share that makes up the background
+};
+
+class BackgroundGmm {
+ public:
+  static constexpr int kMaxComponents = 4;
+  BackgroundGmm(int width, int height, const BackgroundGmmConfig& config = {});
+
+  // Classifies each pixel of an RGB frame against the model, then updates the model with
+  // it; foreground gets 255.
+  void apply(const ImageU8& frame, ImageU8& foreground);
+  int frames_seen() const { return frames_; }
+
+ private:
+  struct Component {
+    float weight, variance, mean[3];
+  };
+  int width_, height_;
+  BackgroundGmmConfig config_;
+  std::vector<Component> components_;  // kMaxComponents per pixel, by falling weight
+  std::vector<std::uint8_t> used_;
+  int frames_ = 0;
+};
+
+}  // namespace sh

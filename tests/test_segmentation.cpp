@@ -1,0 +1,129 @@
+// Skin model, background subtraction and hand segmentation on generated data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "segment/hand_segmenter.hpp"
+#include "skin/background_gmm.hpp"
+#include "skin/skin_model.hpp"
+#include "synth/synth_source.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void expect_error(const auto& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no error; expected one naming '" << needle << "'";
+  } catch (const sh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SkinModel, GenericModelSeparatesSkinFromSkyAndGreen) {
+  const sh::SkinModel m = sh::SkinModel::generic();
+  EXPECT_GT(m.probability(220, 160, 130), 180);  // fair skin
+  EXPECT_GT(m.probability(140, 90, 60), 150);    // darker skin
+  EXPECT_LT(m.probability(60, 120, 220), 20);    // sky blue
+  EXPECT_LT(m.probability(40, 160, 40), 20);     // green
+  EXPECT_LT(m.probability(250, 250, 250), 30);   // white wall
+}
+
+TEST(SkinModel, SavedModelLoadsBackAndBadFilesSayWhy) {
+  const fs::path dir = fs::temp_directory_path() / "stereohand-skin-model";
+  fs::create_directories(dir);
+  const std::string path = (dir / "skin.bin").string();
+  const sh::SkinModel m = sh::SkinModel::generic();
+  m.save(path);
+  EXPECT_EQ(sh::SkinModel::load(path).table(), m.table());
+
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary) << b; };
+  std::string flipped = bytes;
+  flipped[100] ^= 1;
+  write(flipped);
+  expect_error([&] { sh::SkinModel::load(path); }, "corrupt (checksum mismatch)");
+  write(bytes.substr(0, bytes.size() / 2));
+  expect_error([&] { sh::SkinModel::load(path); }, "wrong size");
+  std::string other_version = bytes;
+  other_version[8] = 9;
+  write(other_version);
+  expect_error([&] { sh::SkinModel::load(path); }, "has version 9");
+  write("hello");
+  expect_error([&] { sh::SkinModel::load(path); }, "is not a stereohand skin model");
+  expect_error([&] { sh::SkinModel::load((dir / "missing.bin").string()); }, "cannot be opened");
+  fs::remove_all(dir);
+}
+
+TEST(BackgroundGmm, StaticSceneIsBackgroundAMovingSquareIsNot) {
+  const int w = 64, h = 48;
+  sh::BackgroundGmm gmm(w, h);
+  sh::ImageU8 frame(w, h, 3), fg(w, h);
+  for (int t = 0; t < 60; ++t) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        // From frame 30 a square moves right 2 px per frame (as fast as a waving hand).
+        const bool square = t >= 30 && x >= 2 * (t - 30) - 10 && x < 2 * (t - 30) && y >= 10 && y < 20;
+        const int noise = (x * 7 + y * 13 + t * 5) % 5 - 2;
+        for (int c = 0; c < 3; ++c)
+          frame.at(x, y, c) = static_cast<std::uint8_t>(square ? 220 - 40 * c : 60 + 2 * x + c * 10 + noise);
+      }
+    gmm.apply(frame, fg);
+    if (t == 29) {  // after learning: all background
+      long on = 0;
+      for (auto v : fg.pixels) on += v != 0;
+      EXPECT_LT(on, w * h / 100);
+    }
+  }
+  // The square at frame 59 covers x 48..57, y 10..19.
+  long hits = 0, false_alarms = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const bool square = x >= 48 && x < 58 && y >= 10 && y < 20;
+      (square ? hits : false_alarms) += fg.at(x, y) != 0;
+    }
+  EXPECT_GE(hits, 95);
+  EXPECT_LE(false_alarms, 20);
+}
+
+TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
+  const int w = 160, h = 120;
+  sh::ImageU8 skin(w, h);
+  sh::ImageF32 disparity(w, h, 1, 20.0f);  // background far
+  auto rect = [&](int x0, int y0, int x1, int y1, std::uint8_t p, float d) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) skin.at(x, y) = p, disparity.at(x, y) = d;
+  };
+  const float fb = 822.79f * 120.054f;
+  rect(10, 20, 50, 70, 200, fb / 1000.0f);   // a face at 1 m: larger than the hand
+  rect(90, 30, 120, 60, 160, fb / 550.0f);   // the hand at 550 mm
+  rect(90, 60, 120, 110, 10, fb / 560.0f);   // the sleeve: not skin
+  sh::HandSegmenter seg(w, h, fb);
+  const sh::ImageU8& mask = seg.segment(skin, disparity);
+  ASSERT_TRUE(seg.found());
+  EXPECT_NEAR(seg.hand_depth_mm(), 550.0f, 2.0f);
+  EXPECT_EQ(mask.at(100, 40), 255);
+  EXPECT_EQ(mask.at(30, 40), 0);
+  EXPECT_EQ(mask.at(100, 80), 0);
+  // The next frame follows the hand as it moves back; the face stays out.
+  rect(90, 30, 120, 60, 0, 20.0f);
+  rect(95, 30, 125, 60, 160, fb / 640.0f);
+  seg.segment(skin, disparity);
+  ASSERT_TRUE(seg.found());
+  EXPECT_NEAR(seg.hand_depth_mm(), 640.0f, 2.0f);
+  EXPECT_EQ(seg.mask().at(30, 40), 0);
+  // No skin anywhere: lost, and it says so.
+  std::fill(skin.pixels.begin(), skin.pixels.end(), 0);
+  seg.segment(skin, disparity);
+  EXPECT_FALSE(seg.found());
+}
+
+}  // namespace
