@@ -1,6 +1,9 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include "input/rig.hpp"
+#include "stereo/stereo.hpp"
+
 namespace sh::app {
 
 // Each adds its subcommand to the parser; the callback runs it and throws sh::Error on
@@ -10,6 +13,8 @@ void add_stereo(CLI::App& app);
 void add_eval_stereo(CLI::App& app);
 void add_synth_sheet(CLI::App& app);
 #ifdef STEREOHAND_HAVE_STB
+// Stereo for hands on a rig: disparities of hands from 280 mm to 1 m (at most 256).
+sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads);
 void add_synth(CLI::App& app);
 void add_eval_hand_stereo(CLI::App& app);
 void add_eval_seg(CLI::App& app);

@@ -94,14 +94,7 @@ void add_eval_seg(CLI::App& app) {
     } else if (*skin_kind == "generic") {
       skin = SkinModel::generic();
     }
-    StereoConfig config;
-    config.width = replay.width();
-    config.height = replay.height();
-    config.min_disparity = static_cast<int>(rig.disparity(1000.0f)) / 16 * 16;
-    config.num_disparities =
-        std::min(256, (static_cast<int>(rig.disparity(280.0f)) - config.min_disparity + 15) / 16 * 16);
-    config.threads = *threads;
-    config.validate();
+    const StereoConfig config = hand_stereo_config(rig, -1, 0, *threads);
     if (*stereo_kind == "constrained") throw Error("constrained stereo is not built yet");
     TraditionalStereo stereo(config);
     HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);

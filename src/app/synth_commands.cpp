@@ -176,6 +176,19 @@ float window_median(const ImageF32& d, int cx, int cy, int r) {
 }  // namespace
 
 #ifdef STEREOHAND_HAVE_STB
+StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp, int threads) {
+  StereoConfig config;
+  config.width = rig.width;
+  config.height = rig.height;
+  config.min_disparity = min_disp >= 0 ? min_disp : static_cast<int>(rig.disparity(1000.0f)) / 16 * 16;
+  config.num_disparities =
+      num_disp > 0 ? num_disp
+                   : std::min(256, (static_cast<int>(rig.disparity(280.0f)) - config.min_disparity + 15) / 16 * 16);
+  config.threads = threads;
+  config.validate();
+  return config;
+}
+
 void add_synth(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "Write synthetic stereo hand sequences in the STB layout, with ground truth");
   auto args = std::make_shared<SynthArgs>();
@@ -271,15 +284,7 @@ void add_eval_hand_stereo(CLI::App& app) {
     if (*step < 1) throw Error("--step must be at least 1");
     StbReplay replay(*dir);
     const StereoRig& rig = replay.rig();
-    StereoConfig config;
-    config.width = replay.width();
-    config.height = replay.height();
-    config.min_disparity = *min_disp >= 0 ? *min_disp : static_cast<int>(rig.disparity(1000.0f)) / 16 * 16;
-    config.num_disparities =
-        *num_disp > 0 ? *num_disp
-                      : std::min(256, (static_cast<int>(rig.disparity(280.0f)) - config.min_disparity + 15) / 16 * 16);
-    config.threads = *threads;
-    config.validate();
+    const StereoConfig config = hand_stereo_config(rig, *min_disp, *num_disp, *threads);
     TraditionalStereo stereo(config);
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double abs_sum = 0;
