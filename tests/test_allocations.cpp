@@ -9,6 +9,7 @@
 #include "eval/scene.hpp"
 #include "stereo/stereo.hpp"
 #include "segment/hand_segmenter.hpp"
+#include "stereo/constrained_stereo.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
 #include "synth/synth_source.hpp"
@@ -118,10 +119,15 @@ TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
   sh::BackgroundGmm gmm(160, 120);
   sh::HandSegmenter segmenter(160, 120, 1000.0f);
   sh::ImageU8 p_skin(160, 120), fg(160, 120);
+  sh::StereoConfig c;
+  c.width = 160;
+  c.height = 120;
+  c.num_disparities = scene.num_disparities;
+  sh::ConstrainedStereo stereo(c);
   auto frame = [&] {
     gmm.apply(scene.left, fg);
     skin.lookup(scene.left, p_skin);
-    segmenter.segment(p_skin, scene.disparity);
+    segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin));
   };
   frame();
   EXPECT_EQ(allocations_during(frame), 0);

@@ -127,3 +127,48 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
 }
 
 }  // namespace
+
+#include "eval/scene.hpp"
+#include "stereo/constrained_stereo.hpp"
+
+namespace {
+
+// A synthetic hand with P_skin = its GT mask: on the hand's occluded and unstable pixels
+// the skin-guided disparity D^N is far closer to the truth than the traditional winner,
+// and most stable pixels keep their winner. (That the final disparity gains from it is
+// not yet true everywhere: docs/STATUS.md.)
+TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparity) {
+  sh::synth::SynthOptions o;
+  o.background = sh::synth::Background::b4;
+  o.frames = 1;
+  o.rig.width = 320, o.rig.height = 240;
+  o.rig.fx = o.rig.fy = 411.4f;
+  o.rig.cx = 159.2f, o.rig.cy = 125.2f;
+  sh::synth::SynthSource source(o);
+  const sh::StereoFrame* f = source.next();
+  sh::StereoConfig c;
+  c.width = 320, c.height = 240;
+  c.min_disparity = 48, c.num_disparities = 128;
+  sh::ConstrainedStereo stereo(c);
+  const sh::ImageF32& d = stereo.compute(f->left, f->right, f->mask);
+  const sh::StereoResult& first = stereo.traditional();
+  double raw = 0, guided = 0, stable_change = 0;
+  long pulled = 0, stable = 0;
+  for (std::size_t i = 0; i < d.pixels.size(); ++i) {
+    const float truth = f->disparity.pixels[i];
+    if (!f->mask.pixels[i] || first.raw_disparity.pixels[i] < 0 || d.pixels[i] < 0) continue;
+    if (first.occluded.pixels[i] || first.unstable.pixels[i]) {
+      raw += std::abs(first.raw_disparity.pixels[i] - truth);
+      guided += std::abs(stereo.skin_disparity().pixels[i] - truth);
+      ++pulled;
+    } else {
+      stable_change += std::abs(d.pixels[i] - first.raw_disparity.pixels[i]) > 0.5f;
+      ++stable;
+    }
+  }
+  ASSERT_GT(pulled, 30);
+  EXPECT_LT(guided, 0.5 * raw) << "raw " << raw / pulled << " D^N " << guided / pulled;
+  EXPECT_LT(stable_change / stable, 0.2);
+}
+
+}  // namespace

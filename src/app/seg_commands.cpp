@@ -13,7 +13,7 @@
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
-#include "stereo/stereo.hpp"
+#include "stereo/constrained_stereo.hpp"
 
 namespace sh::app {
 namespace {
@@ -95,8 +95,13 @@ void add_eval_seg(CLI::App& app) {
       skin = SkinModel::generic();
     }
     const StereoConfig config = hand_stereo_config(rig, -1, 0, *threads);
-    if (*stereo_kind == "constrained") throw Error("constrained stereo is not built yet");
-    TraditionalStereo stereo(config);
+    const bool constrained = *stereo_kind == "constrained";
+    std::unique_ptr<TraditionalStereo> traditional;
+    std::unique_ptr<ConstrainedStereo> constrained_stereo;
+    if (constrained)
+      constrained_stereo = std::make_unique<ConstrainedStereo>(config);
+    else
+      traditional = std::make_unique<TraditionalStereo>(config);
     HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
     ImageU8 p_skin(config.width, config.height);
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
@@ -112,8 +117,9 @@ void add_eval_seg(CLI::App& app) {
         p_skin.pixels = f->mask.pixels;
       else
         skin.lookup(f->left, p_skin);
-      const StereoResult& r = stereo.compute(f->left, f->right);
-      const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, r.disparity);
+      const ImageF32& disparity = constrained ? constrained_stereo->compute(f->left, f->right, p_skin)
+                                              : traditional->compute(f->left, f->right).disparity;
+      const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
       Agreement a;
       a.add(mask, f->mask);
       if (!save->empty()) {
@@ -124,8 +130,8 @@ void add_eval_seg(CLI::App& app) {
       double abs_sum = 0;
       long pixels = 0;
       for (std::size_t i = 0; i < f->mask.pixels.size(); ++i)
-        if (f->mask.pixels[i] && r.disparity.pixels[i] >= 0)
-          abs_sum += std::abs(r.disparity.pixels[i] - f->disparity.pixels[i]), ++pixels;
+        if (f->mask.pixels[i] && disparity.pixels[i] >= 0)
+          abs_sum += std::abs(disparity.pixels[i] - f->disparity.pixels[i]), ++pixels;
       iou_sum += a.iou();
       mae_sum += pixels ? abs_sum / pixels : 0;
       ++evaluated;

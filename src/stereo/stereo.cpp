@@ -34,27 +34,26 @@ void StereoConfig::validate() const {
   if (!(median_sigma_space > 0) || !(median_sigma_colour > 0)) fail("median sigmas must be positive");
 }
 
-namespace {
-
-const StereoConfig& validated(const StereoConfig& c) {
-  c.validate();
-  return c;
-}
-
-// The box radius on the (possibly subsampled) grid the filter runs on.
 int grid_radius(const StereoConfig& c) { return std::max(1, (c.radius + c.subsample / 2) / c.subsample); }
 
-AggregationConfig aggregation_config(const StereoConfig& c) {
+AggregationConfig aggregation_config(const StereoConfig& c, int guide_channels) {
   AggregationConfig a;
   a.width = c.width;
   a.height = c.height;
   a.num_disparities = c.num_disparities;
   a.radius = grid_radius(c);
   a.subsample = c.subsample;
-  a.guide_channels = c.guide == GuideKind::rgb ? 3 : 1;
+  a.guide_channels = guide_channels;
   a.threads = c.threads;
   a.cache_budget = c.cache_budget;
   return a;
+}
+
+namespace {
+
+const StereoConfig& validated(const StereoConfig& c) {
+  c.validate();
+  return c;
 }
 
 constexpr float kInvalid = -1.0f;
@@ -100,7 +99,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
               config.num_disparities, config.subsample),
       guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config),
              config.eps, config.subsample),
-      aggregation_(aggregation_config(config)),
+      aggregation_(aggregation_config(config, config.guide == GuideKind::rgb ? 3 : 1)),
       best_k_(config.width, config.height, 1),
       best_cost_(config.width, config.height, 1),
       second_cost_(config.width, config.height, 1),

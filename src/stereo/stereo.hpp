@@ -41,6 +41,11 @@ struct StereoConfig {
   void validate() const;
 };
 
+// The guided filter's box radius on the (possibly subsampled) grid it runs on, and the
+// aggregation of a stereo configuration for a guide of that many channels.
+int grid_radius(const StereoConfig& c);
+AggregationConfig aggregation_config(const StereoConfig& c, int guide_channels);
+
 // The outputs of one frame, sized once. Disparities are in pixels; an invalid disparity
 // is -1 (no right pixel: the search range leaves the image).
 struct StereoResult {
@@ -67,6 +72,10 @@ class TraditionalStereo {
   const StereoResult& result() const { return result_; }
   const CensusCost& matching_cost() const { return census_; }
   const GuidedAggregation& aggregation() const { return aggregation_; }
+  // Aggregates another cost volume with the last frame's guide (the constrained stereo's
+  // second pass), on the same workers.
+  void aggregate(const CostSource& costs, AggregatedRowSink& sink) { aggregation_.run(costs, guide_, sink); }
+  ThreadPool& pool() { return aggregation_.pool(); }
 
  private:
   class WinnerSink;

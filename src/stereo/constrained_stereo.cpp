@@ -1,0 +1,135 @@
+#include "stereo/constrained_stereo.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace sh {
+
+// N: the matching cost with occluded pixels' costs set to zero, so that aggregation fills
+// them from their neighbours alone.
+class ConstrainedStereo::MaskedCost final : public CostSource {
+ public:
+  MaskedCost(const CostSource& inner, const ImageU8& occluded) : inner_(inner), occluded_(occluded) {}
+  int width() const override { return inner_.width(); }
+  int height() const override { return inner_.height(); }
+  int min_disparity() const override { return inner_.min_disparity(); }
+  int num_disparities() const override { return inner_.num_disparities(); }
+  void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
+    inner_.row(y, x0, step, n, out);
+    const std::uint8_t* occluded = occluded_.row(y);
+    const int num = num_disparities();
+    for (int i = 0; i < n; ++i)
+      if (occluded[x0 + i * step]) std::fill_n(out + i * num, num, std::uint16_t{0});
+  }
+
+ private:
+  const CostSource& inner_;
+  const ImageU8& occluded_;
+};
+
+// M with the step 3 constraints towards D^N.
+class ConstrainedStereo::ConstrainedCost final : public CostSource {
+ public:
+  ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& skin_disparity,
+                  const ConstrainedConfig& config)
+      : inner_(inner),
+        first_(first),
+        skin_disparity_(skin_disparity),
+        config_(config),
+        cap_(config.truncate * inner.invalid_cost()) {}
+  int width() const override { return inner_.width(); }
+  int height() const override { return inner_.height(); }
+  int min_disparity() const override { return inner_.min_disparity(); }
+  int num_disparities() const override { return inner_.num_disparities(); }
+  void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
+    inner_.row(y, x0, step, n, out);
+    const std::uint8_t* occluded = first_.occluded.row(y);
+    const std::uint8_t* unstable = first_.unstable.row(y);
+    const float* target = skin_disparity_.row(y);
+    const int num = num_disparities(), d0 = min_disparity();
+    for (int i = 0; i < n; ++i) {
+      const int x = x0 + i * step;
+      if (target[x] < 0 || !(occluded[x] || unstable[x])) continue;
+      const float weight = occluded[x] ? config_.alpha : config_.beta;
+      std::uint16_t* c = out + i * num;
+      for (int k = 0; k < num; ++k) {
+        const float pull = std::min(cap_, weight * std::abs(static_cast<float>(d0 + k) - target[x]));
+        const float cost = (occluded[x] ? 0.0f : c[k]) + pull;
+        c[k] = static_cast<std::uint16_t>(std::min(65535.0f, cost + 0.5f));
+      }
+    }
+  }
+
+ private:
+  const CostSource& inner_;
+  const StereoResult& first_;
+  const ImageF32& skin_disparity_;
+  ConstrainedConfig config_;
+  float cap_;
+};
+
+// Winner-take-all with parabola sub-pixel refinement; -1 where no disparity reaches the
+// right image.
+class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
+ public:
+  WinnerSink(ImageF32& out, int min_disparity, int num) : out_(out), d0_(min_disparity), num_(num) {}
+  void consume(int y, int x0, int n, const float* q) override {
+    float* row = out_.row(y);
+    for (int i = 0; i < n; ++i) {
+      const int x = x0 + i;
+      if (x - d0_ < 0) {
+        row[x] = -1;
+        continue;
+      }
+      const float* c = q + static_cast<std::ptrdiff_t>(i) * num_;
+      const int reach = std::min(num_, x - d0_ + 1);  // disparities whose match is in the image
+      int best = 0;
+      for (int k = 1; k < reach; ++k)
+        if (c[k] < c[best]) best = k;
+      float d = static_cast<float>(best);
+      if (best > 0 && best + 1 < reach) {
+        const float denom = c[best - 1] - 2 * c[best] + c[best + 1];
+        if (denom > 0) d += 0.5f * (c[best - 1] - c[best + 1]) / denom;
+      }
+      row[x] = d0_ + d;
+    }
+  }
+
+ private:
+  ImageF32& out_;
+  int d0_, num_;
+};
+
+ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const ConstrainedConfig& constrained)
+    : config_(stereo),
+      constrained_(constrained),
+      traditional_(stereo),
+      skin_guide_(stereo.width, stereo.height, 1, grid_radius(stereo), stereo.eps, stereo.subsample),
+      skin_aggregation_(aggregation_config(stereo, 1)),
+      skin_disparity_(stereo.width, stereo.height),
+      disparity_(stereo.width, stereo.height),
+      masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
+      constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
+                                                          skin_disparity_, constrained)),
+      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, stereo.min_disparity, stereo.num_disparities)),
+      winner_(std::make_unique<WinnerSink>(disparity_, stereo.min_disparity, stereo.num_disparities)) {
+  if (!(constrained.alpha >= 0) || !(constrained.beta >= 0))
+    throw Error("constrained stereo: alpha and beta must not be negative");
+}
+
+ConstrainedStereo::~ConstrainedStereo() = default;
+
+const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& right, const ImageU8& skin) {
+  if (skin.width != config_.width || skin.height != config_.height || skin.channels != 1)
+    throw Error("constrained stereo: P_skin must be one channel of " + std::to_string(config_.width) + "x" +
+                std::to_string(config_.height));
+  traditional_.compute(left, right);
+  skin_guide_.compute(skin);
+  skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_);
+  traditional_.aggregate(*constrained_cost_, *winner_);
+  return disparity_;
+}
+
+}  // namespace sh
