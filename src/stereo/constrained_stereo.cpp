@@ -6,16 +6,28 @@
 #include "core/error.hpp"
 
 namespace sh {
+namespace {
 
-// N: the matching cost with occluded pixels' costs set to zero, so that aggregation fills
-// them from their neighbours alone.
-class ConstrainedStereo::MaskedCost final : public CostSource {
+// A cost volume that rewrites another's rows.
+class DerivedCost : public CostSource {
  public:
-  MaskedCost(const CostSource& inner, const ImageU8& occluded) : inner_(inner), occluded_(occluded) {}
+  explicit DerivedCost(const CostSource& inner) : inner_(inner) {}
   int width() const override { return inner_.width(); }
   int height() const override { return inner_.height(); }
   int min_disparity() const override { return inner_.min_disparity(); }
   int num_disparities() const override { return inner_.num_disparities(); }
+
+ protected:
+  const CostSource& inner_;
+};
+
+}  // namespace
+
+// N: the matching cost with occluded pixels' costs set to zero, so that aggregation fills
+// them from their neighbours alone.
+class ConstrainedStereo::MaskedCost final : public DerivedCost {
+ public:
+  MaskedCost(const CostSource& inner, const ImageU8& occluded) : DerivedCost(inner), occluded_(occluded) {}
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
     inner_.row(y, x0, step, n, out);
     const std::uint8_t* occluded = occluded_.row(y);
@@ -25,24 +37,19 @@ class ConstrainedStereo::MaskedCost final : public CostSource {
   }
 
  private:
-  const CostSource& inner_;
   const ImageU8& occluded_;
 };
 
 // M with the step 3 constraints towards D^N.
-class ConstrainedStereo::ConstrainedCost final : public CostSource {
+class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
  public:
   ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& skin_disparity,
                   const ConstrainedConfig& config)
-      : inner_(inner),
+      : DerivedCost(inner),
         first_(first),
         skin_disparity_(skin_disparity),
         config_(config),
         cap_(config.truncate * inner.invalid_cost()) {}
-  int width() const override { return inner_.width(); }
-  int height() const override { return inner_.height(); }
-  int min_disparity() const override { return inner_.min_disparity(); }
-  int num_disparities() const override { return inner_.num_disparities(); }
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
     inner_.row(y, x0, step, n, out);
     const std::uint8_t* occluded = first_.occluded.row(y);
@@ -63,7 +70,6 @@ class ConstrainedStereo::ConstrainedCost final : public CostSource {
   }
 
  private:
-  const CostSource& inner_;
   const StereoResult& first_;
   const ImageF32& skin_disparity_;
   ConstrainedConfig config_;
