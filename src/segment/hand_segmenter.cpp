@@ -13,6 +13,7 @@ HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const 
       focal_baseline_(focal_baseline),
       config_(config),
       min_area_(std::max(1, static_cast<int>(config.min_area * width * height))),
+      start_area_(std::max(1, static_cast<int>(config.start_area * width * height))),
       candidate_(width, height),
       mask_(width, height),
       depth_(width, height),
@@ -109,10 +110,12 @@ int HandSegmenter::pick_region(float target) {
     area_[label] = static_cast<int>(tail);
   }
   // Among the regions within sigma_d of the target depth (at the start: of the nearest
-  // region), the largest: fingertips split off by a stereo error do not win over the hand.
+  // region large enough to be a hand), the largest: fingertips split off by a stereo
+  // error do not win over the hand.
+  const int floor = target < 0 ? start_area_ : min_area_;
   float nearest = 1e9f;
   for (int label = 1; label <= regions_; ++label) {
-    area_median_[label] = area_[label] >= min_area_ ? median_depth(label) : -1.0f;
+    area_median_[label] = area_[label] >= floor ? median_depth(label) : -1.0f;
     if (area_median_[label] > 0) nearest = std::min(nearest, area_median_[label]);
   }
   if (target < 0) target = nearest;

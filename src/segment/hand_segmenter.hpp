@@ -13,12 +13,14 @@ namespace sh {
 // hand pixels whose median depth lies within sigma_d of mu_d; neighbours connect only
 // where the disparity is continuous, so a hand in front of skin-coloured things stays
 // apart from them. With no previous frame (start, or the hand was lost) mu_d is the median
-// depth of the largest region of likely skin (P_skin >= start_skin) near the nearest one.
+// depth of the largest region of likely skin (P_skin >= start_skin) near the nearest
+// hand-sized one.
 struct SegmenterConfig {
   float sigma_mm = 150;
   float threshold = 0.1f;
   float start_skin = 0.25f;
-  float min_area = 0.0015f;  // of the image, for a region to count as a hand
+  float min_area = 0.0015f;   // of the image, for a region to count as a hand
+  float start_area = 0.005f;  // the same when there is no previous hand
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
   int smooth_radius = 2;     // box over which P_hand is averaged
 };
@@ -47,7 +49,7 @@ class HandSegmenter {
   int width_, height_;
   float focal_baseline_;
   SegmenterConfig config_;
-  int min_area_;
+  int min_area_, start_area_;
   ImageU8 candidate_, mask_;
   ImageF32 depth_, p_hand_, box_rows_;
   const ImageF32* disparity_ = nullptr;
