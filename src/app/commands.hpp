@@ -18,6 +18,7 @@ sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int 
 void add_synth(CLI::App& app);
 void add_eval_hand_stereo(CLI::App& app);
 void add_eval_seg(CLI::App& app);
+void add_seg_figure(CLI::App& app);
 #endif
 
 }  // namespace sh::app

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sh::app::add_synth(app);
   sh::app::add_eval_hand_stereo(app);
   sh::app::add_eval_seg(app);
+  sh::app::add_seg_figure(app);
 #endif
   try {
     app.parse(argc, argv);

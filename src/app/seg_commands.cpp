@@ -5,9 +5,11 @@
 #include <filesystem>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "eval/colormap.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
 #include "segment/hand_segmenter.hpp"
@@ -56,6 +58,20 @@ SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
   if (trainer.hand_pixels() == 0) throw Error("training sequence '" + training + "' shows no moving hand");
   if (foreground_f1) *foreground_f1 = agreement.f1();
   return trainer.model();
+}
+
+ImageU8 grey_to_rgb(const ImageU8& grey) {
+  ImageU8 out(grey.width, grey.height, 3);
+  for (std::size_t i = 0; i < grey.pixels.size(); ++i)
+    out.pixels[3 * i] = out.pixels[3 * i + 1] = out.pixels[3 * i + 2] = grey.pixels[i];
+  return out;
+}
+
+// Pastes `tile` at (x0, y0), shrunk by `shrink` (2: every second pixel and row).
+void paste_half(ImageU8& sheet, const ImageU8& tile, int x0, int y0, int shrink = 2) {
+  for (int y = 0; y < tile.height / shrink; ++y)
+    for (int x = 0; x < tile.width / shrink; ++x)
+      for (int c = 0; c < 3; ++c) sheet.at(x0 + x, y0 + y, c) = tile.at(shrink * x, shrink * y, c);
 }
 
 }  // namespace
@@ -140,6 +156,64 @@ void add_eval_seg(CLI::App& app) {
     std::printf("%s: %d frames, %s stereo, %s skin model\n", dir->c_str(), evaluated, stereo_kind->c_str(),
                 skin_kind->c_str());
     std::printf("iou=%.4f hand_mae_px=%.3f\n", iou_sum / evaluated, mae_sum / evaluated);
+  });
+}
+
+void add_seg_figure(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "seg-figure", "The paper's Fig. 7 per sequence: colour | P_skin generic | P_skin trained | traditional "
+                    "disparity | constrained disparity | P_hand | segmented hand disparity");
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto frame = std::make_shared<int>(0);
+  cmd->add_option("SEQ_DIR", *dirs, "ROOT/images/SEQ, one row each")->required();
+  cmd->add_option("-o,--out", *out, "PNG to write")->required();
+  cmd->add_option("--frame", *frame, "Frame shown (the segmentation runs from frame 0 up to it)")
+      ->capture_default_str();
+  cmd->callback([=] {
+    std::vector<ImageU8> rows;
+    for (const std::string& dir : *dirs) {
+      StbReplay replay(dir);
+      const StereoRig& rig = replay.rig();
+      const StereoConfig config = hand_stereo_config(rig, -1, 0, 2);
+      const SkinModel generic = SkinModel::generic();
+      const SkinModel trained = train_skin_model(training_dir(dir), nullptr);
+      TraditionalStereo traditional(config);
+      ConstrainedStereo constrained(config);
+      HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
+      ImageU8 p_generic(config.width, config.height), p_trained(config.width, config.height);
+      const StereoFrame* f = nullptr;
+      for (int n = 0; n <= *frame; ++n) {
+        f = replay.next();
+        if (!f) throw Error("'" + dir + "' has no frame " + std::to_string(*frame));
+        trained.lookup(f->left, p_trained);
+        segmenter.segment(p_trained, constrained.compute(f->left, f->right, p_trained));
+      }
+      generic.lookup(f->left, p_generic);
+      const float lo = static_cast<float>(config.min_disparity);
+      const float hi = static_cast<float>(config.min_disparity + config.num_disparities - 1);
+      ImageF32 hand = constrained.disparity();
+      for (std::size_t i = 0; i < hand.pixels.size(); ++i)
+        if (!segmenter.mask().pixels[i]) hand.pixels[i] = -1;
+      ImageU8 p_hand(config.width, config.height);
+      for (std::size_t i = 0; i < p_hand.pixels.size(); ++i)
+        p_hand.pixels[i] = static_cast<std::uint8_t>(
+            std::lround(255 * std::clamp(segmenter.hand_probability().pixels[i], 0.0f, 1.0f)));
+      const ImageU8 tiles[7] = {f->left,
+                                grey_to_rgb(p_generic),
+                                grey_to_rgb(p_trained),
+                                colourise_disparity(traditional.compute(f->left, f->right).disparity, lo, hi),
+                                colourise_disparity(constrained.disparity(), lo, hi),
+                                grey_to_rgb(p_hand),
+                                colourise_disparity(hand, lo, hi)};
+      ImageU8 row(7 * config.width / 2, config.height / 2, 3);
+      for (int t = 0; t < 7; ++t) paste_half(row, tiles[t], t * config.width / 2, 0);
+      rows.push_back(std::move(row));
+    }
+    ImageU8 sheet(rows[0].width, static_cast<int>(rows.size()) * rows[0].height, 3);
+    for (std::size_t r = 0; r < rows.size(); ++r) paste_half(sheet, rows[r], 0, static_cast<int>(r) * rows[0].height, 1);
+    write_png(*out, sheet);
+    std::printf("wrote %s\n", out->c_str());
   });
 }
 

@@ -37,6 +37,7 @@ class HandSegmenter {
   float hand_depth_mm() const { return depth_mm_; }
   void reset() { found_ = false; }
   const ImageU8& mask() const { return mask_; }
+  const ImageF32& hand_probability() const { return p_hand_; }  // P_hand, smoothed
 
  private:
   // 4-connected regions of candidate_; returns the largest region (label >= 1) of at

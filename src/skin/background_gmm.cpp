@@ -22,8 +22,9 @@ void BackgroundGmm::apply(const ImageU8& frame, ImageU8& foreground) {
     throw Error("background model: frame is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
                 ", the model " + std::to_string(width_) + "x" + std::to_string(height_) + " RGB");
   ++frames_;
-  // Until T frames are seen, average over the frames so far (a fast, unbiased start).
-  const float alpha = 1.0f / static_cast<float>(std::min(frames_, config_.history));
+  // Until T frames are seen, a rate that falls with the frames seen (1 / 2t: a fast start
+  // that still lets a moving hand stay foreground for a few frames).
+  const float alpha = 1.0f / static_cast<float>(std::min(2 * frames_, config_.history));
   const float prune = alpha * config_.complexity;
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   for (std::size_t i = 0; i < n; ++i) {
