@@ -1,15 +1,18 @@
-// Runs the traditional stereo on N frames of a generated 640x480 scene, single-threaded,
+// Runs the traditional stereo (or, with "seg", the whole segmentation stage: skin lookup,
+// constrained stereo, hand mask) on N frames of a generated 640x480 scene, single-threaded,
 // for instruction counts under qemu-insn: count N and N + K frames, divide by K.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "eval/scene.hpp"
-#include "stereo/stereo.hpp"
+#include "segment/hand_segmenter.hpp"
+#include "skin/skin_model.hpp"
+#include "stereo/constrained_stereo.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: stereo_frames FRAMES [NUM_DISP] [grey|rgb] [fast|exact]\n");
+    std::fprintf(stderr, "usage: stereo_frames FRAMES [NUM_DISP] [grey|rgb] [fast|exact|seg]\n");
     return 2;
   }
   const int frames = std::atoi(argv[1]);
@@ -25,8 +28,20 @@ int main(int argc, char** argv) {
     c.radius = 9;
     c.eps = 0.0003f;
   }
-  sh::TraditionalStereo stereo(c);
   double sum = 0;
+  if (argc > 4 && std::string(argv[4]) == "seg") {
+    const sh::SkinModel skin = sh::SkinModel::generic();
+    sh::ConstrainedStereo stereo(c);
+    sh::HandSegmenter segmenter(640, 480, 822.79f * 120.054f);
+    sh::ImageU8 p_skin(640, 480);
+    for (int f = 0; f < frames; ++f) {
+      skin.lookup(scene.left, p_skin);
+      sum += segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin)).at(320, 240);
+    }
+    std::printf("frames=%d num_disp=%d segmentation checksum=%.3f\n", frames, num, sum);
+    return 0;
+  }
+  sh::TraditionalStereo stereo(c);
   for (int f = 0; f < frames; ++f) sum += stereo.compute(scene.left, scene.right).disparity.at(320, 240);
   std::printf("frames=%d num_disp=%d checksum=%.3f\n", frames, num, sum);
   return 0;

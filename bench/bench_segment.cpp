@@ -1,0 +1,87 @@
+// The segmentation stage at 640x480, 128 disparities: skin lookup, constrained stereo
+// (traditional pass + skin-guided pass + colour-guided pass) and the hand mask, on a
+// synthetic B1 frame; and each part alone, to show where the time goes.
+#include <benchmark/benchmark.h>
+
+#include "segment/hand_segmenter.hpp"
+#include "skin/skin_model.hpp"
+#include "stereo/constrained_stereo.hpp"
+#include "synth/synth_source.hpp"
+
+namespace {
+
+struct Frame {
+  sh::synth::SynthSource source{[] {
+    sh::synth::SynthOptions o;
+    o.frames = 1;
+    return o;
+  }()};
+  const sh::StereoFrame* f = source.next();
+};
+
+const Frame& frame() {
+  static const Frame instance;
+  return instance;
+}
+
+sh::StereoConfig config(int threads) {
+  sh::StereoConfig c;
+  c.width = 640, c.height = 480;
+  c.min_disparity = 112, c.num_disparities = 128;  // hands at about 410-880 mm
+  c.threads = threads;
+  return c;
+}
+
+void report(benchmark::State& state) {
+  state.counters["Mde/s"] = benchmark::Counter(640.0 * 480 * 128, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_SegmentationStage(benchmark::State& state) {
+  const sh::StereoFrame& f = *frame().f;
+  const sh::SkinModel skin = sh::SkinModel::generic();
+  sh::ConstrainedStereo stereo(config(static_cast<int>(state.range(0))));
+  sh::HandSegmenter segmenter(640, 480, 822.79f * 120.054f);
+  sh::ImageU8 p_skin(640, 480);
+  for (auto _ : state) {
+    skin.lookup(f.left, p_skin);
+    benchmark::DoNotOptimize(segmenter.segment(p_skin, stereo.compute(f.left, f.right, p_skin)).pixels.data());
+  }
+  report(state);
+}
+BENCHMARK(BM_SegmentationStage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TraditionalPassOnly(benchmark::State& state) {
+  const sh::StereoFrame& f = *frame().f;
+  sh::TraditionalStereo stereo(config(static_cast<int>(state.range(0))));
+  for (auto _ : state) benchmark::DoNotOptimize(stereo.compute(f.left, f.right).disparity.pixels.data());
+  report(state);
+}
+BENCHMARK(BM_TraditionalPassOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SkinLookup(benchmark::State& state) {
+  const sh::StereoFrame& f = *frame().f;
+  const sh::SkinModel skin = sh::SkinModel::generic();
+  sh::ImageU8 p_skin(640, 480);
+  for (auto _ : state) {
+    skin.lookup(f.left, p_skin);
+    benchmark::DoNotOptimize(p_skin.pixels.data());
+  }
+}
+BENCHMARK(BM_SkinLookup)->Unit(benchmark::kMillisecond);
+
+void BM_HandMask(benchmark::State& state) {
+  const sh::StereoFrame& f = *frame().f;
+  const sh::SkinModel skin = sh::SkinModel::generic();
+  sh::ImageU8 p_skin(640, 480);
+  skin.lookup(f.left, p_skin);
+  sh::HandSegmenter segmenter(640, 480, 822.79f * 120.054f);
+  for (auto _ : state) {
+    segmenter.reset();  // the start search each time: the dearer case
+    benchmark::DoNotOptimize(segmenter.segment(p_skin, f.disparity).pixels.data());
+  }
+}
+BENCHMARK(BM_HandMask)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
