@@ -162,3 +162,34 @@ TEST_F(Cli, SynthSameSeedSameBytes) {
 }
 
 }  // namespace
+
+namespace {
+
+double field(const std::string& out, const std::string& name) {
+  const auto at = out.rfind(name + "=");
+  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + name.size() + 1));
+}
+
+// A short synthetic B1 sequence: the trained skin model finds the hand, and the
+// constrained stereo gets the hand's disparity closer than the traditional one.
+TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
+  ASSERT_EQ(run("synth --background B1 --frames 3 --training-frames 20 -o " + path("s")).status, 0);
+  const std::string seq = path("s") + "/images/B1Counting";
+  const Outcome t = run("eval-seg " + seq + " --stereo traditional");
+  const Outcome c = run("eval-seg " + seq + " --stereo constrained");
+  ASSERT_EQ(t.status, 0) << t.output;
+  ASSERT_EQ(c.status, 0) << c.output;
+  const std::string last = c.output.substr(c.output.rfind("iou="));
+  EXPECT_EQ(last.find("iou="), 0u);
+  EXPECT_NE(last.find(" hand_mae_px="), std::string::npos) << last;
+  EXPECT_GE(field(t.output, "iou"), 0.7) << t.output;
+  EXPECT_GE(field(c.output, "iou"), 0.7) << c.output;
+  EXPECT_LT(field(c.output, "hand_mae_px"), field(t.output, "hand_mae_px"));
+  EXPECT_LT(field(c.output, "hand_mae_px"), 3.0);
+  // Without its training sequence beside it, the trained model cannot be made.
+  std::filesystem::remove_all(path("s") + "/images/B1Training");
+  expect_failure(run("eval-seg " + seq), "B1Training");
+  expect_failure(run("eval-seg " + seq + " --skin painted"), "--skin");
+}
+
+}  // namespace
