@@ -42,9 +42,8 @@ class Renderer {
   Renderer(const StereoRig& rig, const RenderOptions& options);
   void render(const FrameScene& scene, const CameraResponse& left, const CameraResponse& right,
               std::uint64_t noise_seed, RenderedFrame& out);
-  // Depth (mm) and part of the last rendered view of each camera, before noise.
+  // Depth (mm) of the last rendered view of each camera, before noise.
   const ImageF32& clean_depth(int camera) const { return views_[camera].z; }
-  const ImageU8& clean_parts(int camera) const { return views_[camera].part; }
   // Shape per pixel: 0 = background plane, else FrameScene shape index + 1.
   const std::vector<std::uint8_t>& clean_shapes(int camera) const { return views_[camera].shape; }
 

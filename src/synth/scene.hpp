@@ -115,7 +115,6 @@ class SceneModel {
   SceneModel(const SceneOptions& options, const StereoRig& rig);
   // Fills `out` for one frame with the hand posed in it (no allocation).
   void compose(const HandGeometry& hand, int frame, float skin_shift, FrameScene& out) const;
-  const Eigen::Vector3f& skin() const { return skin_; }
 
  private:
   SceneOptions options_;
