@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "core/error.hpp"
+#include "expect_error.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
@@ -14,15 +15,6 @@
 namespace {
 
 namespace fs = std::filesystem;
-
-void expect_error(const auto& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one naming '" << needle << "'";
-  } catch (const sh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
 
 TEST(SkinModel, GenericModelSeparatesSkinFromSkyAndGreen) {
   const sh::SkinModel m = sh::SkinModel::generic();

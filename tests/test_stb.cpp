@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "expect_error.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
 #include "synth/write_sequence.hpp"
@@ -17,15 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 const std::string kStb = std::string(STEREOHAND_DATA_DIR) + "/stb";
-
-void expect_error(const auto& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one naming '" << needle << "'";
-  } catch (const sh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
 
 TEST(StbLabels, LoadAs21JointsBy1500FramesAndMatchFrameZero) {
   const auto labels = sh::load_stb_labels(kStb + "/labels/B1Counting_BB.mat");

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "expect_error.hpp"
 #include "synth/synth_source.hpp"
 #include "synth/rng.hpp"
 
@@ -14,15 +15,6 @@ namespace {
 
 using namespace sh::synth;
 using Eigen::Vector3f;
-
-void expect_error(const auto& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one naming '" << needle << "'";
-  } catch (const sh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
 
 // The convex hull of two spheres is the union of the spheres between them; its signed
 // distance, sampled along the axis.
@@ -195,8 +187,7 @@ Consistency check_frame(const SynthSequence& seq, int frame) {
   const SynthOptions& o = seq.options();
   Renderer renderer(o.rig, o.render);
   RenderedFrame f = make_rendered_frame(o.rig);
-  seq.render(frame, renderer, f);
-  const SynthTruth t = seq.truth(frame);
+  const SynthTruth t = seq.render(frame, renderer, f);
   const int w = o.rig.width, h = o.rig.height;
   Consistency c;
   const auto& shapes = renderer.clean_shapes(0);

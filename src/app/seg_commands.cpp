@@ -10,6 +10,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
+#include "image/contact_sheet.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
 #include "segment/hand_segmenter.hpp"
@@ -58,20 +59,6 @@ SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
   if (trainer.hand_pixels() == 0) throw Error("training sequence '" + training + "' shows no moving hand");
   if (foreground_f1) *foreground_f1 = agreement.f1();
   return trainer.model();
-}
-
-ImageU8 grey_to_rgb(const ImageU8& grey) {
-  ImageU8 out(grey.width, grey.height, 3);
-  for (std::size_t i = 0; i < grey.pixels.size(); ++i)
-    out.pixels[3 * i] = out.pixels[3 * i + 1] = out.pixels[3 * i + 2] = grey.pixels[i];
-  return out;
-}
-
-// Pastes `tile` at (x0, y0), shrunk by `shrink` (2: every second pixel and row).
-void paste_half(ImageU8& sheet, const ImageU8& tile, int x0, int y0, int shrink = 2) {
-  for (int y = 0; y < tile.height / shrink; ++y)
-    for (int x = 0; x < tile.width / shrink; ++x)
-      for (int c = 0; c < 3; ++c) sheet.at(x0 + x, y0 + y, c) = tile.at(shrink * x, shrink * y, c);
 }
 
 }  // namespace
@@ -207,11 +194,11 @@ void add_seg_figure(CLI::App& app) {
                                 grey_to_rgb(p_hand),
                                 colourise_disparity(hand, lo, hi)};
       ImageU8 row(7 * config.width / 2, config.height / 2, 3);
-      for (int t = 0; t < 7; ++t) paste_half(row, tiles[t], t * config.width / 2, 0);
+      for (int t = 0; t < 7; ++t) paste(row, half_size(tiles[t]), t * config.width / 2, 0);
       rows.push_back(std::move(row));
     }
     ImageU8 sheet(rows[0].width, static_cast<int>(rows.size()) * rows[0].height, 3);
-    for (std::size_t r = 0; r < rows.size(); ++r) paste_half(sheet, rows[r], 0, static_cast<int>(r) * rows[0].height, 1);
+    for (std::size_t r = 0; r < rows.size(); ++r) paste(sheet, rows[r], 0, static_cast<int>(r) * rows[0].height);
     write_png(*out, sheet);
     std::printf("wrote %s\n", out->c_str());
   });

@@ -15,6 +15,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
+#include "image/contact_sheet.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
 #include "stereo/stereo.hpp"
@@ -106,29 +107,6 @@ struct SynthArgs {
     return {parse_motion(poses)};
   }
 };
-
-ImageU8 half_size(const ImageU8& in) {
-  ImageU8 out(in.width / 2, in.height / 2, in.channels);
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x)
-      for (int c = 0; c < in.channels; ++c)
-        out.at(x, y, c) = static_cast<std::uint8_t>(
-            (in.at(2 * x, 2 * y, c) + in.at(2 * x + 1, 2 * y, c) + in.at(2 * x, 2 * y + 1, c) +
-             in.at(2 * x + 1, 2 * y + 1, c) + 2) / 4);
-  return out;
-}
-
-ImageU8 to_rgb(const ImageU8& grey) {
-  ImageU8 out(grey.width, grey.height, 3);
-  for (std::size_t i = 0; i < grey.pixels.size(); ++i)
-    out.pixels[3 * i] = out.pixels[3 * i + 1] = out.pixels[3 * i + 2] = grey.pixels[i];
-  return out;
-}
-
-void paste(ImageU8& sheet, const ImageU8& tile, int x0, int y0) {
-  for (int y = 0; y < tile.height; ++y)
-    std::copy_n(tile.row(y), tile.stride(), sheet.row(y0 + y) + 3 * x0);
-}
 
 // Depth as colour over the hand range (near = red), 0 = no reading = black.
 ImageU8 colour_depth(const ImageU16& depth) {
@@ -256,7 +234,7 @@ void add_synth_sheet(CLI::App& app) {
       paste(sheet, half_size(f.left), 0, y0);
       paste(sheet, half_size(f.right), tw, y0);
       paste(sheet, half_size(colour_depth(f.depth_mm)), 2 * tw, y0);
-      paste(sheet, half_size(to_rgb(f.mask)), 3 * tw, y0);
+      paste(sheet, half_size(grey_to_rgb(f.mask)), 3 * tw, y0);
     }
     write_png(*out, sheet);
     std::printf("wrote %s: rows %s, columns left | right | active depth | GT mask\n", out->c_str(),

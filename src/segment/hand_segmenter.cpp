@@ -32,7 +32,6 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
   if (skin.width != width_ || skin.height != height_ || disparity.width != width_ || disparity.height != height_)
     throw Error("hand segmenter: input size differs from " + std::to_string(width_) + "x" + std::to_string(height_));
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
-  disparity_ = &disparity;
   for (std::size_t i = 0; i < n; ++i) {
     const float d = disparity.pixels[i];
     depth_.pixels[i] = d > 0 ? focal_baseline_ / d : -1.0f;
@@ -41,7 +40,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     const auto start = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));
     for (std::size_t i = 0; i < n; ++i)
       candidate_.pixels[i] = skin.pixels[i] >= start && depth_.pixels[i] > 0 ? 255 : 0;
-    const int region = pick_region(-1);
+    const int region = pick_region(disparity, -1);
     if (region == 0) {
       std::fill(mask_.pixels.begin(), mask_.pixels.end(), 0);
       return mask_;
@@ -56,7 +55,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
   smooth(p_hand_);
   for (std::size_t i = 0; i < n; ++i)
     candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
-  const int hand = pick_region(depth_mm_);
+  const int hand = pick_region(disparity, depth_mm_);
   found_ = hand != 0;
   for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
   if (found_) depth_mm_ = median_depth(hand);
@@ -88,7 +87,7 @@ void HandSegmenter::smooth(ImageF32& image) {
   }
 }
 
-int HandSegmenter::pick_region(float target) {
+int HandSegmenter::pick_region(const ImageF32& disparity, float target) {
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   std::fill(labels_.begin(), labels_.end(), 0);
   regions_ = 0;
@@ -98,7 +97,7 @@ int HandSegmenter::pick_region(float target) {
     std::size_t head = 0, tail = 0;
     queue_[tail++] = static_cast<int>(seed);
     labels_[seed] = label;
-    const float* d = disparity_->pixels.data();
+    const float* d = disparity.pixels.data();
     while (head < tail) {
       const int i = queue_[head++];
       const int x = i % width_, y = i / width_;

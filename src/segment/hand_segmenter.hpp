@@ -43,7 +43,7 @@ class HandSegmenter {
   // 4-connected regions of candidate_; returns the largest region (label >= 1) of at
   // least min_area_ pixels whose median depth lies within sigma_d of `target` (target < 0:
   // of the nearest such region), 0 if none.
-  int pick_region(float target);
+  int pick_region(const ImageF32& disparity, float target);
   float median_depth(int label);
   void smooth(ImageF32& image);
 
@@ -53,7 +53,6 @@ class HandSegmenter {
   int min_area_, start_area_;
   ImageU8 candidate_, mask_;
   ImageF32 depth_, p_hand_, box_rows_;
-  const ImageF32* disparity_ = nullptr;
   std::vector<int> labels_, queue_, area_;
   std::vector<float> area_median_;  // per region, -1 if too small
   std::vector<float> scratch_;

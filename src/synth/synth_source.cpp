@@ -68,10 +68,12 @@ SynthTruth SynthSequence::truth(int frame) const {
   return t;
 }
 
-void SynthSequence::render(int frame, Renderer& renderer, RenderedFrame& out) const {
+SynthTruth SynthSequence::render(int frame, Renderer& renderer, RenderedFrame& out) const {
+  const SynthTruth t = truth(frame);
   FrameScene scene;
-  scene_.compose(pose_hand(poses_.at(frame), shape_), frame, skin_shift_, scene);
+  scene_.compose(t.geometry, frame, skin_shift_, scene);
   renderer.render(scene, response_[0], response_[1], key(session_key(options_), 0x9015E, frame), out);
+  return t;
 }
 
 RenderedFrame make_rendered_frame(const StereoRig& rig) {
@@ -97,14 +99,13 @@ SynthSource::SynthSource(const SynthOptions& options)
 
 const StereoFrame* SynthSource::next() {
   if (next_ >= sequence_.options().frames) return nullptr;
-  sequence_.render(next_, renderer_, rendered_);
+  const SynthTruth t = sequence_.render(next_, renderer_, rendered_);
   // Hand the rendered buffers to the frame and take its previous ones back for reuse.
   std::swap(frame_.left, rendered_.left);
   std::swap(frame_.right, rendered_.right);
   std::swap(frame_.depth_mm, rendered_.depth_mm);
   std::swap(frame_.mask, rendered_.mask);
   std::swap(frame_.disparity, rendered_.disparity);
-  const SynthTruth t = sequence_.truth(next_);
   frame_.index = next_;
   frame_.timestamp_ns = next_ * kFramePeriodNs;
   frame_.has_joints = frame_.has_depth = frame_.has_mask = frame_.has_disparity = frame_.has_pose = true;

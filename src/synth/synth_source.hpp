@@ -41,7 +41,8 @@ class SynthSequence {
   explicit SynthSequence(const SynthOptions& options);
   const SynthOptions& options() const { return options_; }
   SynthTruth truth(int frame) const;
-  void render(int frame, Renderer& renderer, RenderedFrame& out) const;
+  // Renders a frame and returns its ground truth (posed once for both).
+  SynthTruth render(int frame, Renderer& renderer, RenderedFrame& out) const;
   const CameraResponse& response(int camera) const { return response_[camera]; }
 
  private:
