@@ -31,7 +31,6 @@ class Random {
  public:
   explicit Random(std::uint64_t seed) : state_(seed) {}
   float uniform(float lo = 0.0f, float hi = 1.0f) { return synth::uniform(next(), lo, hi); }
-  float gaussian() { return synth::gaussian(next()); }
   int below(int n) { return static_cast<int>(synth::uniform(next()) * static_cast<float>(n)) % n; }
   std::uint64_t next() { return key(state_, ++count_); }
 
