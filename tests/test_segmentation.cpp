@@ -118,6 +118,67 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
   EXPECT_FALSE(seg.found());
 }
 
+// A skin-coloured hand on a dark sleeve moves over a grey wall: the sleeve is foreground
+// too, but the generic prior keeps it out of H_hand.
+TEST(SkinTrainer, ForegroundSleeveDoesNotBecomeSkin) {
+  const int w = 64, h = 48;
+  sh::ImageU8 rgb(w, h, 3), foreground(w, h);
+  auto paint = [&](int x0, int x1, std::uint8_t r, std::uint8_t g, std::uint8_t b, bool moving) {
+    for (int y = 0; y < h; ++y)
+      for (int x = x0; x < x1; ++x) {
+        std::uint8_t* p = &rgb.pixels[3 * (static_cast<std::size_t>(y) * w + x)];
+        p[0] = r, p[1] = g, p[2] = b;
+        foreground.at(x, y) = moving ? 255 : 0;
+      }
+  };
+  paint(0, w, 128, 128, 128, false);
+  paint(10, 20, 200, 150, 120, true);  // hand
+  paint(20, 30, 40, 40, 44, true);     // sleeve
+  sh::SkinTrainer trainer;
+  trainer.add(rgb, foreground);
+  const sh::SkinModel model = trainer.model();
+  EXPECT_EQ(model.probability(200, 150, 120), 255);
+  EXPECT_EQ(model.probability(40, 40, 44), 0);
+  EXPECT_EQ(model.probability(128, 128, 128), 0);
+  sh::SkinTrainer no_prior(0.0f);
+  no_prior.add(rgb, foreground);
+  EXPECT_EQ(no_prior.model().probability(40, 40, 44), 255);
+  expect_error([] { sh::SkinTrainer bad(1.5f); }, "prior floor");
+}
+
+// A palm with four fingers up and a bare forearm down: the forearm is cut at the wrist,
+// the fingers stay. Without fingers (a fist) nothing is cut.
+TEST(HandSegmenter, CutsTheForearmOppositeTheFingers) {
+  const int w = 200, h = 240;
+  const float fb = 822.79f * 120.054f, d = fb / 600.0f;
+  sh::ImageU8 skin(w, h);
+  sh::ImageF32 disparity(w, h, 1, 20.0f);
+  auto paint = [&](auto inside) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (inside(x, y)) skin.at(x, y) = 220, disparity.at(x, y) = d;
+  };
+  const int cx = 100, cy = 120, r = 30;
+  paint([&](int x, int y) { return (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r; });
+  paint([&](int x, int y) { return y > cy && y < h && std::abs(x - cx) <= 18; });  // forearm
+  sh::HandSegmenter fist(w, h, fb);
+  fist.segment(skin, disparity);
+  ASSERT_TRUE(fist.found());
+  EXPECT_EQ(fist.mask().at(cx, 220), 255);
+  for (int f = 0; f < 4; ++f)
+    paint([&](int x, int y) { return y < cy && y > 30 && std::abs(x - (cx - 24 + 16 * f)) <= 4; });
+  sh::HandSegmenter seg(w, h, fb);
+  const sh::ImageU8& mask = seg.segment(skin, disparity);
+  ASSERT_TRUE(seg.found());
+  EXPECT_NEAR(seg.palm_x(), cx, 3);
+  EXPECT_NEAR(seg.palm_y(), cy, 8);
+  EXPECT_NEAR(seg.palm_radius(), r, 4);
+  EXPECT_EQ(mask.at(cx - 24, 40), 255);  // a fingertip
+  EXPECT_EQ(mask.at(cx, cy + 20), 255);  // the palm
+  EXPECT_EQ(mask.at(cx, cy + 45), 0);    // the forearm
+  EXPECT_EQ(mask.at(cx, 220), 0);
+}
+
 }  // namespace
 
 #include "eval/scene.hpp"

@@ -42,6 +42,8 @@ struct Agreement {
   }
   double f1() const { return tp ? 2.0 * tp / (2.0 * tp + fp + fn) : 0.0; }
   double iou() const { return tp ? static_cast<double>(tp) / (tp + fp + fn) : 0.0; }
+  double precision() const { return tp ? static_cast<double>(tp) / (tp + fp) : 0.0; }
+  double recall() const { return tp ? static_cast<double>(tp) / (tp + fn) : 0.0; }
 };
 
 SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
@@ -110,6 +112,8 @@ void add_eval_seg(CLI::App& app) {
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double iou_sum = 0, mae_sum = 0;
     int evaluated = 0;
+    Agreement total;
+    long hand_pixels = 0, bad2 = 0;
     for (int n = 0; n < limit; ++n) {
       const StereoFrame* f = replay.next();
       if (!f) break;
@@ -125,6 +129,7 @@ void add_eval_seg(CLI::App& app) {
       const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
       Agreement a;
       a.add(mask, f->mask);
+      total.add(mask, f->mask);
       if (!save->empty()) {
         fs::create_directories(*save);
         write_png(*save + "/skin_" + std::to_string(n) + ".png", p_skin);
@@ -134,7 +139,9 @@ void add_eval_seg(CLI::App& app) {
       long pixels = 0;
       for (std::size_t i = 0; i < f->mask.pixels.size(); ++i)
         if (f->mask.pixels[i] && disparity.pixels[i] >= 0)
-          abs_sum += std::abs(disparity.pixels[i] - f->disparity.pixels[i]), ++pixels;
+          abs_sum += std::abs(disparity.pixels[i] - f->disparity.pixels[i]), ++pixels,
+              bad2 += std::abs(disparity.pixels[i] - f->disparity.pixels[i]) > 2;
+      hand_pixels += pixels;
       iou_sum += a.iou();
       mae_sum += pixels ? abs_sum / pixels : 0;
       ++evaluated;
@@ -142,6 +149,8 @@ void add_eval_seg(CLI::App& app) {
     if (evaluated == 0) throw Error("no frames evaluated");
     std::printf("%s: %d frames, %s stereo, %s skin model\n", dir->c_str(), evaluated, stereo_kind->c_str(),
                 skin_kind->c_str());
+    std::printf("mask precision %.3f recall %.3f; GT hand pixels off by > 2 px: %.2f %%\n", total.precision(),
+                total.recall(), hand_pixels ? 100.0 * bad2 / hand_pixels : 0.0);
     std::printf("iou=%.4f hand_mae_px=%.3f\n", iou_sum / evaluated, mae_sum / evaluated);
   });
 }

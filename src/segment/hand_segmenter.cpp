@@ -22,10 +22,14 @@ HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const 
       labels_(static_cast<std::size_t>(width) * height),
       queue_(static_cast<std::size_t>(width) * height),
       area_(static_cast<std::size_t>(width) * height + 1),
+      distance_(static_cast<std::size_t>(width) * height),
+      boxes_(static_cast<std::size_t>(width) * height + 1),
       area_median_(static_cast<std::size_t>(width) * height + 1),
       scratch_(static_cast<std::size_t>(width) * height) {
   if (!(focal_baseline > 0)) throw Error("hand segmenter: focal length x baseline must be positive");
   if (!(config.sigma_mm > 0)) throw Error("hand segmenter: sigma_d must be positive");
+  if (!(config.finger_width > 0) || !(config.wrist_cut > 0))
+    throw Error("hand segmenter: finger width and wrist cut must be positive");
 }
 
 const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& disparity) {
@@ -57,9 +61,71 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
   const int hand = pick_region(disparity, depth_mm_);
   found_ = hand != 0;
+  palm_radius_ = 0;
+  if (found_) cut_forearm(hand);
   for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
   if (found_) depth_mm_ = median_depth(hand);
   return mask_;
+}
+
+void HandSegmenter::distance_transform(int label) {
+  const Box& b = boxes_[label];
+  constexpr int kFar = 1 << 28;
+  auto at = [&](int x, int y) -> int {
+    return x < b.x0 || x > b.x1 || y < b.y0 || y > b.y1 ? 0 : distance_[static_cast<std::size_t>(y) * width_ + x];
+  };
+  for (int y = b.y0; y <= b.y1; ++y)
+    for (int x = b.x0; x <= b.x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+      distance_[i] = labels_[i] != label
+                         ? 0
+                         : std::min({kFar, at(x - 1, y) + 3, at(x, y - 1) + 3, at(x - 1, y - 1) + 4, at(x + 1, y - 1) + 4});
+    }
+  for (int y = b.y1; y >= b.y0; --y)
+    for (int x = b.x1; x >= b.x0; --x) {
+      const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+      if (distance_[i])
+        distance_[i] = std::min({distance_[i], at(x + 1, y) + 3, at(x, y + 1) + 3, at(x + 1, y + 1) + 4,
+                                 at(x - 1, y + 1) + 4});
+    }
+}
+
+void HandSegmenter::cut_forearm(int label) {
+  distance_transform(label);
+  const Box& b = boxes_[label];
+  int best = -1;
+  for (int y = b.y0; y <= b.y1; ++y)
+    for (int x = b.x0; x <= b.x1; ++x) {
+      const int d = distance_[static_cast<std::size_t>(y) * width_ + x];
+      if (d > best) best = d, palm_x_ = static_cast<float>(x), palm_y_ = static_cast<float>(y);
+    }
+  palm_radius_ = best / 3.0f;
+  // The fingers' direction: the thin part of the region's medial axis (pixels whose
+  // distance is a local maximum) outside the palm's circle; the arm lies the other way.
+  const float thin = config_.finger_width * best, outside = 1.5f * palm_radius_;
+  auto distance = [&](int x, int y) -> int {
+    return x < b.x0 || x > b.x1 || y < b.y0 || y > b.y1 ? 0 : distance_[static_cast<std::size_t>(y) * width_ + x];
+  };
+  double ux = 0, uy = 0;
+  long count = 0;
+  for (int y = b.y0; y <= b.y1; ++y)
+    for (int x = b.x0; x <= b.x1; ++x) {
+      const float dx = x - palm_x_, dy = y - palm_y_;
+      const int d = distance(x, y);
+      if (d > 0 && d < thin && dx * dx + dy * dy > outside * outside && d >= distance(x - 1, y) &&
+          d >= distance(x + 1, y) && d >= distance(x, y - 1) && d >= distance(x, y + 1))
+        ux -= dx, uy -= dy, ++count;
+    }
+  // No fingers to tell the direction (a fist): nothing to cut.
+  if (count < palm_radius_) return;
+  const double norm = std::hypot(ux, uy);
+  ux /= norm, uy /= norm;
+  const double cut = config_.wrist_cut * palm_radius_;
+  for (int y = b.y0; y <= b.y1; ++y)
+    for (int x = b.x0; x <= b.x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+      if (labels_[i] == label && (x - palm_x_) * ux + (y - palm_y_) * uy > cut) labels_[i] = 0;
+    }
 }
 
 // Box mean of radius r, the border replicated: rows into box_rows_, then columns back.
@@ -107,6 +173,12 @@ int HandSegmenter::pick_region(const ImageF32& disparity, float target) {
           labels_[j] = label, queue_[tail++] = j;
     }
     area_[label] = static_cast<int>(tail);
+    Box box{width_, height_, -1, -1};
+    for (std::size_t k = 0; k < tail; ++k) {
+      const int x = queue_[k] % width_, y = queue_[k] / width_;
+      box = {std::min(box.x0, x), std::min(box.y0, y), std::max(box.x1, x), std::max(box.y1, y)};
+    }
+    boxes_[label] = box;
   }
   // Among the regions within sigma_d of the target depth (at the start: of the nearest
   // region large enough to be a hand), the largest: fingertips split off by a stereo

@@ -15,6 +15,13 @@ namespace sh {
 // apart from them. With no previous frame (start, or the hand was lost) mu_d is the median
 // depth of the largest region of likely skin (P_skin >= start_skin) near the nearest
 // hand-sized one.
+//
+// The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
+// the palm). The palm is the region's inscribed circle (centre and radius from its
+// distance transform); the fingers are the thin parts outside it (inscribed radius under
+// finger_width palm radii), and the arm lies the other way: the region is cut
+// wrist_cut palm radii from the centre in that direction. With no fingers in view (a
+// fist) nothing is cut.
 struct SegmenterConfig {
   float sigma_mm = 150;
   float threshold = 0.1f;
@@ -23,6 +30,8 @@ struct SegmenterConfig {
   float start_area = 0.005f;  // the same when there is no previous hand
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
   int smooth_radius = 2;     // box over which P_hand is averaged
+  float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
+  float wrist_cut = 1.0f;      // palm centre to the wrist line, in palm radii
 };
 
 class HandSegmenter {
@@ -38,6 +47,10 @@ class HandSegmenter {
   void reset() { found_ = false; }
   const ImageU8& mask() const { return mask_; }
   const ImageF32& hand_probability() const { return p_hand_; }  // P_hand, smoothed
+  // The hand's inscribed circle in the mask (pixels); radius 0 when no hand was found.
+  float palm_x() const { return palm_x_; }
+  float palm_y() const { return palm_y_; }
+  float palm_radius() const { return palm_radius_; }
 
  private:
   // 4-connected regions of candidate_; returns the largest region (label >= 1) of at
@@ -45,6 +58,9 @@ class HandSegmenter {
   // of the nearest such region), 0 if none.
   int pick_region(const ImageF32& disparity, float target);
   float median_depth(int label);
+  void cut_forearm(int label);
+  // Chamfer (3-4) distance to the nearest pixel outside `label`, in 1/3 px, inside box_.
+  void distance_transform(int label);
   void smooth(ImageF32& image);
 
   int width_, height_;
@@ -53,12 +69,17 @@ class HandSegmenter {
   int min_area_, start_area_;
   ImageU8 candidate_, mask_;
   ImageF32 depth_, p_hand_, box_rows_;
-  std::vector<int> labels_, queue_, area_;
+  std::vector<int> labels_, queue_, area_, distance_;
+  struct Box {
+    int x0, y0, x1, y1;  // inclusive
+  };
+  std::vector<Box> boxes_;  // per region
   std::vector<float> area_median_;  // per region, -1 if too small
   std::vector<float> scratch_;
   int regions_ = 0;
   bool found_ = false;
   float depth_mm_ = 0;
+  float palm_x_ = 0, palm_y_ = 0, palm_radius_ = 0;
 };
 
 }  // namespace sh

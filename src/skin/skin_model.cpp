@@ -133,12 +133,20 @@ SkinModel SkinModel::load(const std::string& path) {
   return m;
 }
 
+SkinTrainer::SkinTrainer(float prior_floor)
+    : prior_(SkinModel::generic()),
+      prior_floor_(to_u8(prior_floor)),
+      hand_(SkinModel::kBins, 0),
+      image_(SkinModel::kBins, 0) {
+  if (!(prior_floor >= 0 && prior_floor <= 1)) throw Error("skin trainer: prior floor must lie in [0, 1]");
+}
+
 void SkinTrainer::add(const ImageU8& rgb, const ImageU8& foreground) {
   const std::size_t n = static_cast<std::size_t>(rgb.width) * rgb.height;
   for (std::size_t i = 0; i < n; ++i) {
     const int b = SkinModel::bin(rgb.pixels[3 * i], rgb.pixels[3 * i + 1], rgb.pixels[3 * i + 2]);
     ++image_[b];
-    if (foreground.pixels[i]) ++hand_[b], ++hand_total_;
+    if (foreground.pixels[i] && prior_.table()[b] >= prior_floor_) ++hand_[b], ++hand_total_;
   }
 }
 

@@ -38,16 +38,22 @@ class SkinModel {
 };
 
 // The paper's training: pixels the background model calls foreground (the waving hand)
-// feed H_hand, all pixels feed H_image; P_skin = H_hand / H_image.
+// feed H_hand, all pixels feed H_image; P_skin = H_hand / H_image. The foreground also
+// holds the arm and its sleeve, which then look as much like skin as the hand does; a
+// weak prior keeps them out: a foreground pixel feeds H_hand only where the generic model
+// gives it at least prior_floor. The floor is low (the generic model misjudges dim and
+// tinted scenes), so the trained model still decides what this scene's skin looks like.
 class SkinTrainer {
  public:
-  SkinTrainer() : hand_(SkinModel::kBins, 0), image_(SkinModel::kBins, 0) {}
+  explicit SkinTrainer(float prior_floor = 0.1f);
   void add(const ImageU8& rgb, const ImageU8& foreground);
   // Bins seen fewer than min_count times get P_skin = 0 (too few samples to say).
   SkinModel model(std::uint32_t min_count = 4) const;
   std::uint64_t hand_pixels() const { return hand_total_; }
 
  private:
+  SkinModel prior_;
+  std::uint8_t prior_floor_;
   std::vector<std::uint32_t> hand_, image_;
   std::uint64_t hand_total_ = 0;
 };
