@@ -75,6 +75,13 @@ add_library(sh_synth STATIC
 target_include_directories(sh_synth PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(sh_synth PUBLIC Eigen3::Eigen)
 
+# Hand tracking: a sphere model fitted by PSO / ICPPSO. Its own hand geometry: it does
+# not link the generator's.
+add_library(sh_track STATIC
+  src/track/hand_model.cpp src/track/observation.cpp src/track/cost.cpp src/track/tracker.cpp)
+target_include_directories(sh_track PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(sh_track PUBLIC sh_pipeline Eigen3::Eigen)
+
 # Files and evaluation.
 add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp
                          src/eval/colormap.cpp)

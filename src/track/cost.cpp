@@ -1,0 +1,195 @@
+#include "track/cost.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace sh::track {
+namespace {
+
+// A sphere behind the camera cannot be seen at all: a flat, large penalty (mm).
+constexpr float kBehindCamera = 1000.0f;
+
+using Row = Eigen::Matrix<float, kMaxPointDofs, 1>;
+
+// h += w row row^T, g += w e row, over a point's DOFs.
+void add_row(Matrix26& h, Vector26& g, const PointDofs& d, const Row& row, float w, float e) {
+  for (int a = 0; a < d.count; ++a) {
+    g[d.dof[a]] += w * e * row[a];
+    for (int b = 0; b < d.count; ++b) h(d.dof[a], d.dof[b]) += w * row[a] * row[b];
+  }
+}
+
+}  // namespace
+
+Cost::Cost(int max_points, const CostWeights& weights)
+    : weights_(weights), max_points_(max_points), distance_(max_points > 0 ? max_points : 0),
+      nearest_(max_points > 0 ? max_points : 0) {
+  if (max_points < 1) {
+    std::string m = "cost: max_points must be at least 1; got ";
+    m += std::to_string(max_points);
+    throw Error(m);
+  }
+  // Spheres that touch in the open, straight hand are neighbours, not collisions.
+  const SphereSet rest = pose_model(Pose{}, HandShape{});
+  for (int i = 0; i < kSpheres; ++i)
+    for (int j = i + 1; j < kSpheres; ++j) {
+      if (rest.finger[i] < 0 || rest.finger[j] < 0 || rest.finger[i] == rest.finger[j]) continue;
+      const float dx = rest.x[i] - rest.x[j], dy = rest.y[i] - rest.y[j], dz = rest.z[i] - rest.z[j];
+      if (std::sqrt(dx * dx + dy * dy + dz * dz) < rest.r[i] + rest.r[j]) continue;
+      pairs_[pair_count_++] = {static_cast<std::int8_t>(i), static_cast<std::int8_t>(j)};
+    }
+}
+
+void Cost::nearest_spheres(const Observation& obs, const SphereSet& s) {
+  const int n = obs.size();
+  const float* px = obs.xs().data();
+  const float* py = obs.ys().data();
+  const float* pz = obs.zs().data();
+  float* best = distance_.data();
+  int* arg = nearest_.data();
+  for (int i = 0; i < n; ++i) best[i] = 1e30f, arg[i] = 0;
+  // Spheres outside, points inside: the inner loop vectorises (select, no reduction).
+  for (int k = 0; k < kSpheres; ++k) {
+    const float cx = s.x[k], cy = s.y[k], cz = s.z[k], r = s.r[k];
+    for (int i = 0; i < n; ++i) {
+      const float dx = px[i] - cx, dy = py[i] - cy, dz = pz[i] - cz;
+      const float e = std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - r);
+      const bool closer = e < best[i];
+      best[i] = closer ? e : best[i];
+      arg[i] = closer ? k : arg[i];
+    }
+  }
+}
+
+CostTerms Cost::terms(const Observation& obs, const SphereSet& s, const SphereJacobians* jac, Matrix26* h,
+                      Vector26* g) {
+  if (obs.size() > max_points_) {
+    std::string m = "cost: the observation has ";
+    m += std::to_string(obs.size());
+    m += " points, more than the cost was sized for (";
+    m += std::to_string(max_points_);
+    m += ")";
+    throw Error(m);
+  }
+  CostTerms t;
+  const int n = obs.size();
+  const CostWeights& w = weights_;
+  constexpr float kPerSphere = 1.0f / kSpheres;
+
+  // Data: each point to its nearest sphere's surface.
+  nearest_spheres(obs, s);
+  double sum = 0;
+  for (int i = 0; i < n; ++i) sum += static_cast<double>(distance_[i]) * distance_[i];
+  t.data = n > 0 ? static_cast<float>(sum / n) : 0.0f;
+  if (h && n > 0) {
+    // Per sphere, sum n n^T and n e over its points; then J^T (.) J once per sphere.
+    std::array<Eigen::Matrix3f, kSpheres> a;
+    std::array<Eigen::Vector3f, kSpheres> b;
+    std::array<bool, kSpheres> used{};
+    for (int k = 0; k < kSpheres; ++k) a[k].setZero(), b[k].setZero();
+    for (int i = 0; i < n; ++i) {
+      const int k = nearest_[i];
+      const Eigen::Vector3f d(obs.xs()[i] - s.x[k], obs.ys()[i] - s.y[k], obs.zs()[i] - s.z[k]);
+      const float len = d.norm();
+      if (len < 1e-6f) continue;
+      const Eigen::Vector3f dir = d / len;
+      a[k] += dir * dir.transpose();
+      b[k] += dir * (len - s.r[k]);
+      used[k] = true;
+    }
+    const float wd = w.data / static_cast<float>(n);
+    for (int k = 0; k < kSpheres; ++k) {
+      if (!used[k]) continue;
+      const PointJacobian& j = (*jac)[k];
+      const Eigen::Matrix<float, kMaxPointDofs, kMaxPointDofs> hb = j.transpose() * a[k] * j;
+      const Row gb = -(j.transpose() * b[k]);
+      const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
+      for (int p = 0; p < d.count; ++p) {
+        (*g)[d.dof[p]] += wd * gb[p];
+        for (int q = 0; q < d.count; ++q) (*h)(d.dof[p], d.dof[q]) += wd * hb(p, q);
+      }
+    }
+  }
+
+  // Spheres off the silhouette, or in front of the observed surface.
+  const CameraModel& cam = obs.camera();
+  double sil_sum = 0, depth_sum = 0;
+  for (int k = 0; k < kSpheres; ++k) {
+    const float x = s.x[k], y = s.y[k], z = s.z[k];
+    float sil = 0, front = 0;
+    Eigen::Vector3f grad = Eigen::Vector3f::Zero();  // of whichever residual is set
+    if (z < 1.0f) {
+      sil = kBehindCamera;
+    } else {
+      const int u = static_cast<int>(std::lround(cam.fx * x / z + cam.cx));
+      const int v = static_cast<int>(std::lround(cam.fy * y / z + cam.cy));
+      const float dt = obs.silhouette_distance(u, v);
+      const float mm_per_px = z / cam.fx;
+      if (dt > 0) {
+        sil = dt * mm_per_px;
+        if (h) {
+          const float gu = 0.5f * (obs.silhouette_distance(u + 1, v) - obs.silhouette_distance(u - 1, v));
+          const float gv = 0.5f * (obs.silhouette_distance(u, v + 1) - obs.silhouette_distance(u, v - 1));
+          grad = mm_per_px * (gu * Eigen::Vector3f(cam.fx / z, 0, -cam.fx * x / (z * z)) +
+                              gv * Eigen::Vector3f(0, cam.fy / z, -cam.fy * y / (z * z)));
+        }
+      } else if (const float d = obs.depth(u, v); d > 0) {
+        front = std::max(0.0f, d - w.depth_margin_mm - (z - s.r[k]));
+        grad = Eigen::Vector3f(0, 0, -1);
+      }
+    }
+    sil_sum += static_cast<double>(sil) * sil;
+    depth_sum += static_cast<double>(front) * front;
+    if (h && (sil > 0 || front > 0)) {
+      const Row row = (*jac)[k].transpose() * grad;
+      const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
+      if (sil > 0)
+        add_row(*h, *g, d, row, w.silhouette * kPerSphere, sil);
+      else
+        add_row(*h, *g, d, row, w.depth * kPerSphere, front);
+    }
+  }
+  t.silhouette = static_cast<float>(sil_sum) * kPerSphere;
+  t.depth = static_cast<float>(depth_sum) * kPerSphere;
+
+  // Self-collision between fingers.
+  double col_sum = 0;
+  for (int p = 0; p < pair_count_; ++p) {
+    const int i = pairs_[p][0], j = pairs_[p][1];
+    const Eigen::Vector3f d(s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
+    const float len = d.norm();
+    const float over = s.r[i] + s.r[j] - len;
+    if (over <= 0) continue;
+    col_sum += static_cast<double>(over) * over;
+    if (h && len > 1e-6f) {
+      const Eigen::Vector3f dir = d / len;
+      Vector26 row = Vector26::Zero();
+      const PointDofs di = point_dofs(s.finger[i], s.bone[i]), dj = point_dofs(s.finger[j], s.bone[j]);
+      for (int c = 0; c < di.count; ++c) row[di.dof[c]] -= dir.dot((*jac)[i].col(c));
+      for (int c = 0; c < dj.count; ++c) row[dj.dof[c]] += dir.dot((*jac)[j].col(c));
+      *h += (w.collision * kPerSphere) * row * row.transpose();
+      *g += (w.collision * kPerSphere * over) * row;
+    }
+  }
+  t.collision = static_cast<float>(col_sum) * kPerSphere;
+  t.total = w.data * t.data + w.silhouette * t.silhouette + w.depth * t.depth + w.collision * t.collision;
+  return t;
+}
+
+CostTerms Cost::evaluate(const Observation& obs, const Pose& pose, const HandShape& shape) {
+  const SphereSet s = pose_model(clamp_to_limits(pose), shape);
+  return terms(obs, s, nullptr, nullptr, nullptr);
+}
+
+CostTerms Cost::linearise(const Observation& obs, const Pose& pose, const HandShape& shape, Matrix26& h,
+                          Vector26& g) {
+  SphereJacobians jac;
+  const SphereSet s = pose_model(clamp_to_limits(pose), shape, nullptr, &jac);
+  h.setZero();
+  g.setZero();
+  return terms(obs, s, &jac, &h, &g);
+}
+
+}  // namespace sh::track

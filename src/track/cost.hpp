@@ -1,0 +1,56 @@
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "track/hand_model.hpp"
+#include "track/observation.hpp"
+
+namespace sh::track {
+
+// Qian et al.'s energy, every term a mean of squared millimetres so that one mm of
+// misfit costs about the same whichever term sees it; equal weights are therefore the
+// default. The depth margin covers sensor noise (1-2 mm at arm's length) plus the gap
+// between our spheres and a hand's real surface (a few mm between spheres).
+struct CostWeights {
+  float data = 1.0f;        // points to the nearest sphere surface
+  float silhouette = 1.0f;  // sphere centres projecting off the mask (its distance, mm)
+  float depth = 1.0f;       // spheres in front of the observed surface
+  float collision = 1.0f;   // overlap of spheres on different fingers
+  float depth_margin_mm = 10.0f;
+};
+
+struct CostTerms {
+  float data = 0, silhouette = 0, depth = 0, collision = 0, total = 0;
+};
+
+using Matrix26 = Eigen::Matrix<float, kDofs, kDofs>;
+using Vector26 = Eigen::Matrix<float, kDofs, 1>;
+
+// Evaluates the energy of poses against one observation; scratch sized at construction.
+class Cost {
+ public:
+  explicit Cost(int max_points, const CostWeights& weights = {});
+  const CostWeights& weights() const { return weights_; }
+  // The pose is clamped to the joint limits first.
+  CostTerms evaluate(const Observation& obs, const Pose& pose, const HandShape& shape);
+  // Also the Gauss-Newton normal equations of the same (weighted) residuals r:
+  // h = J^T J, g = J^T r, so that the step is -(h + damping)^-1 g.
+  CostTerms linearise(const Observation& obs, const Pose& pose, const HandShape& shape, Matrix26& h, Vector26& g);
+  // Pairs of spheres checked for collision: on different fingers, apart in the rest pose.
+  int collision_pairs() const { return pair_count_; }
+
+ private:
+  CostTerms terms(const Observation& obs, const SphereSet& s, const SphereJacobians* jac, Matrix26* h, Vector26* g);
+  void nearest_spheres(const Observation& obs, const SphereSet& s);
+
+  CostWeights weights_;
+  int max_points_;
+  std::vector<float> distance_;  // per point: |dist to centre - radius| of its nearest sphere
+  std::vector<int> nearest_;
+  static constexpr int kMaxPairs = 35 * 34 / 2;
+  std::array<std::array<std::int8_t, 2>, kMaxPairs> pairs_;
+  int pair_count_ = 0;
+};
+
+}  // namespace sh::track

@@ -1,0 +1,114 @@
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "input/stereo_source.hpp"
+#include "track/cost.hpp"
+#include "track/hand_model.hpp"
+#include "track/observation.hpp"
+
+namespace sh::track {
+
+constexpr int kMaxParticles = 64;
+constexpr int kMaxGenerations = 64;
+
+enum class TrackerKind { pso, icppso };
+
+struct TrackerConfig {
+  using Kind = TrackerKind;
+  Kind kind = Kind::icppso;
+  int particles = 32;
+  int generations = 16;
+  int icp_steps = 2;  // per particle and generation (ICPPSO)
+  std::uint64_t seed = 1;
+  int max_points = 256;  // sub-sampled hand points per frame
+  CostWeights weights;
+  float lm_damping = 0.5f;  // Levenberg-Marquardt: fraction of the diagonal added
+  // Particles start this far (one sigma) around the previous pose.
+  float spread_mm = 6.0f, spread_rotation = 0.06f, spread_finger = 0.15f;
+  float start_scale = 1.0f;  // hand size assumed when starting from nothing
+  // Loss: the square root of the cost (about the mean misfit, mm) above lost_rms_mm, or
+  // the palm moving more than max_motion_mm in one frame, for lost_after frames in a row.
+  float lost_rms_mm = 8.0f, max_motion_mm = 60.0f;
+  int lost_after = 3;
+  // One Euro filter on the joints (Casiez et al. 2012); off: smoothed = joints.
+  bool smoothing = true;
+  float min_cutoff_hz = 1.5f, beta = 0.02f, derivative_cutoff_hz = 1.0f, frame_rate = 30.0f;
+
+  void validate() const;  // throws sh::Error naming the bad value
+};
+
+enum class TrackState { searching, tracking, lost };
+
+struct TrackResult {
+  Pose pose{};
+  float scale = 1.0f;
+  HandJoints joints{};
+  HandJoints smoothed{};
+  float cost = 0;
+  float confidence = 0;  // 0..1
+  TrackState state = TrackState::searching;
+  long cost_evaluations = 0;  // this frame's
+};
+
+// One Euro filter of one value at a fixed rate.
+class OneEuroFilter {
+ public:
+  OneEuroFilter() = default;
+  OneEuroFilter(float min_cutoff_hz, float beta, float derivative_cutoff_hz, float rate_hz);
+  float operator()(float x);
+  void reset() { started_ = false; }
+
+ private:
+  float min_cutoff_ = 1, beta_ = 0, derivative_cutoff_ = 1, rate_ = 30;
+  float x_ = 0, dx_ = 0;
+  bool started_ = false;
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const CameraModel& camera, const TrackerConfig& config = {},
+                   Handedness side = Handedness::left);
+  // One frame (mask 255 = hand, depth in mm, <= 0 none). Never allocates.
+  const TrackResult& track(const ImageU8& mask, const ImageF32& depth_mm);
+  void start_from(const Pose& pose, float scale);  // e.g. from labels
+  void reset();                                     // back to searching
+  const TrackResult& result() const { return result_; }
+  const TrackerConfig& config() const { return config_; }
+
+ private:
+  float evaluate(const Pose& p);
+  void note(int particle, const Pose& p, float cost);
+  void seed_around(const Pose& centre, int first, int count, float widen);
+  void seed_from_observation(int first, int count);
+  void optimise();
+  void icp_steps(Pose& p, int particle);
+  void pso_move();
+  void finish(const Pose& pose, float cost, TrackState state);
+
+  CameraModel camera_;
+  TrackerConfig config_;
+  HandShape shape_;
+  Observation obs_;
+  Cost cost_;
+  std::array<Pose, kMaxParticles> x_, v_, best_;
+  std::array<float, kMaxParticles> best_cost_;
+  Pose global_{};
+  float global_cost_ = 0;
+  std::uint64_t frame_ = 0, draws_ = 0;
+  TrackState state_ = TrackState::searching;
+  Pose previous_{};
+  bool have_previous_ = false;  // previous_ holds a pose to start from (tracking or search)
+  int bad_frames_ = 0;
+  long evaluations_ = 0;
+  std::array<OneEuroFilter, 3 * kJoints> filters_;
+  TrackResult result_;
+
+  float uniform();
+  float gaussian();
+};
+
+// Inverse kinematics: the pose and hand size whose joints lie nearest the given ones.
+Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side);
+
+}  // namespace sh::track

@@ -1,0 +1,402 @@
+// The tracker's hand model, cost and tracking on frames from the synthetic generator.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "expect_error.hpp"
+#include "synth/rng.hpp"
+#include "synth/synth_source.hpp"
+#include "track/cost.hpp"
+#include "track/hand_model.hpp"
+#include "track/observation.hpp"
+#include "track/tracker.hpp"
+
+namespace {
+
+using namespace sh::track;
+namespace synth = sh::synth;
+
+Handedness to_track(synth::Handedness s) { return s == synth::Handedness::left ? Handedness::left : Handedness::right; }
+
+float distance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+float mean_joint_error(const sh::HandJoints& a, const sh::HandJoints& b) {
+  float sum = 0;
+  for (int j = 0; j < kJoints; ++j) sum += distance(a[j], b[j]);
+  return sum / kJoints;
+}
+
+// A random pose within the limits, the hand somewhere in front of the camera.
+Pose random_pose(std::uint64_t seed) {
+  synth::Random rng(seed);
+  Pose p{};
+  for (int i = first_finger_dof; i < kDofs; ++i) p[i] = rng.uniform(pose_lower()[i], pose_upper()[i]);
+  p[tx] = rng.uniform(-100, 100);
+  p[ty] = rng.uniform(-80, 80);
+  p[tz] = rng.uniform(400, 800);
+  for (int i = rx; i <= rz; ++i) p[i] = rng.uniform(-1.2f, 1.2f);
+  return p;
+}
+
+TEST(TrackModel, JointsMatchTheGenerator) {
+  for (auto side : {synth::Handedness::left, synth::Handedness::right})
+    for (float scale : {0.9f, 1.0f, 1.1f})
+      for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        const Pose p = random_pose(seed);
+        synth::HandPose gp;
+        std::copy(p.begin(), p.end(), gp.begin());
+        const sh::HandJoints want = synth::pose_hand(gp, {scale, side}).joints;
+        const sh::HandJoints got = pose_joints(p, {scale, to_track(side)});
+        sh::HandJoints from_model;
+        pose_model(p, {scale, to_track(side)}, &from_model);
+        for (int j = 0; j < kJoints; ++j) {
+          EXPECT_LT(distance(got[j], want[j]), 0.5f) << "joint " << j << " seed " << seed << " scale " << scale;
+          EXPECT_EQ(from_model[j], got[j]);
+        }
+      }
+}
+
+TEST(TrackModel, SpheresLieOnTheGeneratorsHand) {
+  // Every sphere centre sits inside one of the generator's capsules or its palm.
+  const Pose p = random_pose(3);
+  synth::HandPose gp;
+  std::copy(p.begin(), p.end(), gp.begin());
+  const synth::HandGeometry g = synth::pose_hand(gp, {1.0f, synth::Handedness::left});
+  const SphereSet s = pose_model(p, {});
+  for (int k = 0; k < kSpheres; ++k) {
+    const Eigen::Vector3f c(s.x[k], s.y[k], s.z[k]);
+    float inside = 1e9f;  // distance from the centre to the nearest capsule axis, less its radius
+    for (const synth::Capsule& cap : g.capsules) {
+      const Eigen::Vector3f ab = cap.b - cap.a;
+      const float t = std::clamp((c - cap.a).dot(ab) / ab.squaredNorm(), 0.0f, 1.0f);
+      inside = std::min(inside, (c - (cap.a + t * ab)).norm() - (cap.ra + t * (cap.rb - cap.ra)));
+    }
+    const Eigen::Vector3f local = g.palm_rotation.transpose() * (c - g.palm_centre);
+    if (local.cwiseQuotient(g.palm_axes).norm() <= 1.0f) inside = std::min(inside, -1.0f);
+    EXPECT_LT(inside, 0.5f) << "sphere " << k;
+    EXPECT_GT(s.r[k], 5.0f);
+    EXPECT_LT(s.r[k], 16.0f);
+  }
+}
+
+// Finite differences of sphere centres (and joints) against the analytic Jacobians.
+TEST(TrackModel, JacobiansMatchFiniteDifferences) {
+  for (auto side : {Handedness::left, Handedness::right})
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      Pose p = clamp_to_limits(random_pose(100 + seed));
+      // Keep away from the limits so both-sided differences stay inside them.
+      for (int i = first_finger_dof; i < kDofs; ++i)
+        p[i] = std::clamp(p[i], pose_lower()[i] + 0.01f, pose_upper()[i] - 0.01f);
+      const HandShape shape{1.05f, side};
+      SphereJacobians jac;
+      pose_model(p, shape, nullptr, &jac);
+      JointJacobians jj;
+      pose_joints(p, shape, &jj);
+      for (int dof = 0; dof < kDofs; ++dof) {
+        const float step = dof < 3 ? 0.5f : 1e-2f;
+        Pose a = p, b = p;
+        a[dof] += step;
+        b[dof] -= step;
+        const SphereSet sa = pose_model(a, shape), sb = pose_model(b, shape);
+        for (int k = 0; k < kSpheres; ++k) {
+          const Eigen::Vector3f fd((sa.x[k] - sb.x[k]) / (2 * step), (sa.y[k] - sb.y[k]) / (2 * step),
+                                   (sa.z[k] - sb.z[k]) / (2 * step));
+          const PointDofs d = point_dofs(sa.finger[k], sa.bone[k]);
+          Eigen::Vector3f analytic = Eigen::Vector3f::Zero();
+          for (int c = 0; c < d.count; ++c)
+            if (d.dof[c] == dof) analytic = jac[k].col(c);
+          EXPECT_LT((fd - analytic).norm(), 0.02f + 0.002f * fd.norm()) << "sphere " << k << " dof " << dof;
+        }
+        const sh::HandJoints ja = pose_joints(a, shape), jb = pose_joints(b, shape);
+        for (int j = 0; j < kJoints; ++j) {
+          const PointDofs d = point_dofs(joint_finger(j), joint_bone(j));
+          Eigen::Vector3f analytic = Eigen::Vector3f::Zero();
+          for (int c = 0; c < d.count; ++c)
+            if (d.dof[c] == dof) analytic = jj.d[j].col(c);
+          for (int x = 0; x < 3; ++x)
+            EXPECT_NEAR((ja[j][x] - jb[j][x]) / (2 * step), analytic[x], 0.02f + 0.002f * analytic.norm())
+                << "joint " << j << " dof " << dof;
+        }
+      }
+      // Scale.
+      const sh::HandJoints ja = pose_joints(p, {1.06f, side}), jb = pose_joints(p, {1.04f, side});
+      for (int j = 0; j < kJoints; ++j)
+        for (int x = 0; x < 3; ++x) EXPECT_NEAR((ja[j][x] - jb[j][x]) / 0.02f, jj.d_scale[j][x], 0.05f);
+    }
+}
+
+TEST(TrackModel, RotationAnglesRoundTrip) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Pose p = random_pose(seed);
+    const auto a = rotation_angles(hand_rotation(p[rx], p[ry], p[rz]));
+    EXPECT_NEAR(a[0], p[rx], 1e-4f);
+    EXPECT_NEAR(a[1], p[ry], 1e-4f);
+    EXPECT_NEAR(a[2], p[rz], 1e-4f);
+  }
+}
+
+// A small rig (STB's Bumblebee2 at half resolution) keeps rendering quick, also under qemu.
+sh::StereoRig small_rig() {
+  sh::StereoRig r;
+  r.width = 320;
+  r.height = 240;
+  r.fx = r.fy = 822.79041f / 2;
+  r.cx = 318.47345f / 2;
+  r.cy = 250.31296f / 2;
+  return r;
+}
+
+CameraModel camera_of(const sh::StereoRig& r) { return {r.width, r.height, r.fx, r.fy, r.cx, r.cy}; }
+
+synth::SynthOptions counting_options(int frames) {
+  synth::SynthOptions o;
+  o.background = synth::Background::b2;
+  o.motion = synth::Motion::counting;
+  o.frames = frames;
+  o.rig = small_rig();
+  o.hand_scale = 1.0f;
+  return o;
+}
+
+void to_float(const sh::ImageU16& in, sh::ImageF32& out) {
+  for (std::size_t i = 0; i < in.pixels.size(); ++i) out.pixels[i] = in.pixels[i];
+}
+
+// Frames of a synthetic sequence with GT depth and mask, and their observation.
+struct Frames {
+  synth::SynthSequence sequence;
+  synth::Renderer renderer;
+  synth::RenderedFrame frame;
+  sh::ImageF32 depth;
+  Observation obs;
+  explicit Frames(const synth::SynthOptions& o)
+      : sequence(o), renderer(o.rig, o.render), frame(synth::make_rendered_frame(o.rig)),
+        depth(o.rig.width, o.rig.height), obs(camera_of(o.rig), 256) {}
+  synth::SynthTruth render(int i) {
+    const synth::SynthTruth t = sequence.render(i, renderer, frame);
+    to_float(frame.depth_mm, depth);
+    obs.set(frame.mask, depth);
+    return t;
+  }
+};
+
+Pose to_pose(const synth::HandPose& p) {
+  Pose out;
+  std::copy(p.begin(), p.end(), out.begin());
+  return out;
+}
+
+TEST(TrackObservation, PointsAndPalmOnASyntheticFrame) {
+  const auto o = counting_options(1);
+  Frames f(o);
+  const synth::SynthTruth t = f.render(0);
+  const Observation& obs = f.obs;
+  ASSERT_TRUE(obs.has_hand());
+  EXPECT_EQ(obs.size(), 256);
+  // Points lie on the model's surface near the GT pose (within sphere approximation).
+  Cost cost(256);
+  const CostTerms gt = cost.evaluate(obs, to_pose(t.pose), {t.hand_scale, Handedness::left});
+  EXPECT_LT(std::sqrt(gt.data), 4.0f);
+  const Eigen::Vector3f palm(t.joints[0][0], t.joints[0][1], t.joints[0][2]);
+  EXPECT_LT((obs.palm_surface() - palm).head<2>().norm(), 30.0f);
+  EXPECT_NEAR(obs.palm_surface().z(), palm.z(), 30.0f);
+}
+
+TEST(TrackCost, LowestAtTheTruth) {
+  const auto o = counting_options(40);
+  Frames f(o);
+  const Observation& obs = f.obs;
+  Cost cost(256);
+  synth::Random rng(7);
+  for (int frame : {0, 20, 39}) {
+    const synth::SynthTruth t = f.render(frame);
+    const HandShape shape{t.hand_scale, Handedness::left};
+    const Pose gt = to_pose(t.pose);
+    const CostTerms at_gt = cost.evaluate(obs, gt, shape);
+    std::printf("frame %d GT cost %.2f (data %.2f sil %.2f depth %.2f col %.2f)\n", frame, at_gt.total, at_gt.data,
+                at_gt.silhouette, at_gt.depth, at_gt.collision);
+    for (int trial = 0; trial < 30; ++trial) {
+      Pose p = gt;
+      // One group of DOFs at a time: position, rotation, one finger.
+      const int group = trial % 7;
+      if (group == 0)
+        for (int i = tx; i <= tz; ++i) p[i] += rng.uniform(-15, 15);
+      else if (group == 1)
+        for (int i = rx; i <= rz; ++i) p[i] += rng.uniform(-0.25f, 0.25f);
+      else
+        for (int a = 0; a < 4; ++a) p[finger_dof(group - 2, a)] += rng.uniform(-0.6f, 0.6f);
+      p = clamp_to_limits(p);
+      EXPECT_LT(at_gt.total, cost.evaluate(obs, p, shape).total) << "frame " << frame << " trial " << trial;
+    }
+  }
+}
+
+TEST(TrackCost, GradientMatchesFiniteDifferences) {
+  const auto o = counting_options(1);
+  Frames f(o);
+  const synth::SynthTruth t = f.render(0);
+  const Observation& obs = f.obs;
+  // The data term alone: the others look up the distance transform and depth image at
+  // whole pixels, which finite differences cannot follow.
+  CostWeights data_only;
+  data_only.silhouette = data_only.depth = data_only.collision = 0;
+  Cost cost(256, data_only);
+  const HandShape shape{t.hand_scale, Handedness::left};
+  Pose p = to_pose(t.pose);
+  p[tx] += 4;
+  p[rz] += 0.05f;
+  p[finger_dof(2, 0)] += 0.2f;
+  Matrix26 h;
+  Vector26 g;
+  cost.linearise(obs, p, shape, h, g);
+  for (int dof : {static_cast<int>(tx), static_cast<int>(ty), static_cast<int>(tz), static_cast<int>(rz),
+                  finger_dof(2, 0)}) {
+    const float step = dof < 3 ? 0.05f : 2e-4f;
+    Pose a = p, b = p;
+    a[dof] += step;
+    b[dof] -= step;
+    const float fd = (cost.evaluate(obs, a, shape).total - cost.evaluate(obs, b, shape).total) / (2 * step);
+    // g is half the energy's gradient (E = sum w e^2, g = sum w e de).
+    EXPECT_NEAR(2 * g[dof], fd, 0.05f * std::abs(fd) + 0.05f) << "dof " << dof;
+  }
+  EXPECT_TRUE(h.isApprox(h.transpose()));
+  EXPECT_GT(h.diagonal().minCoeff(), -1e-6f);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(TrackFit, JointsRecoverPoseAndSize) {
+  for (auto side : {Handedness::left, Handedness::right})
+    for (float scale : {0.9f, 1.0f, 1.1f})
+      for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        const Pose p = clamp_to_limits(random_pose(200 + seed));
+        const sh::HandJoints target = pose_joints(p, {scale, side});
+        float got_scale = 0;
+        const Pose fit = fit_to_joints(target, &got_scale, side);
+        const sh::HandJoints j = pose_joints(fit, {got_scale, side});
+        float worst = 0;
+        for (int k = 0; k < kJoints; ++k) worst = std::max(worst, distance(j[k], target[k]));
+        EXPECT_LT(worst, 3.0f) << "seed " << seed << " scale " << scale;
+        EXPECT_NEAR(got_scale, scale, 0.03f * scale);
+      }
+}
+
+TEST(TrackFit, GeneratorLabels) {
+  // The generator's joints (another implementation of the same skeleton) fit too.
+  const auto o = counting_options(60);
+  const synth::SynthSequence seq(o);
+  for (int frame : {0, 30, 59}) {
+    const synth::SynthTruth t = seq.truth(frame);
+    float s = 0;
+    const Pose fit = fit_to_joints(t.joints, &s, Handedness::left);
+    const sh::HandJoints j = pose_joints(fit, {s, Handedness::left});
+    for (int k = 0; k < kJoints; ++k) EXPECT_LT(distance(j[k], t.joints[k]), 3.0f) << "frame " << frame;
+    EXPECT_NEAR(s, t.hand_scale, 0.03f);
+  }
+}
+
+TEST(TrackFilter, OneEuroSmoothsNoiseAndFollowsMotion) {
+  OneEuroFilter f(1.0f, 0.02f, 1.0f, 30.0f);
+  synth::Random rng(3);
+  // Still hand with 2 mm jitter: the output's spread falls well below the input's.
+  double in = 0, out = 0;
+  for (int i = 0; i < 300; ++i) {
+    const float x = 100 + rng.uniform(-2, 2);
+    const float y = f(x);
+    if (i >= 30) in += (x - 100) * (x - 100), out += (y - 100) * (y - 100);
+  }
+  EXPECT_LT(out, 0.2 * in);
+  // A fast move (300 mm/s): the lag stays small once the speed is known.
+  f.reset();
+  float y = 0;
+  for (int i = 0; i < 60; ++i) y = f(10.0f * i);
+  EXPECT_NEAR(y, 590.0f, 15.0f);
+}
+
+TEST(TrackConfig, BadValuesAreNamed) {
+  const CameraModel cam = camera_of(small_rig());
+  TrackerConfig c;
+  c.particles = kMaxParticles + 1;
+  expect_error([&] { Tracker t(cam, c); }, "particles");
+  c = {};
+  c.generations = kMaxGenerations + 1;
+  expect_error([&] { Tracker t(cam, c); }, "generations");
+  c = {};
+  c.icp_steps = -1;
+  expect_error([&] { Tracker t(cam, c); }, "icp_steps");
+  expect_error([&] { Tracker t(CameraModel{320, 240, 0, 400, 160, 120}); }, "focal");
+  Tracker t(cam);
+  sh::ImageU8 mask(100, 100);
+  sh::ImageF32 depth(320, 240);
+  expect_error([&] { t.track(mask, depth); }, "hand mask is 100x100");
+}
+
+// Pose perturbed by a translation of `mm` and a rotation of `deg` about random axes.
+Pose perturbed(const Pose& p, float mm, float deg, std::uint64_t seed) {
+  synth::Random rng(seed);
+  Eigen::Vector3f dir(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  Eigen::Vector3f axis(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  dir = mm * dir.normalized();
+  Pose q = p;
+  for (int d = 0; d < 3; ++d) q[tx + d] += dir[d];
+  const Eigen::Matrix3f r =
+      Eigen::AngleAxisf(deg * 3.14159265f / 180, axis.normalized()).toRotationMatrix() * hand_rotation(p[rx], p[ry], p[rz]);
+  const auto a = rotation_angles(r);
+  for (int d = 0; d < 3; ++d) q[rx + d] = a[d];
+  return q;
+}
+
+struct RunStats {
+  float mean_error = 0;  // over the frames, mm (mean of the 21 joints)
+  float worst_frame = 0;
+  long evaluations = 0;  // per frame
+  int tracking_frames = 0;
+};
+
+// Tracks `frames` frames; start: nullptr = from nothing, else that pose (and the GT scale).
+RunStats run(Frames& f, Tracker& tracker, int frames, const Pose* start, const char* label) {
+  RunStats s;
+  for (int i = 0; i < frames; ++i) {
+    const synth::SynthTruth t = f.render(i);
+    if (i == 0 && start) tracker.start_from(*start, t.hand_scale);
+    const TrackResult& r = tracker.track(f.frame.mask, f.depth);
+    const float e = mean_joint_error(r.joints, t.joints);
+    std::printf("%s frame %2d: error %5.1f mm cost %6.1f conf %.2f state %d evals %ld\n", label, i, e, r.cost,
+                r.confidence, static_cast<int>(r.state), r.cost_evaluations);
+    s.mean_error += e / frames;
+    s.worst_frame = std::max(s.worst_frame, e);
+    s.evaluations = r.cost_evaluations;
+    s.tracking_frames += r.state == TrackState::tracking;
+  }
+  return s;
+}
+
+TEST(TrackTracker, FollowsCountingFromAPerturbedStart) {
+  const auto o = counting_options(30);
+  Frames f(o);
+  const Pose start = perturbed(to_pose(f.sequence.truth(0).pose), 20, 15, 5);
+  TrackerConfig icp;
+  Tracker icppso(camera_of(o.rig), icp);
+  const RunStats a = run(f, icppso, 30, &start, "icppso");
+  std::printf("ICPPSO: mean %.1f mm, worst frame %.1f mm, %ld evaluations per frame\n", a.mean_error, a.worst_frame,
+              a.evaluations);
+  EXPECT_LT(a.mean_error, 15.0f);
+  EXPECT_EQ(a.tracking_frames, 30);
+  // PSO at the same number of cost evaluations.
+  TrackerConfig pso;
+  pso.kind = TrackerKind::pso;
+  pso.generations = icp.generations * (1 + icp.icp_steps);
+  Tracker plain(camera_of(o.rig), pso);
+  const RunStats b = run(f, plain, 30, &start, "pso");
+  std::printf("PSO: mean %.1f mm, worst frame %.1f mm, %ld evaluations per frame\n", b.mean_error, b.worst_frame,
+              b.evaluations);
+  EXPECT_EQ(b.evaluations, a.evaluations);
+  EXPECT_LT(b.mean_error, 40.0f);
+}
+
+}  // namespace
