@@ -81,6 +81,8 @@ add_library(sh_track STATIC
   src/track/hand_model.cpp src/track/observation.cpp src/track/cost.cpp src/track/tracker.cpp)
 target_include_directories(sh_track PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(sh_track PUBLIC sh_pipeline Eigen3::Eigen)
+# sqrt without errno lets the cost's point-to-sphere loop vectorise.
+target_compile_options(sh_track PRIVATE -fno-math-errno)
 
 # Files and evaluation.
 add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp

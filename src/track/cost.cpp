@@ -44,13 +44,13 @@ Cost::Cost(int max_points, const CostWeights& weights)
 
 void Cost::nearest_spheres(const Observation& obs, const SphereSet& s) {
   const int n = obs.size();
-  const float* px = obs.xs().data();
-  const float* py = obs.ys().data();
-  const float* pz = obs.zs().data();
-  float* best = distance_.data();
-  int* arg = nearest_.data();
+  const float* __restrict px = obs.xs().data();
+  const float* __restrict py = obs.ys().data();
+  const float* __restrict pz = obs.zs().data();
+  float* __restrict best = distance_.data();
+  int* __restrict arg = nearest_.data();
   for (int i = 0; i < n; ++i) best[i] = 1e30f, arg[i] = 0;
-  // Spheres outside, points inside: the inner loop vectorises (select, no reduction).
+  // Spheres outside, points inside: the inner loop vectorises (selects, no reduction).
   for (int k = 0; k < kSpheres; ++k) {
     const float cx = s.x[k], cy = s.y[k], cz = s.z[k], r = s.r[k];
     for (int i = 0; i < n; ++i) {
@@ -103,7 +103,9 @@ CostTerms Cost::terms(const Observation& obs, const SphereSet& s, const SphereJa
     for (int k = 0; k < kSpheres; ++k) {
       if (!used[k]) continue;
       const PointJacobian& j = (*jac)[k];
-      const Eigen::Matrix<float, kMaxPointDofs, kMaxPointDofs> hb = j.transpose() * a[k] * j;
+      // Coefficient-wise products: Eigen's blocked GEMM is slower at these sizes.
+      const Eigen::Matrix<float, kMaxPointDofs, 3> ja = j.transpose().lazyProduct(a[k]);
+      const Eigen::Matrix<float, kMaxPointDofs, kMaxPointDofs> hb = ja.lazyProduct(j);
       const Row gb = -(j.transpose() * b[k]);
       const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
       for (int p = 0; p < d.count; ++p) {

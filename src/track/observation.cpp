@@ -36,32 +36,30 @@ void check_size(const char* what, int w, int h, int channels, const CameraModel&
   throw Error(m);
 }
 
+// One row of a chamfer pass: first from the row before (independent per pixel, so it
+// vectorises), then along the row (serial).
+void chamfer_row(float* __restrict row, const float* __restrict before, int n, bool forward) {
+  for (int x = 0; x < n; ++x) {
+    float v = std::min(row[x], before[x] + 1.0f);
+    if (x > 0) v = std::min(v, before[x - 1] + kDiagonal);
+    if (x + 1 < n) v = std::min(v, before[x + 1] + kDiagonal);
+    row[x] = v;
+  }
+  if (forward)
+    for (int x = 1; x < n; ++x) row[x] = std::min(row[x], row[x - 1] + 1.0f);
+  else
+    for (int x = n - 2; x >= 0; --x) row[x] = std::min(row[x], row[x + 1] + 1.0f);
+}
+
 // Two-pass chamfer distance (steps 1 and sqrt 2) over [x0, x1) x [y0, y1) of a buffer in
 // full-image layout; cells outside the region count as infinitely far.
 void chamfer(std::vector<float>& d, int stride, int x0, int y0, int x1, int y1) {
-  auto at = [&](int x, int y) -> float& { return d[static_cast<std::size_t>(y) * stride + x]; };
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x) {
-      float v = at(x, y);
-      if (x > x0) v = std::min(v, at(x - 1, y) + 1.0f);
-      if (y > y0) {
-        v = std::min(v, at(x, y - 1) + 1.0f);
-        if (x > x0) v = std::min(v, at(x - 1, y - 1) + kDiagonal);
-        if (x + 1 < x1) v = std::min(v, at(x + 1, y - 1) + kDiagonal);
-      }
-      at(x, y) = v;
-    }
-  for (int y = y1 - 1; y >= y0; --y)
-    for (int x = x1 - 1; x >= x0; --x) {
-      float v = at(x, y);
-      if (x + 1 < x1) v = std::min(v, at(x + 1, y) + 1.0f);
-      if (y + 1 < y1) {
-        v = std::min(v, at(x, y + 1) + 1.0f);
-        if (x + 1 < x1) v = std::min(v, at(x + 1, y + 1) + kDiagonal);
-        if (x > x0) v = std::min(v, at(x - 1, y + 1) + kDiagonal);
-      }
-      at(x, y) = v;
-    }
+  auto row = [&](int y) { return d.data() + static_cast<std::size_t>(y) * stride + x0; };
+  const int n = x1 - x0;
+  for (int x = 1; x < n; ++x) row(y0)[x] = std::min(row(y0)[x], row(y0)[x - 1] + 1.0f);
+  for (int y = y0 + 1; y < y1; ++y) chamfer_row(row(y), row(y - 1), n, true);
+  for (int x = n - 2; x >= 0; --x) row(y1 - 1)[x] = std::min(row(y1 - 1)[x], row(y1 - 1)[x + 1] + 1.0f);
+  for (int y = y1 - 2; y >= y0; --y) chamfer_row(row(y), row(y + 1), n, false);
 }
 
 }  // namespace

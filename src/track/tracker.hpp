@@ -17,9 +17,11 @@ enum class TrackerKind { pso, icppso };
 struct TrackerConfig {
   using Kind = TrackerKind;
   Kind kind = Kind::icppso;
-  int particles = 32;
-  int generations = 16;
-  int icp_steps = 2;  // per particle and generation (ICPPSO)
+  // The default budget: about 10 ms per frame on one desktop core (bench_track); on the
+  // synthetic test sequence more particles or ICP steps bought no accuracy.
+  int particles = 16;
+  int generations = 8;
+  int icp_steps = 1;  // per particle and generation (ICPPSO)
   std::uint64_t seed = 1;
   int max_points = 256;  // sub-sampled hand points per frame
   CostWeights weights;
