@@ -74,25 +74,20 @@ void BM_TrackObservation(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackObservation)->Unit(benchmark::kMicrosecond);
 
+// One cost evaluation (argument 0) or one linearisation for Gauss-Newton (argument 1).
 void BM_TrackCost(benchmark::State& state) {
-  const Frame& f = frame();
-  Observation obs(f.camera());
-  obs.set(f.rendered.mask, f.depth);
-  Cost cost(256);
-  for (auto _ : state) benchmark::DoNotOptimize(cost.evaluate(obs, f.pose, {f.scale, Handedness::left}).total);
-}
-BENCHMARK(BM_TrackCost)->Unit(benchmark::kMicrosecond);
-
-void BM_TrackLinearise(benchmark::State& state) {
   const Frame& f = frame();
   Observation obs(f.camera());
   obs.set(f.rendered.mask, f.depth);
   Cost cost(256);
   Matrix26 h;
   Vector26 g;
-  for (auto _ : state) benchmark::DoNotOptimize(cost.linearise(obs, f.pose, {f.scale, Handedness::left}, h, g).total);
+  const HandShape shape{f.scale, Handedness::left};
+  for (auto _ : state)
+    benchmark::DoNotOptimize(state.range(0) ? cost.linearise(obs, f.pose, shape, h, g).total
+                                            : cost.evaluate(obs, f.pose, shape).total);
 }
-BENCHMARK(BM_TrackLinearise)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrackCost)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
 #include "synth/synth_source.hpp"
+#include "track/tracker.hpp"
 
 namespace {
 std::atomic<bool> counting{false};
@@ -143,6 +144,32 @@ TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   sh::synth::SynthSource source(o);
   source.next();
   EXPECT_EQ(allocations_during([&] { EXPECT_NE(source.next(), nullptr); }), 0);
+}
+
+TEST(Allocations, TrackingFrameDoesNotAllocate) {
+  sh::synth::SynthOptions o;
+  o.background = sh::synth::Background::b2;
+  o.rig.width = 160, o.rig.height = 120;
+  o.rig.fx = o.rig.fy = 205.7f;
+  o.rig.cx = 79.6f, o.rig.cy = 62.6f;
+  o.frames = 3;
+  sh::synth::SynthSource source(o);
+  const sh::StereoFrame* f = source.next();
+  sh::ImageF32 depth(160, 120);
+  for (std::size_t i = 0; i < depth.pixels.size(); ++i) depth.pixels[i] = f->depth_mm.pixels[i];
+  const sh::ImageU8 empty(160, 120);
+  for (auto kind : {sh::track::TrackerKind::icppso, sh::track::TrackerKind::pso}) {
+    sh::track::TrackerConfig c;
+    c.kind = kind;
+    sh::track::Tracker tracker({160, 120, o.rig.fx, o.rig.fy, o.rig.cx, o.rig.cy}, c);
+    // Searching, tracking and losing the hand.
+    EXPECT_EQ(allocations_during([&] { tracker.track(f->mask, depth); }), 0);
+    sh::track::Pose pose;
+    std::copy(f->pose.begin(), f->pose.end(), pose.begin());
+    tracker.start_from(pose, f->hand_scale);
+    EXPECT_EQ(allocations_during([&] { tracker.track(f->mask, depth); }), 0);
+    EXPECT_EQ(allocations_during([&] { tracker.track(empty, depth); }), 0);
+  }
 }
 
 }  // namespace

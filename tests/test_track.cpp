@@ -353,6 +353,7 @@ Pose perturbed(const Pose& p, float mm, float deg, std::uint64_t seed) {
 
 struct RunStats {
   float mean_error = 0;  // over the frames, mm (mean of the 21 joints)
+  float palm_error = 0;  // over the frames, mm
   float worst_frame = 0;
   long evaluations = 0;  // per frame
   int tracking_frames = 0;
@@ -369,6 +370,7 @@ RunStats run(Frames& f, Tracker& tracker, int frames, const Pose* start, const c
     std::printf("%s frame %2d: error %5.1f mm cost %6.1f conf %.2f state %d evals %ld\n", label, i, e, r.cost,
                 r.confidence, static_cast<int>(r.state), r.cost_evaluations);
     s.mean_error += e / frames;
+    s.palm_error += distance(r.joints[0], t.joints[0]) / frames;
     s.worst_frame = std::max(s.worst_frame, e);
     s.evaluations = r.cost_evaluations;
     s.tracking_frames += r.state == TrackState::tracking;
@@ -397,6 +399,73 @@ TEST(TrackTracker, FollowsCountingFromAPerturbedStart) {
               b.evaluations);
   EXPECT_EQ(b.evaluations, a.evaluations);
   EXPECT_LT(b.mean_error, 40.0f);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(TrackTracker, FindsTheHandFromNothing) {
+  const auto o = counting_options(30);
+  Frames f(o);
+  Tracker tracker(camera_of(o.rig));
+  const RunStats s = run(f, tracker, 30, nullptr, "scratch");
+  std::printf("From nothing: mean %.1f mm, palm %.1f mm, %d of 30 frames tracking\n", s.mean_error, s.palm_error,
+              s.tracking_frames);
+  // Measured: the palm within about 9 mm, the fingers in a near miss (mean 23 mm) whose
+  // misfit stays above found_rms_mm, so the state honestly stays `searching`.
+  EXPECT_LT(s.palm_error, 20.0f);
+  EXPECT_LT(s.mean_error, 30.0f);
+  EXPECT_NE(tracker.result().state, TrackState::lost);
+}
+
+TEST(TrackTracker, BadInputIsReportedAndRecovered) {
+  const auto o = counting_options(40);
+  Frames f(o);
+  Tracker tracker(camera_of(o.rig));
+  const sh::ImageU8 empty(o.rig.width, o.rig.height);
+  const sh::ImageF32 no_depth(o.rig.width, o.rig.height);
+  // Nothing yet: searching, and no crash on a mask without depth either.
+  EXPECT_EQ(tracker.track(empty, f.depth).state, TrackState::searching);
+  f.render(0);
+  EXPECT_EQ(tracker.track(f.frame.mask, no_depth).state, TrackState::searching);
+  EXPECT_EQ(tracker.result().confidence, 0.0f);
+  // Tracked, then the hand leaves: lost at once (the mask is empty), then found again.
+  const Pose start = to_pose(f.sequence.truth(0).pose);
+  run(f, tracker, 10, &start, "before");
+  EXPECT_EQ(tracker.result().state, TrackState::tracking);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(tracker.track(empty, f.depth).state, TrackState::lost);
+  // Back in view: searched for afresh; the palm is found again (the fingers not always:
+  // see FindsTheHandFromNothing).
+  int found = -1;
+  float error = 0, palm = 0;
+  for (int i = 20; i < 40; ++i) {
+    const synth::SynthTruth t = f.render(i);
+    const TrackResult& r = tracker.track(f.frame.mask, f.depth);
+    EXPECT_NE(r.state, TrackState::searching) << "frame " << i;  // lost until found again
+    if (r.state == TrackState::tracking && found < 0) found = i;
+    if (i >= 35) error += mean_joint_error(r.joints, t.joints) / 5, palm += distance(r.joints[0], t.joints[0]) / 5;
+  }
+  std::printf("re-entered at frame 20, tracking again from frame %d; frames 35-39: error %.1f mm, palm %.1f mm\n",
+              found, error, palm);
+  EXPECT_LT(palm, 35.0f);  // measured 25 mm (fingers 44 mm): the search is the weak part
+  EXPECT_LT(error, 50.0f);
+  // reset() goes back to searching.
+  tracker.reset();
+  EXPECT_EQ(tracker.track(empty, f.depth).state, TrackState::searching);
+}
+
+TEST(TrackTracker, SameSeedSameResult) {
+  const auto o = counting_options(3);
+  Frames f(o);
+  TrackerConfig c;
+  Tracker a(camera_of(o.rig), c), b(camera_of(o.rig), c);
+  c.seed = 2;
+  Tracker other(camera_of(o.rig), c);
+  f.render(2);
+  const TrackResult ra = a.track(f.frame.mask, f.depth), rb = b.track(f.frame.mask, f.depth);
+  EXPECT_EQ(ra.pose, rb.pose);
+  EXPECT_NE(other.track(f.frame.mask, f.depth).pose, ra.pose);
 }
 
 }  // namespace

@@ -47,11 +47,16 @@ void TrackerConfig::validate() const {
   require(particles >= 2 && particles <= kMaxParticles, "particles must lie in 2 .. kMaxParticles (64)", particles);
   require(generations >= 1 && generations <= kMaxGenerations, "generations must lie in 1 .. kMaxGenerations (64)",
           generations);
+  require(search_particles >= 2 && search_particles <= kMaxParticles,
+          "search_particles must lie in 2 .. kMaxParticles (64)", search_particles);
+  require(search_generations >= 1 && search_generations <= kMaxGenerations,
+          "search_generations must lie in 1 .. kMaxGenerations (64)", search_generations);
   require(icp_steps >= 0 && icp_steps <= 10, "icp_steps must lie in 0 .. 10", icp_steps);
   require(max_points >= 16, "max_points must be at least 16", max_points);
   require(lm_damping >= 0, "lm_damping must not be negative", lm_damping);
   require(start_scale >= 0.5f && start_scale <= 1.5f, "start_scale must lie in 0.5 .. 1.5", start_scale);
   require(lost_rms_mm > 0, "lost_rms_mm must be positive", lost_rms_mm);
+  require(found_rms_mm > 0, "found_rms_mm must be positive", found_rms_mm);
   require(max_motion_mm > 0, "max_motion_mm must be positive", max_motion_mm);
   require(lost_after >= 1, "lost_after must be at least 1", lost_after);
   require(min_cutoff_hz > 0 && derivative_cutoff_hz > 0, "filter cut-offs must be positive",
@@ -118,18 +123,21 @@ void Tracker::seed_around(const Pose& centre, int first, int count, float widen)
   }
 }
 
-// From nothing: the palm from the distance transform, the orientation from the points'
-// principal axes (both signs of the finger direction and of the palm normal, turned a
-// little in the palm's plane), fingers open.
+// From nothing: the palm from the distance transform, the fingers along the points'
+// main axis, the palm's normal either the points' least axis (a flat hand) or the view
+// ray (bent fingers spoil the least axis; STB's hands mostly face the camera), each with
+// both signs; turned a little in the palm's plane; fingers open or bent.
 void Tracker::seed_from_observation(int first, int count) {
   const Eigen::Vector3f ray = obs_.palm_surface().normalized();
   const Eigen::Vector3f palm = obs_.palm_surface() + kPalmDepth * shape_.scale * ray;
   const Eigen::Matrix3f axes = obs_.axes();
+  constexpr int kHypotheses = 8;
   for (int i = first; i < first + count; ++i) {
-    const int h = (i - first) % 4;
+    const int h = (i - first) % kHypotheses;
     Eigen::Vector3f up = (h & 1 ? -1.0f : 1.0f) * axes.col(0);
-    const Eigen::Vector3f normal = (h & 2 ? -1.0f : 1.0f) * axes.col(2);
-    const float turn = (i - first) < 4 ? 0.0f : 0.3f * gaussian();
+    const Eigen::Vector3f least = h & 4 ? Eigen::Vector3f(ray - ray.dot(up) * up) : axes.col(2);
+    const Eigen::Vector3f normal = (h & 2 ? -1.0f : 1.0f) * least.normalized();
+    const float turn = (i - first) < kHypotheses ? 0.0f : 0.3f * gaussian();
     up = Eigen::AngleAxisf(turn, normal) * up;
     Eigen::Matrix3f r;
     r.col(1) = up;
@@ -137,10 +145,12 @@ void Tracker::seed_from_observation(int first, int count) {
     r.col(0) = up.cross(normal);
     const std::array<float, 3> angles = rotation_angles(r);
     Pose p{};
-    const float jitter = (i - first) < 4 ? 0.0f : 1.0f;
+    const float jitter = (i - first) < kHypotheses ? 0.0f : 1.0f;
     for (int d = 0; d < 3; ++d) p[d] = palm[d] + jitter * config_.spread_mm * gaussian();
     for (int d = 0; d < 3; ++d) p[rx + d] = angles[d];
-    for (int d = first_finger_dof; d < kDofs; ++d) p[d] = jitter * 0.5f * config_.spread_finger * gaussian();
+    // Fingers open, or bent anywhere (half the swarm) since the count is unknown.
+    const float bend = (i - first) % 2 ? 0.6f : 0.1f;
+    for (int d = first_finger_dof; d < kDofs; ++d) p[d] = jitter * bend * std::abs(gaussian());
     x_[i] = clamp_to_limits(p);
   }
 }
@@ -162,8 +172,12 @@ void Tracker::icp_steps(Pose& p, int particle) {
   }
 }
 
+int Tracker::particle_count() const {
+  return state_ == TrackState::tracking ? config_.particles : config_.search_particles;
+}
+
 void Tracker::pso_move() {
-  for (int i = 0; i < config_.particles; ++i) {
+  for (int i = 0; i < particle_count(); ++i) {
     for (int d = 0; d < kDofs; ++d) {
       const float r1 = uniform(), r2 = uniform();
       v_[i][d] = kChi * (v_[i][d] + kC1 * r1 * (best_[i][d] - x_[i][d]) + kC2 * r2 * (global_[d] - x_[i][d]));
@@ -174,14 +188,15 @@ void Tracker::pso_move() {
 }
 
 void Tracker::optimise() {
-  const int n = config_.particles;
+  const int n = particle_count();
   global_cost_ = 1e30f;
   for (int i = 0; i < n; ++i) {
     best_cost_[i] = 1e30f;
     v_[i].fill(0);
   }
   const int steps = config_.kind == TrackerKind::icppso ? config_.icp_steps : 0;
-  for (int gen = 0; gen < config_.generations; ++gen) {
+  const int generations = state_ == TrackState::tracking ? config_.generations : config_.search_generations;
+  for (int gen = 0; gen < generations; ++gen) {
     if (gen > 0) pso_move();
     for (int i = 0; i < n; ++i) {
       if (steps > 0) icp_steps(x_[i], i);
@@ -205,7 +220,7 @@ const TrackResult& Tracker::track(const ImageU8& mask, const ImageF32& depth_mm)
     result_.confidence = 0;
     return result_;
   }
-  const int n = config_.particles;
+  const int n = particle_count();
   const bool tracking = state_ == TrackState::tracking;
   if (tracking) {
     seed_around(previous_, 0, n, 1.0f);
@@ -219,7 +234,7 @@ const TrackResult& Tracker::track(const ImageU8& mask, const ImageF32& depth_mm)
   optimise();
 
   const float rms = std::sqrt(std::max(global_cost_, 0.0f));
-  const bool fits = rms <= config_.lost_rms_mm;
+  const bool fits = rms <= (tracking ? config_.lost_rms_mm : config_.found_rms_mm);
   const bool jumped = tracking && (palm_of(global_) - palm_of(previous_)).norm() > config_.max_motion_mm;
   if (tracking) {
     bad_frames_ = fits && !jumped ? 0 : bad_frames_ + 1;

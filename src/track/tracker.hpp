@@ -22,6 +22,8 @@ struct TrackerConfig {
   int particles = 16;
   int generations = 8;
   int icp_steps = 1;  // per particle and generation (ICPPSO)
+  // While searching (no pose to start from): a wider search.
+  int search_particles = 16, search_generations = 24;
   std::uint64_t seed = 1;
   int max_points = 256;  // sub-sampled hand points per frame
   CostWeights weights;
@@ -31,7 +33,10 @@ struct TrackerConfig {
   float start_scale = 1.0f;  // hand size assumed when starting from nothing
   // Loss: the square root of the cost (about the mean misfit, mm) above lost_rms_mm, or
   // the palm moving more than max_motion_mm in one frame, for lost_after frames in a row.
-  float lost_rms_mm = 8.0f, max_motion_mm = 60.0f;
+  // A search ends when it fits within found_rms_mm. On the synthetic frames (GT depth) a
+  // good fit gives 1.3-1.5 mm, wrong ones that look alike (hand flipped, fingers
+  // swapped) 2.5-5 mm: noisier depth will want both raised.
+  float lost_rms_mm = 4.0f, found_rms_mm = 2.2f, max_motion_mm = 60.0f;
   int lost_after = 3;
   // One Euro filter on the joints (Casiez et al. 2012); off: smoothed = joints.
   bool smoothing = true;
@@ -86,6 +91,7 @@ class Tracker {
   void optimise();
   void icp_steps(Pose& p, int particle);
   void pso_move();
+  int particle_count() const;
   void finish(const Pose& pose, float cost, TrackState state);
 
   CameraModel camera_;
