@@ -84,6 +84,10 @@ target_link_libraries(sh_track PUBLIC sh_pipeline Eigen3::Eigen)
 # sqrt without errno lets the cost's point-to-sphere loop vectorise.
 target_compile_options(sh_track PRIVATE -fno-math-errno)
 
+# The whole per-frame path after capture: skin, stereo, hand mask, tracking.
+add_library(sh_hand STATIC src/pipeline/hand_pipeline.cpp)
+target_link_libraries(sh_hand PUBLIC sh_track)
+
 # Files and evaluation.
 add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp
                          src/eval/colormap.cpp)
@@ -99,9 +103,9 @@ if(MATIO_LIBRARY AND MATIO_INCLUDE_DIR)
 endif()
 
 add_executable(stereohand src/app/main.cpp src/app/commands.cpp src/app/synth_commands.cpp)
-target_link_libraries(stereohand PRIVATE sh_io sh_synth)
+target_link_libraries(stereohand PRIVATE sh_io sh_synth sh_hand)
 if(TARGET sh_stb)
-  target_sources(stereohand PRIVATE src/app/seg_commands.cpp)
+  target_sources(stereohand PRIVATE src/app/seg_commands.cpp src/app/track_commands.cpp)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)
 endif()

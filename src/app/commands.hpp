@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "input/rig.hpp"
+#include "skin/skin_model.hpp"
 #include "stereo/stereo.hpp"
 
 namespace sh::app {
@@ -19,6 +20,12 @@ void add_synth(CLI::App& app);
 void add_eval_hand_stereo(CLI::App& app);
 void add_eval_seg(CLI::App& app);
 void add_seg_figure(CLI::App& app);
+void add_eval_track(CLI::App& app);
+void add_track_plot(CLI::App& app);
+// The background's training sequence beside a sequence (images/B1Counting ->
+// images/B1Training), and the paper's skin-model training on it.
+std::string training_dir(const std::string& sequence_dir);
+sh::SkinModel train_skin_model(const std::string& training, double* foreground_f1);
 #endif
 
 }  // namespace sh::app

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   sh::app::add_eval_hand_stereo(app);
   sh::app::add_eval_seg(app);
   sh::app::add_seg_figure(app);
+  sh::app::add_eval_track(app);
+  sh::app::add_track_plot(app);
 #endif
   try {
     app.parse(argc, argv);

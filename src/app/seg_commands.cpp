@@ -19,7 +19,6 @@
 #include "stereo/constrained_stereo.hpp"
 
 namespace sh::app {
-namespace {
 
 namespace fs = std::filesystem;
 
@@ -31,6 +30,8 @@ std::string training_dir(const std::string& sequence_dir) {
   if (name.size() < 2 || name[0] != 'B') throw Error("cannot tell the background of sequence '" + name + "'");
   return (dir.parent_path() / (name.substr(0, 2) + "Training")).string();
 }
+
+namespace {
 
 struct Agreement {
   long tp = 0, fp = 0, fn = 0;
@@ -45,6 +46,8 @@ struct Agreement {
   double precision() const { return tp ? static_cast<double>(tp) / (tp + fp) : 0.0; }
   double recall() const { return tp ? static_cast<double>(tp) / (tp + fn) : 0.0; }
 };
+
+}  // namespace
 
 SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
   StbReplay replay(training);
@@ -62,8 +65,6 @@ SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
   if (foreground_f1) *foreground_f1 = agreement.f1();
   return trainer.model();
 }
-
-}  // namespace
 
 void add_eval_seg(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval-seg", "Hand segmentation of an STB-layout sequence against its GT masks");

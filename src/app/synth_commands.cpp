@@ -1,6 +1,5 @@
 // Emulated input: writing synthetic STB-layout sequences, their contact sheet, and the
 // stereo core's accuracy on hand regions.
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/progress.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
 #include "image/contact_sheet.hpp"
@@ -117,27 +117,6 @@ ImageU8 colour_depth(const ImageU16& depth) {
 }
 
 #ifdef STEREOHAND_HAVE_STB
-// A one-line progress bar on a terminal; silent otherwise (logs stay clean).
-class ProgressBar {
- public:
-  ProgressBar(std::string label, int total)
-      : label_(std::move(label)), total_(total), tty_(isatty(STDERR_FILENO)), t0_(std::chrono::steady_clock::now()) {}
-  void update(int done) {
-    if (!tty_) return;
-    const int width = 30, filled = width * done / total_;
-    std::fprintf(stderr, "\r%-12s [%s%s] %5d/%d %6.1f frames/s", label_.c_str(), std::string(filled, '#').c_str(),
-                 std::string(width - filled, '.').c_str(), done, total_, done / seconds());
-    if (done == total_) std::fputc('\n', stderr);
-  }
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-
- private:
-  std::string label_;
-  int total_;
-  bool tty_;
-  std::chrono::steady_clock::time_point t0_;
-};
-
 // Median of the valid disparities in a (2r+1)^2 window; -1 if none.
 float window_median(const ImageF32& d, int cx, int cy, int r) {
   float values[121];

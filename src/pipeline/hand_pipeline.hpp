@@ -1,0 +1,49 @@
+#pragma once
+#include <memory>
+
+#include "input/rig.hpp"
+#include "segment/hand_segmenter.hpp"
+#include "skin/skin_model.hpp"
+#include "stereo/constrained_stereo.hpp"
+#include "track/tracker.hpp"
+
+namespace sh {
+
+// One frame of the whole path after capture: skin lookup -> stereo (the paper's
+// constrained matching, or the traditional pass alone) -> skin x depth hand mask ->
+// depth in mm on the hand -> tracking. All buffers are sized here; process() does not
+// allocate.
+enum class StereoKind { traditional, constrained };
+
+class HandPipeline {
+ public:
+  HandPipeline(const StereoRig& rig, const StereoConfig& stereo, StereoKind kind, const SkinModel& skin,
+               const track::TrackerConfig& tracker, track::Handedness side = track::Handedness::left);
+  ~HandPipeline();
+
+  const track::TrackResult& process(const ImageU8& left, const ImageU8& right);
+  // The stages one by one, in this order, for evaluations that swap one input for
+  // ground truth.
+  const ImageU8& skin(const ImageU8& left);
+  const ImageF32& disparity(const ImageU8& left, const ImageU8& right);  // after skin()
+  const ImageU8& segment(const ImageF32& disparity) { return segmenter_.segment(skin_probability_, disparity); }
+  const ImageF32& depth_from_disparity(const ImageF32& disparity);
+
+  track::Tracker& tracker() { return tracker_; }
+  const ImageU8& skin_probability() const { return skin_probability_; }
+  const HandSegmenter& segmenter() const { return segmenter_; }
+  const ImageF32& depth_mm() const { return depth_mm_; }
+  static track::CameraModel camera(const StereoRig& rig);
+
+ private:
+  StereoRig rig_;
+  SkinModel skin_;
+  std::unique_ptr<TraditionalStereo> traditional_;
+  std::unique_ptr<ConstrainedStereo> constrained_;
+  HandSegmenter segmenter_;
+  track::Tracker tracker_;
+  ImageU8 skin_probability_;
+  ImageF32 depth_mm_;
+};
+
+}  // namespace sh
