@@ -102,7 +102,7 @@ if(MATIO_LIBRARY AND MATIO_INCLUDE_DIR)
   target_link_libraries(sh_stb PUBLIC sh_io sh_synth PRIVATE ${MATIO_LIBRARY})
 endif()
 
-add_executable(stereohand src/app/main.cpp src/app/commands.cpp src/app/synth_commands.cpp)
+add_executable(stereohand src/app/main.cpp src/app/commands.cpp src/app/synth_commands.cpp src/app/run_command.cpp)
 target_link_libraries(stereohand PRIVATE sh_io sh_synth sh_hand)
 if(TARGET sh_stb)
   target_sources(stereohand PRIVATE src/app/seg_commands.cpp src/app/track_commands.cpp)

@@ -13,6 +13,7 @@
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
 #include "synth/synth_source.hpp"
+#include "pipeline/hand_pipeline.hpp"
 #include "track/tracker.hpp"
 
 namespace {
@@ -146,13 +147,19 @@ TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   EXPECT_EQ(allocations_during([&] { EXPECT_NE(source.next(), nullptr); }), 0);
 }
 
-TEST(Allocations, TrackingFrameDoesNotAllocate) {
+// A 160x120 synthetic sequence of three frames.
+sh::synth::SynthOptions small_synthetic(sh::synth::Background background) {
   sh::synth::SynthOptions o;
-  o.background = sh::synth::Background::b2;
+  o.background = background;
   o.rig.width = 160, o.rig.height = 120;
   o.rig.fx = o.rig.fy = 205.7f;
   o.rig.cx = 79.6f, o.rig.cy = 62.6f;
   o.frames = 3;
+  return o;
+}
+
+TEST(Allocations, TrackingFrameDoesNotAllocate) {
+  const sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
   sh::synth::SynthSource source(o);
   const sh::StereoFrame* f = source.next();
   sh::ImageF32 depth(160, 120);
@@ -170,6 +177,19 @@ TEST(Allocations, TrackingFrameDoesNotAllocate) {
     EXPECT_EQ(allocations_during([&] { tracker.track(f->mask, depth); }), 0);
     EXPECT_EQ(allocations_during([&] { tracker.track(empty, depth); }), 0);
   }
+}
+
+// The main job's frame: skin, constrained stereo, hand mask, depth and tracking.
+TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
+  const sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
+  sh::synth::SynthSource source(o);
+  sh::StereoConfig c;
+  c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 80;
+  sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  const sh::StereoFrame* f = source.next();
+  pipeline.process(f->left, f->right);
+  f = source.next();
+  EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
 }
 
 }  // namespace

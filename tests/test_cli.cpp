@@ -182,14 +182,56 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   const std::string last = c.output.substr(c.output.rfind("iou="));
   EXPECT_EQ(last.find("iou="), 0u);
   EXPECT_NE(last.find(" hand_mae_px="), std::string::npos) << last;
-  EXPECT_GE(field(t.output, "iou"), 0.7) << t.output;
-  EXPECT_GE(field(c.output, "iou"), 0.7) << c.output;
+  EXPECT_GE(field(t.output, "iou"), 0.8) << t.output;
+  EXPECT_GE(field(c.output, "iou"), 0.8) << c.output;
   EXPECT_LT(field(c.output, "hand_mae_px"), field(t.output, "hand_mae_px"));
   EXPECT_LT(field(c.output, "hand_mae_px"), 3.0);
   // Without its training sequence beside it, the trained model cannot be made.
   std::filesystem::remove_all(path("s") + "/images/B1Training");
   expect_failure(run("eval-seg " + seq), "B1Training");
   expect_failure(run("eval-seg " + seq + " --skin painted"), "--skin");
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
+  ASSERT_EQ(run("synth --background B2 --frames 6 --training-frames 20 -o " + path("s")).status, 0);
+  const std::string seq = path("s") + "/images/B2Counting";
+  const Outcome gt = run("eval-track " + seq + " --depth gt --mask gt --runs 2 --csv " + path("gt.csv"));
+  ASSERT_EQ(gt.status, 0) << gt.output;
+  const std::string last = gt.output.substr(gt.output.rfind("auc20_50="));
+  for (const char* key : {"auc20_50=", " below20=", " below50=", " mean_mm=", " fps="})
+    EXPECT_NE(last.find(key), std::string::npos) << key << ": " << last;
+  EXPECT_GE(field(gt.output, "auc20_50"), 0.95) << gt.output;
+  EXPECT_LT(field(gt.output, "mean_mm"), 10.0) << gt.output;
+  const Outcome proposed = run("eval-track " + seq + " --runs 1");
+  ASSERT_EQ(proposed.status, 0) << proposed.output;
+  EXPECT_GE(field(proposed.output, "below50"), 0.8) << proposed.output;
+  // 31 thresholds, 20..50 mm, and a plot of them.
+  std::ifstream csv(path("gt.csv"));
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 32);
+  const Outcome plot = run("track-plot " + path("gt.csv") + " -o " + path("fig.svg"));
+  ASSERT_EQ(plot.status, 0) << plot.output;
+  EXPECT_NE(slurp(path("fig.svg")).find("<polyline"), std::string::npos);
+  expect_failure(run("track-plot " + path("fig.svg") + " -o " + path("x.svg")), "not an eval-track CSV");
+  expect_failure(run("eval-track " + seq + " --tracker sgd"), "--tracker");
+  expect_failure(run("eval-track " + seq + " --runs 0"), "--runs");
+}
+
+TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
+  const Outcome r = run("run --frames 3 --training-frames 10 --overlay " + path("o.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("3 frames,"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mean joint error"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(path("o.png")));
+  expect_failure(run("run --input camera0"), "--input must be synth or stb:DIR");
+  expect_failure(run("run --frames 3 --overlay-frame 9"), "past the last frame");
+  expect_failure(run("run --background B9"), "unknown background 'B9'");
+  expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 
 }  // namespace

@@ -13,9 +13,10 @@ void add_demo(CLI::App& app);
 void add_stereo(CLI::App& app);
 void add_eval_stereo(CLI::App& app);
 void add_synth_sheet(CLI::App& app);
-#ifdef STEREOHAND_HAVE_STB
+void add_run(CLI::App& app);
 // Stereo for hands on a rig: disparities of hands from 280 mm to 1 m (at most 256).
 sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads);
+#ifdef STEREOHAND_HAVE_STB
 void add_synth(CLI::App& app);
 void add_eval_hand_stereo(CLI::App& app);
 void add_eval_seg(CLI::App& app);

@@ -13,6 +13,7 @@
 
 #include "app/commands.hpp"
 #include "app/progress.hpp"
+#include "app/synth_args.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
 #include "image/contact_sheet.hpp"
@@ -26,87 +27,6 @@ namespace sh::app {
 namespace {
 
 using namespace sh::synth;
-
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> items;
-  std::stringstream in(list);
-  for (std::string item; std::getline(in, item, ',');) items.push_back(item);
-  return items;
-}
-
-// Generator options as the CLI takes them.
-struct SynthArgs {
-  std::string backgrounds = "B1";
-  std::string poses = "counting";
-  int frames = 1500;
-  unsigned long long seed = 1;
-  std::string rig = "stb";
-  int width = -1, height = -1;  // -1 / NaN: the rig's own value
-  float fx = NAN, fy = NAN, cx = NAN, cy = NAN, baseline = NAN;
-  std::string hand = "left";
-  float hand_scale = 0;
-  bool bare_arm = false;
-  float misalign = 0;
-  bool no_noise = false;
-
-  void add(CLI::App& cmd) {
-    cmd.add_option("--background", backgrounds, "B1..B6, a comma list, or all")->capture_default_str();
-    cmd.add_option("--poses", poses, "counting, random, or both")->capture_default_str();
-    cmd.add_option("--frames", frames, "Frames per sequence")->capture_default_str();
-    cmd.add_option("--seed", seed, "Seed: same seed and options, same bytes")->capture_default_str();
-    cmd.add_option("--rig", rig, "Camera pair: stb (Bumblebee2) or rpi (60 mm, f 500 px)")->capture_default_str();
-    cmd.add_option("--width", width, "Image width (px), overrides the rig");
-    cmd.add_option("--height", height, "Image height (px)");
-    cmd.add_option("--fx", fx, "Focal length x (px)");
-    cmd.add_option("--fy", fy, "Focal length y (px)");
-    cmd.add_option("--cx", cx, "Principal point x (px)");
-    cmd.add_option("--cy", cy, "Principal point y (px)");
-    cmd.add_option("--baseline", baseline, "Baseline (mm)");
-    cmd.add_option("--hand", hand, "left or right")->capture_default_str();
-    cmd.add_option("--hand-scale", hand_scale, "Hand size (1 = STB subject; default: 0.9-1.1 per session)");
-    cmd.add_flag("--bare-arm", bare_arm, "Bare forearm instead of a dark sleeve");
-    cmd.add_option("--misalign", misalign, "Vertical misalignment of the right camera (px)")->capture_default_str();
-    cmd.add_flag("--no-noise", no_noise, "No sensor noise");
-  }
-
-  SynthOptions base() const {
-    SynthOptions o;
-    if (rig == "rpi") {
-      o.rig.fx = o.rig.fy = 500.0f;
-      o.rig.cx = 319.5f, o.rig.cy = 239.5f, o.rig.baseline_mm = 60.0f;
-    } else if (rig != "stb") {
-      throw Error("unknown rig '" + rig + "': expected stb or rpi");
-    }
-    if (width != -1) o.rig.width = width, o.rig.cx = 0.5f * (width - 1);
-    if (height != -1) o.rig.height = height, o.rig.cy = 0.5f * (height - 1);
-    for (auto [given, field] : {std::pair{fx, &o.rig.fx}, std::pair{fy, &o.rig.fy}, std::pair{cx, &o.rig.cx},
-                                std::pair{cy, &o.rig.cy}, std::pair{baseline, &o.rig.baseline_mm}})
-      if (!std::isnan(given)) *field = given;
-    if (hand != "left" && hand != "right") throw Error("--hand must be left or right; got '" + hand + "'");
-    o.side = hand == "left" ? Handedness::left : Handedness::right;
-    o.frames = frames;
-    o.seed = seed;
-    o.hand_scale = hand_scale;
-    o.sleeve = !bare_arm;
-    o.render.misalign_px = misalign;
-    o.render.noise = !no_noise;
-    o.validate();
-    return o;
-  }
-
-  std::vector<Background> background_list() const {
-    std::vector<Background> list;
-    for (const std::string& b : backgrounds == "all" ? split("B1,B2,B3,B4,B5,B6") : split(backgrounds))
-      list.push_back(parse_background(b));
-    if (list.empty()) throw Error("--background names no background");
-    return list;
-  }
-
-  std::vector<Motion> motion_list() const {
-    if (poses == "both") return {Motion::counting, Motion::random};
-    return {parse_motion(poses)};
-  }
-};
 
 // Depth as colour over the hand range (near = red), 0 = no reading = black.
 ImageU8 colour_depth(const ImageU16& depth) {
@@ -132,7 +52,6 @@ float window_median(const ImageF32& d, int cx, int cy, int r) {
 #endif
 }  // namespace
 
-#ifdef STEREOHAND_HAVE_STB
 StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp, int threads) {
   StereoConfig config;
   config.width = rig.width;
@@ -145,6 +64,8 @@ StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp
   config.validate();
   return config;
 }
+
+#ifdef STEREOHAND_HAVE_STB
 
 void add_synth(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "Write synthetic stereo hand sequences in the STB layout, with ground truth");

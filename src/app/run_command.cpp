@@ -1,0 +1,212 @@
+// The main job: skin-model training, then hand tracking frame by frame, on a live
+// synthetic scene (default) or replayed STB-layout data.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include "app/commands.hpp"
+#include "app/synth_args.hpp"
+#include "core/error.hpp"
+#include "image/draw.hpp"
+#include "image/png_io.hpp"
+#include "pipeline/hand_pipeline.hpp"
+#include "skin/background_gmm.hpp"
+#include "synth/synth_source.hpp"
+#ifdef STEREOHAND_HAVE_STB
+#include "input/stb.hpp"
+#endif
+
+namespace sh::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* state_name(track::TrackState s) {
+  switch (s) {
+    case track::TrackState::tracking: return "tracking";
+    case track::TrackState::lost: return "lost";
+    case track::TrackState::searching: break;
+  }
+  return "searching";
+}
+
+float mean_joint_error(const HandJoints& a, const HandJoints& b) {
+  float sum = 0;
+  for (int j = 0; j < track::kJoints; ++j) sum += std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]);
+  return sum / track::kJoints;
+}
+
+float max_joint_error(const HandJoints& a, const HandJoints& b) {
+  float worst = 0;
+  for (int j = 0; j < track::kJoints; ++j)
+    worst = std::max(worst, std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]));
+  return worst;
+}
+
+// The paper's training phase: background subtraction over frames with a waving hand.
+SkinModel train(StereoSource& source, int frames) {
+  BackgroundGmm gmm(source.width(), source.height());
+  SkinTrainer trainer;
+  ImageU8 foreground(source.width(), source.height());
+  for (int n = 0; n < frames; ++n) {
+    const StereoFrame* f = source.next();
+    if (!f) break;
+    gmm.apply(f->left, foreground);
+    if (gmm.frames_seen() > 1) trainer.add(f->left, foreground);  // the first frame is all new
+  }
+  if (trainer.hand_pixels() == 0) throw Error("the training phase saw no moving hand");
+  return trainer.model();
+}
+
+// The model's spheres (green) and the skeleton (yellow; GT in red where known) over the
+// left image.
+ImageU8 overlay(const ImageU8& left, const track::TrackResult& r, track::Handedness side, const StereoRig& rig,
+                const HandJoints* truth) {
+  ImageU8 out = left;
+  auto project = [&](float x, float y, float z, float& u, float& v) {
+    u = rig.fx * x / z + rig.cx, v = rig.fy * y / z + rig.cy;
+  };
+  const track::SphereSet spheres = track::pose_model(r.pose, {r.scale, side});
+  for (int s = 0; s < track::kSpheres; ++s) {
+    if (spheres.z[s] <= 1) continue;
+    float u, v;
+    project(spheres.x[s], spheres.y[s], spheres.z[s], u, v);
+    draw_circle(out, u, v, rig.fx * spheres.r[s] / spheres.z[s], {60, 220, 60});
+  }
+  auto skeleton = [&](const HandJoints& j, const Rgb& colour) {
+    for (int f = 0; f < 5; ++f)
+      for (int k = 0; k < 4; ++k) {
+        const auto& a = j[k == 0 ? 0 : 1 + 4 * f + k - 1];
+        const auto& b = j[1 + 4 * f + k];
+        if (a[2] <= 1 || b[2] <= 1) continue;
+        float ua, va, ub, vb;
+        project(a[0], a[1], a[2], ua, va);
+        project(b[0], b[1], b[2], ub, vb);
+        draw_line(out, ua, va, ub, vb, colour);
+      }
+  };
+  if (truth) skeleton(*truth, {230, 40, 40});
+  skeleton(r.smoothed, {250, 230, 40});
+  return out;
+}
+
+}  // namespace
+
+void add_run(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "The main job: train the skin model, then track the hand frame by frame");
+  struct Args {
+    std::string input = "synth", tracker = "icppso", stereo = "constrained", overlay = "stereohand-run.png";
+    int training_frames = 60, overlay_frame = -1, threads = 2;
+    SynthArgs synth;
+  };
+  auto a = std::make_shared<Args>();
+  a->synth.backgrounds = "B2";
+  a->synth.frames = 150;
+  a->synth.add(*cmd);
+  cmd->add_option("--input", a->input, "synth (a live synthetic scene, in memory) or stb:ROOT/images/SEQ")
+      ->capture_default_str();
+  cmd->add_option("--training-frames", a->training_frames, "Frames of the skin-model training phase (synth input)")
+      ->capture_default_str();
+  cmd->add_option("--tracker", a->tracker, "icppso or pso")->check(CLI::IsMember({"icppso", "pso"}))->capture_default_str();
+  cmd->add_option("--stereo", a->stereo, "constrained or traditional")
+      ->check(CLI::IsMember({"constrained", "traditional"}))
+      ->capture_default_str();
+  cmd->add_option("--overlay", a->overlay, "PNG of the model drawn over the left image")->capture_default_str();
+  cmd->add_option("--overlay-frame", a->overlay_frame, "Frame drawn (-1: the last)")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
+  cmd->callback([a] {
+    std::unique_ptr<StereoSource> source;
+    SkinModel skin;
+    StereoRig rig;
+    int frames = 0;
+    track::Handedness side = track::Handedness::left;
+    if (a->input == "synth") {
+      const std::vector<synth::Background> backgrounds = a->synth.background_list();
+      if (backgrounds.size() != 1) throw Error("--background: run takes one background");
+      synth::SynthOptions o = a->synth.base();
+      o.background = backgrounds[0];
+      o.motion = a->synth.motion_list().front();
+      if (a->training_frames < 2) throw Error("--training-frames must be at least 2");
+      o.training_frames = a->training_frames;
+      o.validate();
+      synth::SynthSource training(o.training());
+      std::printf("training the skin model on %d frames of %s\n", a->training_frames, o.training().sequence_name().c_str());
+      skin = train(training, a->training_frames);
+      source = std::make_unique<synth::SynthSource>(o);
+      rig = o.rig, frames = o.frames;
+      side = o.side == synth::Handedness::left ? track::Handedness::left : track::Handedness::right;
+    } else if (a->input.rfind("stb:", 0) == 0) {
+#ifdef STEREOHAND_HAVE_STB
+      const std::string dir = a->input.substr(4);
+      auto replay = std::make_unique<StbReplay>(dir);
+      rig = replay->rig();
+      frames = std::min(replay->frames(), a->synth.frames);
+      const std::string training = training_dir(dir);
+      if (fs::is_directory(training)) {
+        std::printf("training the skin model on %s\n", training.c_str());
+        skin = train_skin_model(training, nullptr);
+      } else {
+        std::printf("no training sequence beside '%s': the generic skin model\n", dir.c_str());
+        skin = SkinModel::generic();
+      }
+      source = std::move(replay);
+#else
+      throw Error("this build replays no STB data (libmatio was not found)");
+#endif
+    } else {
+      throw Error("--input must be synth or stb:DIR; got '" + a->input + "'");
+    }
+    track::TrackerConfig config;
+    config.kind = a->tracker == "pso" ? track::TrackerKind::pso : track::TrackerKind::icppso;
+    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads),
+                          a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
+                          config, side);
+    const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;
+    if (shown >= frames) throw Error("--overlay-frame " + std::to_string(shown) + " is past the last frame");
+    const bool tty = isatty(STDOUT_FILENO);
+    double seconds = 0, error_sum = 0;
+    int done = 0, with_truth = 0, below20 = 0, below50 = 0, tracking = 0;
+    for (int n = 0; n < frames; ++n) {
+      const StereoFrame* f = source->next();
+      if (!f) break;
+      const auto t0 = std::chrono::steady_clock::now();
+      const track::TrackResult& r = pipeline.process(f->left, f->right);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++done;
+      tracking += r.state == track::TrackState::tracking;
+      float error = -1;
+      if (f->has_joints) {
+        error = mean_joint_error(r.smoothed, f->joints);
+        const float worst = max_joint_error(r.smoothed, f->joints);
+        error_sum += error, ++with_truth, below20 += worst < 20, below50 += worst < 50;
+      }
+      if (n == shown) {
+        write_png(a->overlay, overlay(f->left, r, side, rig, f->has_joints ? &f->joints : nullptr));
+      }
+      if (tty || n % 30 == 29 || n + 1 == frames) {
+        std::printf("%sframe %4d/%d  %5.1f fps  %-9s  confidence %.2f", tty ? "\r" : "", n + 1, frames, done / seconds,
+                    state_name(r.state), r.confidence);
+        if (error >= 0) std::printf("  error %6.1f mm", error);
+        std::printf(tty ? "   " : "\n");
+        std::fflush(stdout);
+      }
+    }
+    if (tty) std::printf("\n");
+    std::printf("%d frames, %.1f frames/s (%.0f ms per frame), tracking in %.0f %% of them\n", done, done / seconds,
+                1000 * seconds / done, 100.0 * tracking / done);
+    if (with_truth)
+      std::printf("against the ground truth: mean joint error %.1f mm; max joint error < 20 mm in %.0f %%, < 50 mm in "
+                  "%.0f %% of the frames\n",
+                  error_sum / with_truth, 100.0 * below20 / with_truth, 100.0 * below50 / with_truth);
+    std::printf("overlay of frame %d: %s\n", shown, a->overlay.c_str());
+  });
+}
+
+}  // namespace sh::app
