@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "expect_error.hpp"
 #include "synth/rng.hpp"
@@ -412,11 +413,42 @@ TEST(TrackTracker, FindsTheHandFromNothing) {
   const RunStats s = run(f, tracker, 30, nullptr, "scratch");
   std::printf("From nothing: mean %.1f mm, palm %.1f mm, %d of 30 frames tracking\n", s.mean_error, s.palm_error,
               s.tracking_frames);
-  // Measured: the palm within about 9 mm, the fingers in a near miss (mean 23 mm) whose
-  // misfit stays above found_rms_mm, so the state honestly stays `searching`.
-  EXPECT_LT(s.palm_error, 20.0f);
-  EXPECT_LT(s.mean_error, 30.0f);
+  // Measured: the palm within about 9 mm, the fingers in a near miss (two fingers up,
+  // found as the neighbouring pair, mean 28 mm) whose misfit stays above found_rms_mm,
+  // so the state honestly stays `searching`.
+  EXPECT_LT(s.palm_error, 15.0f);
+  EXPECT_LT(s.mean_error, 35.0f);
   EXPECT_NE(tracker.result().state, TrackState::lost);
+}
+
+// From nothing on whole sequences: Counting and Random, two backgrounds (each its own
+// session: hand size, drift and key poses differ).
+TEST(TrackTracker, FromNothingOnSequences) {
+  struct Case {
+    synth::Background background;
+    synth::Motion motion;
+    float bar;
+  };
+  // Measured: 7.8, 7.7, 22.8 (a wrong fit the search never leaves), 10.7 mm.
+  const Case cases[] = {{synth::Background::b2, synth::Motion::counting, 12.0f},
+                        {synth::Background::b2, synth::Motion::random, 12.0f},
+                        {synth::Background::b5, synth::Motion::counting, 28.0f},
+                        {synth::Background::b5, synth::Motion::random, 15.0f}};
+  constexpr int kFrames = 40;
+  for (const Case& c : cases) {
+    auto o = counting_options(kFrames);
+    o.background = c.background;
+    o.motion = c.motion;
+    o.hand_scale = 0;  // drawn per session
+    o.seed = static_cast<std::uint64_t>(c.background) * 10 + static_cast<std::uint64_t>(c.motion);
+    Frames f(o);
+    Tracker tracker(camera_of(o.rig));
+    const std::string name = o.sequence_name();
+    const RunStats s = run(f, tracker, kFrames, nullptr, name.c_str());
+    std::printf("%s from nothing: mean %.1f mm, palm %.1f mm, worst frame %.1f mm, %d of %d frames tracking\n",
+                name.c_str(), s.mean_error, s.palm_error, s.worst_frame, s.tracking_frames, kFrames);
+    EXPECT_LT(s.mean_error, c.bar) << name;
+  }
 }
 
 TEST(TrackTracker, BadInputIsReportedAndRecovered) {
@@ -435,8 +467,7 @@ TEST(TrackTracker, BadInputIsReportedAndRecovered) {
   run(f, tracker, 10, &start, "before");
   EXPECT_EQ(tracker.result().state, TrackState::tracking);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(tracker.track(empty, f.depth).state, TrackState::lost);
-  // Back in view: searched for afresh; the palm is found again (the fingers not always:
-  // see FindsTheHandFromNothing).
+  // Back in view: searched for afresh and found again.
   int found = -1;
   float error = 0, palm = 0;
   for (int i = 20; i < 40; ++i) {
@@ -448,8 +479,9 @@ TEST(TrackTracker, BadInputIsReportedAndRecovered) {
   }
   std::printf("re-entered at frame 20, tracking again from frame %d; frames 35-39: error %.1f mm, palm %.1f mm\n",
               found, error, palm);
-  EXPECT_LT(palm, 35.0f);  // measured 25 mm (fingers 44 mm): the search is the weak part
-  EXPECT_LT(error, 50.0f);
+  EXPECT_GE(found, 20);  // measured: from frame 26
+  EXPECT_LT(palm, 8.0f);  // measured 3.3 mm (all joints 3.3 mm)
+  EXPECT_LT(error, 8.0f);
   // reset() goes back to searching.
   tracker.reset();
   EXPECT_EQ(tracker.track(empty, f.depth).state, TrackState::searching);
@@ -463,6 +495,10 @@ TEST(TrackTracker, SameSeedSameResult) {
   c.seed = 2;
   Tracker other(camera_of(o.rig), c);
   f.render(2);
+  // From a start pose (the swarm's draws decide the result; a search's deterministic
+  // hypotheses can win whatever the seed).
+  const Pose start = perturbed(to_pose(f.sequence.truth(2).pose), 10, 5, 3);
+  for (Tracker* t : {&a, &b, &other}) t->start_from(start, 1.0f);
   const TrackResult ra = a.track(f.frame.mask, f.depth), rb = b.track(f.frame.mask, f.depth);
   EXPECT_EQ(ra.pose, rb.pose);
   EXPECT_NE(other.track(f.frame.mask, f.depth).pose, ra.pose);

@@ -192,18 +192,22 @@ void Observation::estimate_palm() {
       const float d = inside_[static_cast<std::size_t>(y) * w + x];
       if (d > best) best = d, bu = x, bv = y;
     }
-  // The surface depth: the mean over the inner part of the inscribed disc.
+  // The surface depth: a far quantile over the inner part of the inscribed disc, since
+  // folded fingers and the thumb often lie across the palm in front of it.
   const int r = std::max(1, static_cast<int>(0.6f * best));
-  double sum = 0;
+  const int stride = std::max(2, static_cast<int>(std::ceil(2.0f * static_cast<float>(r) / std::sqrt(kPalmSamples))));
   int n = 0;
-  for (int y = std::max(0, bv - r); y <= std::min(camera_.height - 1, bv + r); y += 2)
-    for (int x = std::max(0, bu - r); x <= std::min(w - 1, bu + r); x += 2) {
+  for (int y = std::max(0, bv - r); y <= std::min(camera_.height - 1, bv + r); y += stride)
+    for (int x = std::max(0, bu - r); x <= std::min(w - 1, bu + r); x += stride) {
       const float z = depth(x, y);
-      if ((x - bu) * (x - bu) + (y - bv) * (y - bv) <= r * r && on_hand(x, y) && z > 0) sum += z, ++n;
+      if ((x - bu) * (x - bu) + (y - bv) * (y - bv) <= r * r && on_hand(x, y) && z > 0 && n < kPalmSamples)
+        palm_depths_[n++] = z;
     }
   float z = 0;
   if (n > 0) {
-    z = static_cast<float>(sum / n);
+    const auto at = palm_depths_.begin() + (7 * n) / 10;
+    std::nth_element(palm_depths_.begin(), at, palm_depths_.begin() + n);
+    z = *at;
   } else {
     for (int i = 0; i < count_; ++i) z += z_[i];
     z /= static_cast<float>(count_);

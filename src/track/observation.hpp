@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Core>
+#include <array>
 #include <span>
 #include <vector>
 
@@ -61,6 +62,8 @@ class Observation {
   Eigen::Vector3f palm_surface_ = Eigen::Vector3f::Zero(), centroid_ = Eigen::Vector3f::Zero();
   Eigen::Matrix3f axes_ = Eigen::Matrix3f::Identity();
   float palm_radius_mm_ = 0;
+  static constexpr int kPalmSamples = 1024;
+  std::array<float, kPalmSamples> palm_depths_{};
 };
 
 }  // namespace sh::track

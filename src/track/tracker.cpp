@@ -41,6 +41,44 @@ void require(bool ok, const char* what, double value) {
 
 Eigen::Vector3f palm_of(const Pose& p) { return {p[tx], p[ty], p[tz]}; }
 
+// Finger shapes the search tries one finger at a time (base, middle, distal flexion;
+// the thumb base flexion, abduction, middle, distal): extended, half bent, curled into
+// the palm, bent at the base only, hooked (bent at the middle joints only).
+constexpr int kFingerStates = 5;
+constexpr float kFingerShape[kFingerStates][3] = {
+    {0.1f, 0.1f, 0.05f}, {0.75f, 0.8f, 0.5f}, {1.4f, 1.6f, 0.9f}, {1.2f, 0.15f, 0.1f}, {0.05f, 1.4f, 0.9f}};
+constexpr float kThumbShape[kFingerStates][4] = {{-0.05f, 0.4f, 0.1f, 0.1f},
+                                                 {0.35f, 0.3f, 0.3f, 0.4f},
+                                                 {0.75f, 0.15f, 0.5f, 0.8f},
+                                                 {0.6f, 0.0f, 0.1f, 0.1f},
+                                                 {0.1f, 0.6f, 0.5f, 0.9f}};
+
+void set_finger(Pose& p, int finger, int state) {
+  if (finger == 4) {
+    for (int a = 0; a < 4; ++a) p[finger_dof(4, a)] = kThumbShape[state][a];
+    return;
+  }
+  p[finger_dof(finger, 0)] = kFingerShape[state][0];
+  // Extended fingers fan out from the middle finger; curled ones lie side by side.
+  p[finger_dof(finger, 1)] = state == 0 ? 0.08f * (static_cast<float>(finger) - 1.5f) : 0.0f;
+  p[finger_dof(finger, 2)] = kFingerShape[state][1];
+  p[finger_dof(finger, 3)] = kFingerShape[state][2];
+}
+
+// Whole-hand shapes (each finger's state above, little .. thumb) tried on the kept
+// orientations: open, half closed, fist, pointing, two, three and four fingers up,
+// thumb up, index and thumb out.
+constexpr int kHandShapes = 9;
+constexpr std::int8_t kHandShape[kHandShapes][kFingers] = {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 1}, {2, 2, 2, 2, 2},
+                                                           {2, 2, 2, 0, 2}, {2, 2, 0, 0, 2}, {2, 0, 0, 0, 2},
+                                                           {0, 0, 0, 0, 2}, {2, 2, 2, 2, 0}, {2, 2, 2, 0, 0}};
+
+// In-plane turns tried per palm normal while searching.
+constexpr int kSearchTurns = 16;
+// Hypotheses kept by the search differ in orientation by at least this (radians).
+constexpr float kDistinctTurn = 0.6f;
+constexpr float kTwoPi = 2.0f * std::numbers::pi_v<float>;
+
 }  // namespace
 
 void TrackerConfig::validate() const {
@@ -51,6 +89,12 @@ void TrackerConfig::validate() const {
           "search_particles must lie in 2 .. kMaxParticles (64)", search_particles);
   require(search_generations >= 1 && search_generations <= kMaxGenerations,
           "search_generations must lie in 1 .. kMaxGenerations (64)", search_generations);
+  require(search_rigid_steps >= 0 && search_rigid_steps <= 10, "search_rigid_steps must lie in 0 .. 10",
+          search_rigid_steps);
+  require(search_full_steps >= 0 && search_full_steps <= 10, "search_full_steps must lie in 0 .. 10",
+          search_full_steps);
+  require(search_keep >= 1 && search_keep <= search_particles, "search_keep must lie in 1 .. search_particles",
+          search_keep);
   require(icp_steps >= 0 && icp_steps <= 10, "icp_steps must lie in 0 .. 10", icp_steps);
   require(max_points >= 16, "max_points must be at least 16", max_points);
   require(lm_damping >= 0, "lm_damping must not be negative", lm_damping);
@@ -123,52 +167,153 @@ void Tracker::seed_around(const Pose& centre, int first, int count, float widen)
   }
 }
 
-// From nothing: the palm from the distance transform, the fingers along the points'
-// main axis, the palm's normal either the points' least axis (a flat hand) or the view
-// ray (bent fingers spoil the least axis; STB's hands mostly face the camera), each with
-// both signs; turned a little in the palm's plane; fingers open or bent.
-void Tracker::seed_from_observation(int first, int count) {
+bool Tracker::step(Pose& p, Matrix26 h, const Vector26& g, float damping, bool rigid) const {
+  // A small floor keeps DOFs that nothing observes (hidden fingers) in place.
+  const Vector26 diag = h.diagonal();
+  for (int d = 0; d < kDofs; ++d) h(d, d) += damping * diag[d] + 1e-3f;
+  Vector26 delta = Vector26::Zero();
+  if (rigid)
+    delta.head<6>() = -h.topLeftCorner<6, 6>().ldlt().solve(g.head<6>());
+  else
+    delta = -h.ldlt().solve(g);
+  if (!delta.allFinite()) return false;
+  for (int d = 0; d < kDofs; ++d) p[d] += delta[d];
+  p = clamp_to_limits(p);
+  return true;
+}
+
+float Tracker::gauss_newton(Pose& p) {
+  Matrix26 h;
+  Vector26 g;
+  ++evaluations_;
+  const float cost = cost_.linearise(obs_, p, shape_, h, g).total;
+  step(p, h, g, config_.lm_damping, false);
+  return cost;
+}
+
+// Levenberg-Marquardt: a step is kept only if it lowers the cost, else the damping grows.
+float Tracker::refine(Pose& p, int steps, bool rigid) {
+  Matrix26 h, h_next;
+  Vector26 g, g_next;
+  ++evaluations_;
+  float cost = cost_.linearise(obs_, p, shape_, h, g).total;
+  float damping = config_.lm_damping;
+  for (int k = 0; k < steps; ++k) {
+    Pose q = p;
+    if (!step(q, h, g, damping, rigid)) break;
+    ++evaluations_;
+    const float c = cost_.linearise(obs_, q, shape_, h_next, g_next).total;
+    if (c < cost) {
+      p = q, cost = c, h = h_next, g = g_next;
+      damping = std::max(0.5f * damping, 0.1f * config_.lm_damping);
+    } else {
+      damping *= 4;
+    }
+  }
+  return cost;
+}
+
+// From nothing (after Qian et al.'s initialisation, by testing rather than detecting):
+// the palm where the mask is thickest; its normal the view ray or the points' least
+// axis, each both ways (palm or back to the camera), turned in 45 degree steps about it;
+// fingers open or half bent. Each hypothesis gets a few rigid Gauss-Newton steps; the
+// best few then choose each finger's shape (extended, half bent, curled) by cost and
+// get full steps. They seed the swarm.
+void Tracker::search() {
   const Eigen::Vector3f ray = obs_.palm_surface().normalized();
   const Eigen::Vector3f palm = obs_.palm_surface() + kPalmDepth * shape_.scale * ray;
   const Eigen::Matrix3f axes = obs_.axes();
-  constexpr int kHypotheses = 8;
-  for (int i = first; i < first + count; ++i) {
-    const int h = (i - first) % kHypotheses;
-    Eigen::Vector3f up = (h & 1 ? -1.0f : 1.0f) * axes.col(0);
-    const Eigen::Vector3f least = h & 4 ? Eigen::Vector3f(ray - ray.dot(up) * up) : axes.col(2);
-    const Eigen::Vector3f normal = (h & 2 ? -1.0f : 1.0f) * least.normalized();
-    const float turn = (i - first) < kHypotheses ? 0.0f : 0.3f * gaussian();
-    up = Eigen::AngleAxisf(turn, normal) * up;
-    Eigen::Matrix3f r;
-    r.col(1) = up;
-    r.col(2) = normal;
-    r.col(0) = up.cross(normal);
-    const std::array<float, 3> angles = rotation_angles(r);
-    Pose p{};
-    const float jitter = (i - first) < kHypotheses ? 0.0f : 1.0f;
-    for (int d = 0; d < 3; ++d) p[d] = palm[d] + jitter * config_.spread_mm * gaussian();
-    for (int d = 0; d < 3; ++d) p[rx + d] = angles[d];
-    // Fingers open, or bent anywhere (half the swarm) since the count is unknown.
-    const float bend = (i - first) % 2 ? 0.6f : 0.1f;
-    for (int d = first_finger_dof; d < kDofs; ++d) p[d] = jitter * bend * std::abs(gaussian());
-    x_[i] = clamp_to_limits(p);
+  const Eigen::Vector3f least = axes.col(2).dot(ray) > 0 ? Eigen::Vector3f(-axes.col(2)) : axes.col(2);
+  const std::array<Eigen::Vector3f, 4> normals = {-ray, ray, least, -least};
+  int n = 0;
+  for (const Eigen::Vector3f& normal : normals) {
+    Eigen::Vector3f up = axes.col(0) - axes.col(0).dot(normal) * normal;
+    if (up.norm() < 1e-3f) up = axes.col(1) - axes.col(1).dot(normal) * normal;
+    up.normalize();
+    for (int turn = 0; turn < kSearchTurns; ++turn) {
+      const Eigen::Vector3f u = Eigen::AngleAxisf(kTwoPi * static_cast<float>(turn) / kSearchTurns, normal) * up;
+      Eigen::Matrix3f r;
+      r.col(1) = u;
+      r.col(2) = normal;
+      r.col(0) = u.cross(normal);
+      const std::array<float, 3> angles = rotation_angles(r);
+      for (int shape = 0; shape < 2; ++shape) {
+        Pose p{};
+        for (int d = 0; d < 3; ++d) p[tx + d] = palm[d], p[rx + d] = angles[d];
+        for (int f = 0; f < kFingers; ++f) set_finger(p, f, shape);
+        hypothesis_cost_[n] = refine(p, config_.search_rigid_steps, true);
+        hypotheses_[n++] = p;
+      }
+    }
   }
-}
-
-// Damped Gauss-Newton on one particle; each linearisation also gives the cost there.
-void Tracker::icp_steps(Pose& p, int particle) {
-  Matrix26 h;
-  Vector26 g;
-  for (int k = 0; k < config_.icp_steps; ++k) {
-    ++evaluations_;
-    note(particle, p, cost_.linearise(obs_, p, shape_, h, g).total);
-    // A small floor keeps DOFs that nothing observes (hidden fingers) in place.
-    const Vector26 diag = h.diagonal();
-    for (int d = 0; d < kDofs; ++d) h(d, d) += config_.lm_damping * diag[d] + 1e-3f;
-    const Vector26 step = -h.ldlt().solve(g);
-    if (!step.allFinite()) return;
-    for (int d = 0; d < kDofs; ++d) p[d] += step[d];
-    p = clamp_to_limits(p);
+  if (have_previous_) {  // the last frame's best guess competes too
+    Pose p = previous_;
+    hypothesis_cost_[n] = refine(p, config_.search_rigid_steps, false);
+    hypotheses_[n++] = p;
+  }
+  // The best few that differ in orientation (a wrong turn of the right shape often
+  // scores close to the best; near copies of one hypothesis would crowd the others out).
+  // Partial selection sort: n is small.
+  auto turned_apart = [&](const Pose& a, const Pose& b) {
+    const Eigen::Matrix3f r = hand_rotation(a[rx], a[ry], a[rz]).transpose() * hand_rotation(b[rx], b[ry], b[rz]);
+    return r.trace() < 1.0f + 2.0f * std::cos(kDistinctTurn);
+  };
+  int keep = 0;
+  for (int i = 0; i < n && keep < config_.search_keep; ++i) {
+    int best = i;
+    for (int j = i + 1; j < n; ++j)
+      if (hypothesis_cost_[j] < hypothesis_cost_[best]) best = j;
+    std::swap(hypotheses_[i], hypotheses_[best]);
+    std::swap(hypothesis_cost_[i], hypothesis_cost_[best]);
+    bool distinct = true;
+    for (int k = 0; k < keep; ++k) distinct = distinct && turned_apart(hypotheses_[k], hypotheses_[i]);
+    if (!distinct) continue;
+    std::swap(hypotheses_[keep], hypotheses_[i]);
+    std::swap(hypothesis_cost_[keep], hypothesis_cost_[i]);
+    ++keep;
+  }
+  // Each kept orientation tries the whole-hand shapes, refitted rigidly.
+  for (int i = 0; i < keep; ++i)
+    for (const auto& shape : kHandShape) {
+      Pose q = hypotheses_[i];
+      for (int f = 0; f < kFingers; ++f) set_finger(q, f, shape[f]);
+      if (const float c = refine(q, config_.search_rigid_steps, true); c < hypothesis_cost_[i])
+        hypothesis_cost_[i] = c, hypotheses_[i] = q;
+    }
+  // Two rounds: the palm moves once the fingers fit, which can change their best shapes.
+  for (int round = 0; round < 2; ++round)
+  for (int i = 0; i < keep; ++i) {
+    Pose& p = hypotheses_[i];
+    float cost = hypothesis_cost_[i];
+    for (int f = 0; f < kFingers; ++f)
+      for (int state = 0; state < kFingerStates; ++state) {
+        Pose q = p;
+        set_finger(q, f, state);
+        if (const float c = evaluate(q); c < cost) cost = c, p = q;
+      }
+    hypothesis_cost_[i] = refine(p, config_.search_full_steps, false);
+  }
+  // The hand's size (the search starts from start_scale): the best hypothesis refitted at
+  // a few sizes around it; a wrong size alone can cost more than a wrong finger.
+  if (config_.search_scales) {
+    int best = 0;
+    for (int i = 1; i < keep; ++i)
+      if (hypothesis_cost_[i] < hypothesis_cost_[best]) best = i;
+    const float base = shape_.scale;
+    float best_scale = base;
+    for (const float f : {0.9f, 0.95f, 1.05f, 1.1f}) {
+      shape_.scale = std::clamp(base * f, 0.5f, 1.5f);
+      Pose p = hypotheses_[best];
+      if (const float c = refine(p, 2, false); c < hypothesis_cost_[best])
+        hypothesis_cost_[best] = c, hypotheses_[best] = p, best_scale = shape_.scale;
+    }
+    shape_.scale = best_scale;
+  }
+  // The swarm: an equal share around each kept hypothesis.
+  const int particles = particle_count();
+  for (int k = 0; k < keep; ++k) {
+    const int first = k * particles / keep, last = (k + 1) * particles / keep;
+    seed_around(hypotheses_[k], first, last - first, 1.0f);
   }
 }
 
@@ -199,7 +344,10 @@ void Tracker::optimise() {
   for (int gen = 0; gen < generations; ++gen) {
     if (gen > 0) pso_move();
     for (int i = 0; i < n; ++i) {
-      if (steps > 0) icp_steps(x_[i], i);
+      for (int k = 0; k < steps; ++k) {
+        const Pose before = x_[i];
+        note(i, before, gauss_newton(x_[i]));
+      }
       note(i, x_[i], evaluate(x_[i]));
     }
   }
@@ -222,15 +370,10 @@ const TrackResult& Tracker::track(const ImageU8& mask, const ImageF32& depth_mm)
   }
   const int n = particle_count();
   const bool tracking = state_ == TrackState::tracking;
-  if (tracking) {
+  if (tracking)
     seed_around(previous_, 0, n, 1.0f);
-  } else if (have_previous_) {
-    // Refine the last frame's best guess, and keep looking afresh.
-    seed_around(previous_, 0, n / 2, 2.0f);
-    seed_from_observation(n / 2, n - n / 2);
-  } else {
-    seed_from_observation(0, n);
-  }
+  else
+    search();
   optimise();
 
   const float rms = std::sqrt(std::max(global_cost_, 0.0f));

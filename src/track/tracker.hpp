@@ -11,6 +11,8 @@ namespace sh::track {
 
 constexpr int kMaxParticles = 64;
 constexpr int kMaxGenerations = 64;
+// The search's hand hypotheses: 4 palm normals x 8 turns x 2 finger shapes, and the last guess.
+constexpr int kMaxHypotheses = 4 * 16 * 2 + 1;
 
 enum class TrackerKind { pso, icppso };
 
@@ -22,8 +24,12 @@ struct TrackerConfig {
   int particles = 16;
   int generations = 8;
   int icp_steps = 1;  // per particle and generation (ICPPSO)
-  // While searching (no pose to start from): a wider search.
+  // While searching (no pose to start from): the search's hypotheses seed a larger swarm.
   int search_particles = 16, search_generations = 24;
+  // Per search hypothesis: rigid Gauss-Newton steps; the best search_keep then pick finger
+  // shapes and get search_full_steps on all DOFs.
+  int search_rigid_steps = 2, search_keep = 6, search_full_steps = 3;
+  bool search_scales = true;  // the search also fits the hand's size
   std::uint64_t seed = 1;
   int max_points = 256;  // sub-sampled hand points per frame
   CostWeights weights;
@@ -35,8 +41,8 @@ struct TrackerConfig {
   // the palm moving more than max_motion_mm in one frame, for lost_after frames in a row.
   // A search ends when it fits within found_rms_mm. On the synthetic frames (GT depth) a
   // good fit gives 1.3-1.5 mm, wrong ones that look alike (hand flipped, fingers
-  // swapped) 2.5-5 mm: noisier depth will want both raised.
-  float lost_rms_mm = 4.0f, found_rms_mm = 2.2f, max_motion_mm = 60.0f;
+  // swapped) 1.9-5 mm: noisier depth will want both raised.
+  float lost_rms_mm = 4.0f, found_rms_mm = 1.9f, max_motion_mm = 60.0f;
   int lost_after = 3;
   // One Euro filter on the joints (Casiez et al. 2012); off: smoothed = joints.
   bool smoothing = true;
@@ -87,9 +93,13 @@ class Tracker {
   float evaluate(const Pose& p);
   void note(int particle, const Pose& p, float cost);
   void seed_around(const Pose& centre, int first, int count, float widen);
-  void seed_from_observation(int first, int count);
+  void search();
   void optimise();
-  void icp_steps(Pose& p, int particle);
+  // A damped Gauss-Newton step from normal equations h, g (rigid: position and rotation
+  // only); false if it failed.
+  bool step(Pose& p, Matrix26 h, const Vector26& g, float damping, bool rigid) const;
+  float gauss_newton(Pose& p);  // one step; the cost before it
+  float refine(Pose& p, int steps, bool rigid);  // Levenberg-Marquardt; the cost at the end
   void pso_move();
   int particle_count() const;
   void finish(const Pose& pose, float cost, TrackState state);
@@ -101,6 +111,8 @@ class Tracker {
   Cost cost_;
   std::array<Pose, kMaxParticles> x_, v_, best_;
   std::array<float, kMaxParticles> best_cost_;
+  std::array<Pose, kMaxHypotheses> hypotheses_;
+  std::array<float, kMaxHypotheses> hypothesis_cost_;
   Pose global_{};
   float global_cost_ = 0;
   std::uint64_t frame_ = 0, draws_ = 0;
