@@ -1,5 +1,6 @@
 #include "track/cost.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -81,7 +82,13 @@ CostTerms Cost::terms(const Observation& obs, const SphereSet& s, const SphereJa
   // Data: each point to its nearest sphere's surface.
   nearest_spheres(obs, s);
   double sum = 0;
-  for (int i = 0; i < n; ++i) sum += static_cast<double>(distance_[i]) * distance_[i];
+  // Points farther than the cap from every sphere (stereo outliers, the forearm) count
+  // as the cap and pull on nothing.
+  const float cap = w.data_cap_mm;
+  for (int i = 0; i < n; ++i) {
+    const float e = std::min(distance_[i], cap);
+    sum += static_cast<double>(e) * e;
+  }
   t.data = n > 0 ? static_cast<float>(sum / n) : 0.0f;
   if (h && n > 0) {
     // Per sphere, sum n n^T and n e over its points; then J^T (.) J once per sphere.
@@ -93,7 +100,7 @@ CostTerms Cost::terms(const Observation& obs, const SphereSet& s, const SphereJa
       const int k = nearest_[i];
       const Eigen::Vector3f d(obs.xs()[i] - s.x[k], obs.ys()[i] - s.y[k], obs.zs()[i] - s.z[k]);
       const float len = d.norm();
-      if (len < 1e-6f) continue;
+      if (len < 1e-6f || distance_[i] >= cap) continue;
       const Eigen::Vector3f dir = d / len;
       a[k] += dir * dir.transpose();
       b[k] += dir * (len - s.r[k]);

@@ -18,6 +18,10 @@ struct CostWeights {
   float depth = 1.0f;       // spheres in front of the observed surface
   float collision = 1.0f;   // overlap of spheres on different fingers
   float depth_margin_mm = 10.0f;
+  // Data residuals are capped here: stereo depth has outliers and its mask can hold the
+  // forearm, points no sphere should chase (STB frame 0: 15 mm). Off by default: on clean
+  // depth the cap narrows the search's basin (capped points pull on nothing).
+  float data_cap_mm = 1e9f;
 };
 
 struct CostTerms {

@@ -1,0 +1,100 @@
+// The tracker on real data: STB B1Counting frame 0 (stereo depth on the generic-skin
+// segmentation), started from the labels perturbed.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "input/stb.hpp"
+#include "segment/hand_segmenter.hpp"
+#include "skin/skin_model.hpp"
+#include "stereo/constrained_stereo.hpp"
+#include "synth/rng.hpp"
+#include "track/tracker.hpp"
+
+namespace {
+
+using namespace sh::track;
+
+const std::string kStb = std::string(STEREOHAND_DATA_DIR) + "/stb";
+
+float mean_joint_error(const sh::HandJoints& a, const sh::HandJoints& b) {
+  float sum = 0;
+  for (int j = 0; j < kJoints; ++j) sum += std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]);
+  return sum / kJoints;
+}
+
+// The pose moved by `mm` in a random direction and turned by `deg` about a random axis.
+Pose perturbed(const Pose& p, float mm, float deg, std::uint64_t seed) {
+  sh::synth::Random rng(seed);
+  Eigen::Vector3f dir(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  Eigen::Vector3f axis(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  dir = mm * dir.normalized();
+  Pose q = p;
+  for (int d = 0; d < 3; ++d) q[tx + d] += dir[d];
+  const Eigen::Matrix3f r = Eigen::AngleAxisf(deg * 3.14159265f / 180, axis.normalized()).toRotationMatrix() *
+                            hand_rotation(p[rx], p[ry], p[rz]);
+  const auto a = rotation_angles(r);
+  for (int d = 0; d < 3; ++d) q[rx + d] = a[d];
+  return q;
+}
+
+TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
+  sh::StbReplay replay(kStb + "/images/B1Counting");
+  const sh::StereoFrame* f = replay.next();
+  const sh::StereoRig& rig = replay.rig();
+  const int w = f->left.width, h = f->left.height;
+  // The stereo and segmentation of StbSegmentation: full resolution, the hand's
+  // disparity range (about 250-1000 mm), the generic skin model.
+  sh::StereoConfig stereo_config;
+  stereo_config.width = w, stereo_config.height = h, stereo_config.threads = 2;
+  stereo_config.min_disparity = 96, stereo_config.num_disparities = 256;
+  sh::ImageU8 skin(w, h);
+  sh::SkinModel::generic().lookup(f->left, skin);
+  const float fb = rig.fx * rig.baseline_mm;  // depth_mm = fb / disparity
+  sh::ConstrainedStereo stereo(stereo_config);
+  const sh::ImageF32& disparity = stereo.compute(f->left, f->right, skin);
+  sh::HandSegmenter segmenter(w, h, fb);
+  const sh::ImageU8& mask = segmenter.segment(skin, disparity);
+  ASSERT_TRUE(segmenter.found());
+  sh::ImageF32 depth(w, h);
+  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
+    const float d = disparity.pixels[i];
+    depth.pixels[i] = mask.pixels[i] == 255 && d > 0 ? fb / d : 0.0f;
+  }
+
+  float scale = 0;
+  const Pose fit = fit_to_joints(f->joints, &scale, Handedness::left);
+  const float fit_error = mean_joint_error(pose_joints(fit, {scale, Handedness::left}), f->joints);
+  std::printf("fit to the labels: mean joint error %.1f mm, scale %.3f\n", fit_error, scale);
+  EXPECT_LT(fit_error, 5.0f);
+
+  const CameraModel camera{w, h, rig.fx, rig.fy, rig.cx, rig.cy};
+  TrackerConfig config;
+  // Stereo depth: a good fit's misfit is about 4.5-5 mm here (1.3-1.5 on the synthetic
+  // active depth), so the loss threshold is raised to match.
+  config.lost_rms_mm = 7.0f;
+  // Its outliers (and the forearm in the skin mask) cost at most 15 mm each: at the
+  // label fit uncapped they made the data term 152 mm^2, capped 42.
+  config.weights.data_cap_mm = 15.0f;
+  Tracker tracker(camera, config);
+  int good = 0;
+  constexpr int kStarts = 20;
+  for (int k = 0; k < kStarts; ++k) {
+    const Pose start = perturbed(fit, 20, 15, 100 + static_cast<std::uint64_t>(k));
+    const float before = mean_joint_error(pose_joints(start, {scale, Handedness::left}), f->joints);
+    tracker.start_from(start, scale);
+    for (int i = 0; i < 5; ++i) tracker.track(mask, depth);
+    const TrackResult& r = tracker.result();
+    const float after = mean_joint_error(r.joints, f->joints);
+    std::printf("start %2d: %.1f mm -> %.1f mm (rms %.1f mm, state %d)\n", k, before, after, std::sqrt(r.cost),
+                static_cast<int>(r.state));
+    good += after <= 15.0f;
+  }
+  std::printf("%d of %d starts end within 15 mm of the labels\n", good, kStarts);
+  EXPECT_GE(good, 16);
+}
+
+}  // namespace
