@@ -234,4 +234,23 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 
+// A board trains once per scene; a corrupt saved model is reported and trained anew.
+TEST_F(Cli, RunSavesLoadsAndReplacesACorruptSkinModel) {
+  const std::string model = " --skin-model " + path("skin.bin") + " --frames 1 --training-frames 5 --overlay " + path("o.png");
+  const Outcome first = run("run" + model);
+  ASSERT_EQ(first.status, 0) << first.output;
+  EXPECT_NE(first.output.find("skin model saved"), std::string::npos) << first.output;
+  const Outcome second = run("run" + model);
+  ASSERT_EQ(second.status, 0) << second.output;
+  EXPECT_NE(second.output.find("skin model loaded"), std::string::npos) << second.output;
+  EXPECT_EQ(second.output.find("training the skin model"), std::string::npos) << second.output;
+  std::string bytes = slurp(path("skin.bin"));
+  bytes[bytes.size() / 2] ^= 0x5a;
+  std::ofstream(path("skin.bin"), std::ios::binary) << bytes;
+  const Outcome third = run("run" + model);
+  ASSERT_EQ(third.status, 0) << third.output;
+  EXPECT_NE(third.output.find("checksum"), std::string::npos) << third.output;
+  EXPECT_NE(third.output.find("training the skin model"), std::string::npos) << third.output;
+}
+
 }  // namespace

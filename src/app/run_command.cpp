@@ -65,6 +65,26 @@ SkinModel train(StereoSource& source, int frames) {
   return trainer.model();
 }
 
+// A board trains once per scene: a saved model that loads replaces the training phase; one
+// that does not (missing, corrupt, another version) is reported and trained anew.
+bool load_skin_model(const std::string& path, SkinModel& model) {
+  if (path.empty() || !fs::exists(path)) return false;
+  try {
+    model = SkinModel::load(path);
+    std::printf("skin model loaded from %s\n", path.c_str());
+    return true;
+  } catch (const Error& e) {
+    std::printf("warning: %s; training a new one\n", e.what());
+    return false;
+  }
+}
+
+void save_skin_model(const std::string& path, const SkinModel& model) {
+  if (path.empty()) return;
+  model.save(path);
+  std::printf("skin model saved to %s\n", path.c_str());
+}
+
 // The model's spheres (green) and the skeleton (yellow; GT in red where known) over the
 // left image.
 ImageU8 overlay(const ImageU8& left, const track::TrackResult& r, track::Handedness side, const StereoRig& rig,
@@ -103,6 +123,7 @@ void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The main job: train the skin model, then track the hand frame by frame");
   struct Args {
     std::string input = "synth", tracker = "icppso", stereo = "constrained", overlay = "stereohand-run.png";
+    std::string skin_model;
     int training_frames = 60, overlay_frame = -1, threads = 2;
     SynthArgs synth;
   };
@@ -121,6 +142,8 @@ void add_run(CLI::App& app) {
   cmd->add_option("--overlay", a->overlay, "PNG of the model drawn over the left image")->capture_default_str();
   cmd->add_option("--overlay-frame", a->overlay_frame, "Frame drawn (-1: the last)")->capture_default_str();
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
+  cmd->add_option("--skin-model", a->skin_model,
+                  "Skin model file: used instead of the training phase when it loads, written after training");
   cmd->callback([a] {
     std::unique_ptr<StereoSource> source;
     SkinModel skin;
@@ -136,9 +159,13 @@ void add_run(CLI::App& app) {
       if (a->training_frames < 2) throw Error("--training-frames must be at least 2");
       o.training_frames = a->training_frames;
       o.validate();
-      synth::SynthSource training(o.training());
-      std::printf("training the skin model on %d frames of %s\n", a->training_frames, o.training().sequence_name().c_str());
-      skin = train(training, a->training_frames);
+      if (!load_skin_model(a->skin_model, skin)) {
+        synth::SynthSource training(o.training());
+        std::printf("training the skin model on %d frames of %s\n", a->training_frames,
+                    o.training().sequence_name().c_str());
+        skin = train(training, a->training_frames);
+        save_skin_model(a->skin_model, skin);
+      }
       source = std::make_unique<synth::SynthSource>(o);
       rig = o.rig, frames = o.frames;
       side = o.side == synth::Handedness::left ? track::Handedness::left : track::Handedness::right;
@@ -149,12 +176,15 @@ void add_run(CLI::App& app) {
       rig = replay->rig();
       frames = std::min(replay->frames(), a->synth.frames);
       const std::string training = training_dir(dir);
-      if (fs::is_directory(training)) {
-        std::printf("training the skin model on %s\n", training.c_str());
-        skin = train_skin_model(training, nullptr);
-      } else {
-        std::printf("no training sequence beside '%s': the generic skin model\n", dir.c_str());
-        skin = SkinModel::generic();
+      if (!load_skin_model(a->skin_model, skin)) {
+        if (fs::is_directory(training)) {
+          std::printf("training the skin model on %s\n", training.c_str());
+          skin = train_skin_model(training, nullptr);
+          save_skin_model(a->skin_model, skin);
+        } else {
+          std::printf("no training sequence beside '%s': the generic skin model\n", dir.c_str());
+          skin = SkinModel::generic();
+        }
       }
       source = std::move(replay);
 #else
