@@ -86,14 +86,16 @@ void disparity_from_depth(const ImageF32& depth, float focal_baseline, ImageF32&
 void add_eval_track(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval-track", "3D hand tracking on an STB-layout sequence against its joint labels");
   struct Args {
-    std::string dir, depth = "constrained", mask = "proposed", tracker = "icppso", start = "labels", hand = "left";
+    std::vector<std::string> dirs;
+    std::string depth = "constrained", mask = "proposed", tracker = "icppso", start = "labels", hand = "left";
     std::string csv, prefix;
     int runs = 5, frames = 0, threads = 2;
     std::uint64_t seed = 1;
     bool no_smoothing = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("SEQ_DIR", a->dir, "ROOT/images/SEQ (labels in ROOT/labels)")->required();
+  cmd->add_option("SEQ_DIR", a->dirs, "ROOT/images/SEQ (labels in ROOT/labels); several: their frames pooled")
+      ->required();
   cmd->add_option("--depth", a->depth, "gt (active depth), constrained or traditional (stereo)")
       ->check(CLI::IsMember({"gt", "constrained", "traditional"}))
       ->capture_default_str();
@@ -113,74 +115,76 @@ void add_eval_track(CLI::App& app) {
   cmd->add_option("--csv", a->csv, "Write the curves here (threshold_mm, frames_below, pck: mean and sd over runs)");
   cmd->callback([a] {
     if (a->runs < 1) throw Error("--runs must be at least 1");
-    StbReplay replay(a->dir);
-    const StereoRig& rig = replay.rig();
-    const int limit = a->frames > 0 ? std::min(a->frames, replay.frames()) : replay.frames();
-    if (limit == 0) throw Error("'" + a->dir + "' has no labelled frames");
     const track::Handedness side = a->hand == "left" ? track::Handedness::left : track::Handedness::right;
-    SkinModel skin = a->mask == "generic" ? SkinModel::generic() : SkinModel();
-    if (a->mask == "proposed") skin = train_skin_model(training_dir(a->dir), nullptr);
     track::TrackerConfig config;
     config.kind = a->tracker == "pso" ? track::TrackerKind::pso : track::TrackerKind::icppso;
     config.smoothing = !a->no_smoothing;
     config.validate();
-    // One pipeline sees the images; every run's tracker gets the same mask and depth.
     const StereoKind stereo = a->depth == "traditional" ? StereoKind::traditional : StereoKind::constrained;
-    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads), stereo, skin, config, side);
-    std::vector<std::unique_ptr<track::Tracker>> trackers;
-    for (int r = 0; r < a->runs; ++r) {
-      track::TrackerConfig c = config;
-      c.seed = a->seed + r;
-      trackers.push_back(std::make_unique<track::Tracker>(HandPipeline::camera(rig), c, side));
-    }
     std::vector<RunErrors> smoothed(a->runs), raw(a->runs);
-    ImageF32 gt_depth, gt_disparity(rig.width, rig.height);
-    const float focal_baseline = rig.fx * rig.baseline_mm;
-    ProgressBar bar(fs::path(a->dir).filename().string(), limit);
     double shared_seconds = 0, track_seconds = 0;
     long evaluations = 0;
-    for (int n = 0; n < limit; ++n) {
-      const StereoFrame* f = replay.next();
-      if (!f) break;
-      const auto t0 = std::chrono::steady_clock::now();
-      if (a->mask != "gt") pipeline.skin(f->left);
-      const ImageF32* disparity = nullptr;
-      const ImageF32* depth = nullptr;
-      if (a->depth == "gt") {
-        if (!f->has_depth) throw Error("frame " + std::to_string(n) + " of '" + a->dir + "' has no SK_depth");
-        gt_depth = depth_from_u16(f->depth_mm);
-        disparity_from_depth(gt_depth, focal_baseline, gt_disparity);
-        disparity = &gt_disparity, depth = &gt_depth;
-      } else {
-        disparity = &pipeline.disparity(f->left, f->right);
-        depth = &pipeline.depth_from_disparity(*disparity);
-      }
-      if (a->mask == "gt" && !f->has_mask)
-        throw Error("frame " + std::to_string(n) + " of '" + a->dir + "' has no GT mask");
-      const ImageU8& mask = a->mask == "gt" ? f->mask : pipeline.segment(*disparity);
-      if (n == 0 && a->start == "labels") {
-        float scale = 1;
-        const track::Pose start = track::fit_to_joints(f->joints, &scale, side);
-        for (auto& t : trackers) t->start_from(start, scale);
-      }
-      const auto t1 = std::chrono::steady_clock::now();
+    for (const std::string& dir : a->dirs) {
+      StbReplay replay(dir);
+      const StereoRig& rig = replay.rig();
+      const int limit = a->frames > 0 ? std::min(a->frames, replay.frames()) : replay.frames();
+      if (limit == 0) throw Error("'" + dir + "' has no labelled frames");
+      SkinModel skin = a->mask == "generic" ? SkinModel::generic() : SkinModel();
+      if (a->mask == "proposed") skin = train_skin_model(training_dir(dir), nullptr);
+      // One pipeline sees the images; every run's tracker gets the same mask and depth.
+      HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads), stereo, skin, config, side);
+      std::vector<std::unique_ptr<track::Tracker>> trackers;
       for (int r = 0; r < a->runs; ++r) {
-        const track::TrackResult& result = trackers[r]->track(mask, *depth);
-        smoothed[r].add(result.smoothed, f->joints);
-        raw[r].add(result.joints, f->joints);
-        evaluations += result.cost_evaluations;
+        track::TrackerConfig c = config;
+        c.seed = a->seed + r;
+        trackers.push_back(std::make_unique<track::Tracker>(HandPipeline::camera(rig), c, side));
       }
-      const auto t2 = std::chrono::steady_clock::now();
-      shared_seconds += std::chrono::duration<double>(t1 - t0).count();
-      track_seconds += std::chrono::duration<double>(t2 - t1).count();
-      bar.update(n + 1);
+      ImageF32 gt_depth, gt_disparity(rig.width, rig.height);
+      const float focal_baseline = rig.fx * rig.baseline_mm;
+      ProgressBar bar(fs::path(dir).filename().string(), limit);
+      for (int n = 0; n < limit; ++n) {
+        const StereoFrame* f = replay.next();
+        if (!f) break;
+        const auto t0 = std::chrono::steady_clock::now();
+        if (a->mask != "gt") pipeline.skin(f->left);
+        const ImageF32* disparity = nullptr;
+        const ImageF32* depth = nullptr;
+        if (a->depth == "gt") {
+          if (!f->has_depth) throw Error("frame " + std::to_string(n) + " of '" + dir + "' has no SK_depth");
+          gt_depth = depth_from_u16(f->depth_mm);
+          disparity_from_depth(gt_depth, focal_baseline, gt_disparity);
+          disparity = &gt_disparity, depth = &gt_depth;
+        } else {
+          disparity = &pipeline.disparity(f->left, f->right);
+          depth = &pipeline.depth_from_disparity(*disparity);
+        }
+        if (a->mask == "gt" && !f->has_mask)
+          throw Error("frame " + std::to_string(n) + " of '" + dir + "' has no GT mask");
+        const ImageU8& mask = a->mask == "gt" ? f->mask : pipeline.segment(*disparity);
+        if (n == 0 && a->start == "labels") {
+          float scale = 1;
+          const track::Pose start = track::fit_to_joints(f->joints, &scale, side);
+          for (auto& t : trackers) t->start_from(start, scale);
+        }
+        const auto t1 = std::chrono::steady_clock::now();
+        for (int r = 0; r < a->runs; ++r) {
+          const track::TrackResult& result = trackers[r]->track(mask, *depth);
+          smoothed[r].add(result.smoothed, f->joints);
+          raw[r].add(result.joints, f->joints);
+          evaluations += result.cost_evaluations;
+        }
+        const auto t2 = std::chrono::steady_clock::now();
+        shared_seconds += std::chrono::duration<double>(t1 - t0).count();
+        track_seconds += std::chrono::duration<double>(t2 - t1).count();
+        bar.update(n + 1);
+      }
     }
     const int frames = static_cast<int>(raw[0].max_mm.size());
     // fps of one run: the images' stages once, one tracker (file reading left out).
     const double per_frame = (shared_seconds + track_seconds / a->runs) / frames;
-    std::printf("%s: %d frames, depth %s, mask %s, %s, start %s, %d runs, %.0f cost evaluations per frame\n",
-                a->dir.c_str(), frames, a->depth.c_str(), a->mask.c_str(), a->tracker.c_str(), a->start.c_str(),
-                a->runs, static_cast<double>(evaluations) / frames / a->runs);
+    std::printf("%s%s: %d frames, depth %s, mask %s, %s, start %s, %d runs, %.0f cost evaluations per frame\n",
+                a->dirs[0].c_str(), a->dirs.size() > 1 ? " and others" : "", frames, a->depth.c_str(),
+                a->mask.c_str(), a->tracker.c_str(), a->start.c_str(), a->runs, static_cast<double>(evaluations) / frames / a->runs);
     auto report = [&](const char* name, const std::vector<RunErrors>& runs) {
       const Spread auc = spread(runs, [](const RunErrors& r) { return r.pck_auc(); });
       const Spread b20 = spread(runs, [](const RunErrors& r) { return r.frames_below(kLowMm); });
