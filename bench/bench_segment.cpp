@@ -3,6 +3,7 @@
 // synthetic B1 frame; and each part alone, to show where the time goes.
 #include <benchmark/benchmark.h>
 
+#include "pipeline/hand_pipeline.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
@@ -49,6 +50,22 @@ void BM_SegmentationStage(benchmark::State& state) {
   report(state);
 }
 BENCHMARK(BM_SegmentationStage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The run loop's frame as the app configures it (hands 280 mm - 1 m: 96 + 256
+// disparities): skin, constrained stereo, hand mask, depth and one ICPPSO tracking step.
+void BM_WholeFrame(benchmark::State& state) {
+  const sh::StereoFrame& f = *frame().f;
+  sh::StereoConfig c = config(static_cast<int>(state.range(0)));
+  c.min_disparity = 96, c.num_disparities = 256;
+  const sh::synth::SynthOptions o;
+  sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  sh::track::Pose pose;
+  std::copy(f.pose.begin(), f.pose.end(), pose.begin());
+  pipeline.tracker().start_from(pose, f.hand_scale);
+  for (auto _ : state) benchmark::DoNotOptimize(pipeline.process(f.left, f.right).cost);
+  state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_TraditionalPassOnly(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
