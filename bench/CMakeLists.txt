@@ -1,6 +1,9 @@
 # Frame loop for instruction counts under qemu-insn: builds for every target.
 add_executable(stereo_frames stereo_frames.cpp)
 target_link_libraries(stereo_frames PRIVATE sh_io)
+# Tracking steps and whole pipeline frames, the same way.
+add_executable(track_frames track_frames.cpp)
+target_link_libraries(track_frames PRIVATE sh_hand sh_synth)
 
 # Google Benchmark (host), with OpenCV's StereoBM / StereoSGBM as peers where installed.
 if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
