@@ -129,7 +129,7 @@ void add_run(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   a->synth.backgrounds = "B2";
-  a->synth.frames = 150;
+  a->synth.frames = 90;
   a->synth.add(*cmd);
   cmd->add_option("--input", a->input, "synth (a live synthetic scene, in memory) or stb:ROOT/images/SEQ")
       ->capture_default_str();
