@@ -383,7 +383,7 @@ TEST(TrackTracker, FollowsCountingFromAPerturbedStart) {
   const auto o = counting_options(30);
   Frames f(o);
   const Pose start = perturbed(to_pose(f.sequence.truth(0).pose), 20, 15, 5);
-  TrackerConfig icp;
+  TrackerConfig icp = TrackerConfig::for_active_depth();
   Tracker icppso(camera_of(o.rig), icp);
   const RunStats a = run(f, icppso, 30, &start, "icppso");
   std::printf("ICPPSO: mean %.1f mm, worst frame %.1f mm, %ld evaluations per frame\n", a.mean_error, a.worst_frame,
@@ -391,7 +391,7 @@ TEST(TrackTracker, FollowsCountingFromAPerturbedStart) {
   EXPECT_LT(a.mean_error, 15.0f);
   EXPECT_EQ(a.tracking_frames, 30);
   // PSO at the same number of cost evaluations.
-  TrackerConfig pso;
+  TrackerConfig pso = TrackerConfig::for_active_depth();
   pso.kind = TrackerKind::pso;
   pso.generations = icp.generations * (1 + icp.icp_steps);
   Tracker plain(camera_of(o.rig), pso);
@@ -409,7 +409,7 @@ namespace {
 TEST(TrackTracker, FindsTheHandFromNothing) {
   const auto o = counting_options(30);
   Frames f(o);
-  Tracker tracker(camera_of(o.rig));
+  Tracker tracker(camera_of(o.rig), TrackerConfig::for_active_depth());
   const RunStats s = run(f, tracker, 30, nullptr, "scratch");
   std::printf("From nothing: mean %.1f mm, palm %.1f mm, %d of 30 frames tracking\n", s.mean_error, s.palm_error,
               s.tracking_frames);
@@ -442,7 +442,7 @@ TEST(TrackTracker, FromNothingOnSequences) {
     o.hand_scale = 0;  // drawn per session
     o.seed = static_cast<std::uint64_t>(c.background) * 10 + static_cast<std::uint64_t>(c.motion);
     Frames f(o);
-    Tracker tracker(camera_of(o.rig));
+    Tracker tracker(camera_of(o.rig), TrackerConfig::for_active_depth());
     const std::string name = o.sequence_name();
     const RunStats s = run(f, tracker, kFrames, nullptr, name.c_str());
     std::printf("%s from nothing: mean %.1f mm, palm %.1f mm, worst frame %.1f mm, %d of %d frames tracking\n",
@@ -454,7 +454,7 @@ TEST(TrackTracker, FromNothingOnSequences) {
 TEST(TrackTracker, BadInputIsReportedAndRecovered) {
   const auto o = counting_options(40);
   Frames f(o);
-  Tracker tracker(camera_of(o.rig));
+  Tracker tracker(camera_of(o.rig), TrackerConfig::for_active_depth());
   const sh::ImageU8 empty(o.rig.width, o.rig.height);
   const sh::ImageF32 no_depth(o.rig.width, o.rig.height);
   // Nothing yet: searching, and no crash on a mask without depth either.

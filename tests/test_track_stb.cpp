@@ -72,13 +72,11 @@ TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
   EXPECT_LT(fit_error, 5.0f);
 
   const CameraModel camera{w, h, rig.fx, rig.fy, rig.cx, rig.cy};
-  TrackerConfig config;
-  // Stereo depth: a good fit's misfit is about 4.5-5 mm here (1.3-1.5 on the synthetic
-  // active depth), so the loss threshold is raised to match.
-  config.lost_rms_mm = 7.0f;
-  // Its outliers (and the forearm in the skin mask) cost at most 15 mm each: at the
-  // label fit uncapped they made the data term 152 mm^2, capped 42.
-  config.weights.data_cap_mm = 15.0f;
+  // The default configuration is the stereo one: its loss threshold (7 mm) above a good
+  // fit's misfit here (4.5-5 mm; 1.3-1.5 on synthetic active depth) and its cap on data
+  // residuals (15 mm; at the label fit uncapped the outliers and the forearm in the skin
+  // mask made the data term 152 mm^2, capped 42).
+  const TrackerConfig config;
   Tracker tracker(camera, config);
   int good = 0;
   constexpr int kStarts = 20;

@@ -19,9 +19,11 @@ struct CostWeights {
   float collision = 1.0f;   // overlap of spheres on different fingers
   float depth_margin_mm = 10.0f;
   // Data residuals are capped here: stereo depth has outliers and its mask can hold the
-  // forearm, points no sphere should chase (STB frame 0: 15 mm). Off by default: on clean
-  // depth the cap narrows the search's basin (capped points pull on nothing).
-  float data_cap_mm = 1e9f;
+  // wrist or bits of background, points no sphere should chase (STB frame 0; on the
+  // synthetic stereo the search from scratch found B6Random 0.75 -> 0.89 PCK AUC).
+  // TrackerConfig::for_active_depth() turns it off: on clean depth the cap narrows the
+  // search's basin (capped points pull on nothing).
+  float data_cap_mm = 15.0f;
 };
 
 struct CostTerms {

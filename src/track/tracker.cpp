@@ -109,6 +109,14 @@ void TrackerConfig::validate() const {
   require(frame_rate > 0, "frame_rate must be positive", frame_rate);
 }
 
+TrackerConfig TrackerConfig::for_active_depth() {
+  TrackerConfig c;
+  c.lost_rms_mm = 4.0f;
+  c.found_rms_mm = 1.9f;
+  c.weights.data_cap_mm = 1e9f;
+  return c;
+}
+
 OneEuroFilter::OneEuroFilter(float min_cutoff_hz, float beta, float derivative_cutoff_hz, float rate_hz)
     : min_cutoff_(min_cutoff_hz), beta_(beta), derivative_cutoff_(derivative_cutoff_hz), rate_(rate_hz) {}
 
@@ -293,16 +301,20 @@ void Tracker::search() {
       }
     hypothesis_cost_[i] = refine(p, config_.search_full_steps, false);
   }
-  // The hand's size (the search starts from start_scale): the best hypothesis refitted at
-  // a few sizes around it; a wrong size alone can cost more than a wrong finger.
+  // The hand's size: the best hypothesis refitted at a few sizes around the current one;
+  // a wrong size alone can cost more than a wrong finger. Bounded around start_scale
+  // (hands differ by about +-10 %): searching frame after frame on stereo depth drifted
+  // the size step by step to 1.26 (B6Random).
   if (config_.search_scales) {
     int best = 0;
     for (int i = 1; i < keep; ++i)
       if (hypothesis_cost_[i] < hypothesis_cost_[best]) best = i;
-    const float base = shape_.scale;
-    float best_scale = base;
+    const float current = shape_.scale;
+    float best_scale = current;
+    const float low = std::max(0.5f, 0.85f * config_.start_scale), high = std::min(1.5f, 1.15f * config_.start_scale);
     for (const float f : {0.9f, 0.95f, 1.05f, 1.1f}) {
-      shape_.scale = std::clamp(base * f, 0.5f, 1.5f);
+      shape_.scale = std::clamp(current * f, low, high);
+      if (shape_.scale == current) continue;
       Pose p = hypotheses_[best];
       if (const float c = refine(p, 2, false); c < hypothesis_cost_[best])
         hypothesis_cost_[best] = c, hypotheses_[best] = p, best_scale = shape_.scale;

@@ -39,16 +39,21 @@ struct TrackerConfig {
   float start_scale = 1.0f;  // hand size assumed when starting from nothing
   // Loss: the square root of the cost (about the mean misfit, mm) above lost_rms_mm, or
   // the palm moving more than max_motion_mm in one frame, for lost_after frames in a row.
-  // A search ends when it fits within found_rms_mm. On the synthetic frames (GT depth) a
-  // good fit gives 1.3-1.5 mm, wrong ones that look alike (hand flipped, fingers
-  // swapped) 1.9-5 mm: noisier depth will want both raised.
-  float lost_rms_mm = 4.0f, found_rms_mm = 1.9f, max_motion_mm = 60.0f;
+  // A search ends when it fits within found_rms_mm. The defaults are for stereo depth,
+  // the project's input: a good fit gives 1.6-3.5 mm on the synthetic sequences'
+  // constrained stereo (4.5-5 on STB's), so a search that stops only below 1.9 mm
+  // searches on and on. For active depth see for_active_depth().
+  float lost_rms_mm = 7.0f, found_rms_mm = 3.0f, max_motion_mm = 60.0f;
   int lost_after = 3;
   // One Euro filter on the joints (Casiez et al. 2012); off: smoothed = joints.
   bool smoothing = true;
   float min_cutoff_hz = 1.5f, beta = 0.02f, derivative_cutoff_hz = 1.0f, frame_rate = 30.0f;
 
   void validate() const;  // throws sh::Error naming the bad value
+  // For clean active depth (a ToF or structured-light sensor, the synthetic GT depth): a
+  // good fit gives 1.3-1.5 mm there and wrong ones that look alike (hand flipped,
+  // fingers swapped) 1.9-5 mm, so the stereo thresholds would accept those.
+  static TrackerConfig for_active_depth();
 };
 
 enum class TrackState { searching, tracking, lost };
