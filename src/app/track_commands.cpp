@@ -116,7 +116,9 @@ void add_eval_track(CLI::App& app) {
   cmd->callback([a] {
     if (a->runs < 1) throw Error("--runs must be at least 1");
     const track::Handedness side = a->hand == "left" ? track::Handedness::left : track::Handedness::right;
-    track::TrackerConfig config;
+    // Active depth is clean: the thresholds that tell a right fit from a wrong one are
+    // tighter there than on stereo depth.
+    track::TrackerConfig config = a->depth == "gt" ? track::TrackerConfig::for_active_depth() : track::TrackerConfig{};
     config.kind = a->tracker == "pso" ? track::TrackerKind::pso : track::TrackerKind::icppso;
     config.smoothing = !a->no_smoothing;
     config.validate();
