@@ -206,6 +206,36 @@ TEST(TrackObservation, PointsAndPalmOnASyntheticFrame) {
   EXPECT_NEAR(obs.palm_surface().z(), palm.z(), 30.0f);
 }
 
+// The mask's fingers point from the palm the way the hand's fingers do in the image,
+// over a Counting sequence (which folds and opens them); with none standing out there is
+// no direction to give.
+TEST(TrackObservation, FingerDirectionFollowsTheFingers) {
+  const auto o = counting_options(40);
+  Frames f(o);
+  const sh::StereoRig& rig = o.rig;
+  auto project = [&](const std::array<float, 3>& p) -> Eigen::Vector2f {
+    return {rig.fx * p[0] / p[2] + rig.cx, rig.fy * p[1] / p[2] + rig.cy};
+  };
+  int given = 0, agree = 0;
+  for (int i = 0; i < 40; i += 4) {
+    const synth::SynthTruth t = f.render(i);
+    if (!f.obs.has_finger_direction()) continue;
+    ++given;
+    // Palm centre towards the middle finger's base: the hand's up direction.
+    const Eigen::Vector2f up = (project(t.joints[9]) - project(t.joints[0])).normalized();
+    agree += up.dot(f.obs.finger_direction()) > 0.5f;
+  }
+  EXPECT_GE(given, 6);
+  EXPECT_EQ(agree, given);
+  sh::ImageU8 disc(rig.width, rig.height);
+  for (int y = 0; y < rig.height; ++y)
+    for (int x = 0; x < rig.width; ++x)
+      disc.at(x, y) = (x - 160) * (x - 160) + (y - 120) * (y - 120) < 40 * 40 ? 255 : 0;
+  sh::ImageF32 flat(rig.width, rig.height, 1, 500.0f);
+  f.obs.set(disc, flat);
+  EXPECT_FALSE(f.obs.has_finger_direction());
+}
+
 TEST(TrackCost, LowestAtTheTruth) {
   const auto o = counting_options(40);
   Frames f(o);

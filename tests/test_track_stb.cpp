@@ -41,37 +41,56 @@ Pose perturbed(const Pose& p, float mm, float deg, std::uint64_t seed) {
   return q;
 }
 
-TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
-  sh::StbReplay replay(kStb + "/images/B1Counting");
+// STB B1Counting frame 0 as the pipeline sees it, computed once.
+struct RealFrame {
+  sh::StbReplay replay{kStb + "/images/B1Counting"};
   const sh::StereoFrame* f = replay.next();
-  const sh::StereoRig& rig = replay.rig();
-  const int w = f->left.width, h = f->left.height;
-  // The stereo and segmentation of StbSegmentation: full resolution, the hand's
-  // disparity range (about 250-1000 mm), the generic skin model.
-  sh::StereoConfig stereo_config;
-  stereo_config.width = w, stereo_config.height = h, stereo_config.threads = 2;
-  stereo_config.min_disparity = 96, stereo_config.num_disparities = 256;
-  sh::ImageU8 skin(w, h);
-  sh::SkinModel::generic().lookup(f->left, skin);
-  const float fb = rig.fx * rig.baseline_mm;  // depth_mm = fb / disparity
-  sh::ConstrainedStereo stereo(stereo_config);
-  const sh::ImageF32& disparity = stereo.compute(f->left, f->right, skin);
-  sh::HandSegmenter segmenter(w, h, fb);
-  const sh::ImageU8& mask = segmenter.segment(skin, disparity);
-  ASSERT_TRUE(segmenter.found());
-  sh::ImageF32 depth(w, h);
-  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
-    const float d = disparity.pixels[i];
-    depth.pixels[i] = mask.pixels[i] == 255 && d > 0 ? fb / d : 0.0f;
-  }
+  int w = f->left.width, h = f->left.height;
+  sh::ImageU8 mask;
+  sh::ImageF32 depth{w, h};
+  CameraModel camera{w, h, replay.rig().fx, replay.rig().fy, replay.rig().cx, replay.rig().cy};
+  bool found = false;
 
+  RealFrame() {
+    const sh::StereoRig& rig = replay.rig();
+    // The stereo and segmentation of StbSegmentation: full resolution, the hand's
+    // disparity range (about 250-1000 mm), the generic skin model.
+    sh::StereoConfig stereo_config;
+    stereo_config.width = w, stereo_config.height = h, stereo_config.threads = 2;
+    stereo_config.min_disparity = 96, stereo_config.num_disparities = 256;
+    sh::ImageU8 skin(w, h);
+    sh::SkinModel::generic().lookup(f->left, skin);
+    const float fb = rig.fx * rig.baseline_mm;  // depth_mm = fb / disparity
+    sh::ConstrainedStereo stereo(stereo_config);
+    const sh::ImageF32& disparity = stereo.compute(f->left, f->right, skin);
+    sh::HandSegmenter segmenter(w, h, fb);
+    mask = segmenter.segment(skin, disparity);
+    found = segmenter.found();
+    for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
+      const float d = disparity.pixels[i];
+      depth.pixels[i] = mask.pixels[i] == 255 && d > 0 ? fb / d : 0.0f;
+    }
+  }
+};
+
+const RealFrame& real_frame() {
+  static const RealFrame frame;
+  return frame;
+}
+
+TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
+  const RealFrame& real = real_frame();
+  ASSERT_TRUE(real.found);
+  const sh::StereoFrame* f = real.f;
+  const sh::ImageU8& mask = real.mask;
+  const sh::ImageF32& depth = real.depth;
+  const CameraModel& camera = real.camera;
   float scale = 0;
   const Pose fit = fit_to_joints(f->joints, &scale, Handedness::left);
   const float fit_error = mean_joint_error(pose_joints(fit, {scale, Handedness::left}), f->joints);
   std::printf("fit to the labels: mean joint error %.1f mm, scale %.3f\n", fit_error, scale);
   EXPECT_LT(fit_error, 5.0f);
 
-  const CameraModel camera{w, h, rig.fx, rig.fy, rig.cx, rig.cy};
   // The default configuration is the stereo one: its loss threshold (7 mm) above a good
   // fit's misfit here (4.5-5 mm; 1.3-1.5 on synthetic active depth) and its cap on data
   // residuals (15 mm; at the label fit uncapped the outliers and the forearm in the skin
@@ -93,6 +112,19 @@ TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
   }
   std::printf("%d of %d starts end within 15 mm of the labels\n", good, kStarts);
   EXPECT_GE(good, 16);
+}
+
+// From nothing on the real frame: the search must not settle on a hand turned upside
+// down (its fingers where the mask's wrist is), which fits the flat silhouette about as
+// well.
+TEST(TrackStb, FindsTheRealHandFromNothing) {
+  const RealFrame& real = real_frame();
+  ASSERT_TRUE(real.found);
+  Tracker tracker(real.camera);
+  for (int i = 0; i < 3; ++i) tracker.track(real.mask, real.depth);
+  const float error = mean_joint_error(tracker.result().joints, real.f->joints);
+  std::printf("from nothing: mean joint error %.1f mm\n", error);
+  EXPECT_LT(error, 25.0f);
 }
 
 }  // namespace

@@ -146,6 +146,7 @@ void Observation::set(const ImageU8& mask, const ImageF32& depth_mm) {
   if (has_hand()) {
     estimate_palm();
     estimate_axes();
+    estimate_finger_direction();
   }
 }
 
@@ -215,6 +216,27 @@ void Observation::estimate_palm() {
   palm_surface_ = Eigen::Vector3f((static_cast<float>(bu) - camera_.cx) * z / camera_.fx,
                                   (static_cast<float>(bv) - camera_.cy) * z / camera_.fy, z);
   palm_radius_mm_ = best * z / camera_.fx;
+  palm_u_ = bu, palm_v_ = bv, palm_radius_px_ = best;
+}
+
+void Observation::estimate_finger_direction() {
+  const int w = camera_.width;
+  auto inside = [&](int x, int y) -> float {
+    return x < x0_ || x >= x1_ || y < y0_ || y >= y1_ ? 0.0f : inside_[static_cast<std::size_t>(y) * w + x];
+  };
+  const float thin = 0.5f * palm_radius_px_, outside = 1.5f * palm_radius_px_;
+  float du = 0, dv = 0;
+  int count = 0;
+  for (int y = y0_; y < y1_; ++y)
+    for (int x = x0_; x < x1_; ++x) {
+      const float d = inside(x, y);
+      const float dx = static_cast<float>(x - palm_u_), dy = static_cast<float>(y - palm_v_);
+      if (d > 0 && d < thin && dx * dx + dy * dy > outside * outside && d >= inside(x - 1, y) &&
+          d >= inside(x + 1, y) && d >= inside(x, y - 1) && d >= inside(x, y + 1))
+        du += dx, dv += dy, ++count;
+    }
+  has_finger_direction_ = count >= palm_radius_px_ && std::hypot(du, dv) > 0;
+  finger_direction_ = has_finger_direction_ ? Eigen::Vector2f(du, dv).normalized() : Eigen::Vector2f::Zero();
 }
 
 void Observation::estimate_axes() {

@@ -45,11 +45,16 @@ class Observation {
   float palm_radius_mm() const { return palm_radius_mm_; }
   Eigen::Vector3f centroid() const { return centroid_; }
   Eigen::Matrix3f axes() const { return axes_; }
+  // The image direction from the palm towards the fingers: the thin part of the mask's
+  // medial axis outside the palm's circle. None when no finger stands out (a fist).
+  bool has_finger_direction() const { return has_finger_direction_; }
+  Eigen::Vector2f finger_direction() const { return finger_direction_; }
 
  private:
   void distance_transforms();
   void estimate_palm();
   void estimate_axes();
+  void estimate_finger_direction();
 
   CameraModel camera_;
   int max_points_, min_points_;
@@ -62,6 +67,10 @@ class Observation {
   Eigen::Vector3f palm_surface_ = Eigen::Vector3f::Zero(), centroid_ = Eigen::Vector3f::Zero();
   Eigen::Matrix3f axes_ = Eigen::Matrix3f::Identity();
   float palm_radius_mm_ = 0;
+  int palm_u_ = 0, palm_v_ = 0;
+  float palm_radius_px_ = 0;
+  bool has_finger_direction_ = false;
+  Eigen::Vector2f finger_direction_ = Eigen::Vector2f::Zero();
   static constexpr int kPalmSamples = 1024;
   std::array<float, kPalmSamples> palm_depths_{};
 };

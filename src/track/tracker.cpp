@@ -227,6 +227,18 @@ float Tracker::refine(Pose& p, int steps, bool rigid) {
 // fingers open or half bent. Each hypothesis gets a few rigid Gauss-Newton steps; the
 // best few then choose each finger's shape (extended, half bent, curled) by cost and
 // get full steps. They seed the swarm.
+// A hand turned so that its fingers point away from the mask's fingers fits a flat
+// silhouette almost as well (the data term cannot tell), so the search does not try it.
+// Fingers pointing at the camera project too short to say.
+bool Tracker::points_away_from_fingers(const Eigen::Vector3f& palm, const Eigen::Vector3f& finger) const {
+  if (!obs_.has_finger_direction()) return false;
+  const float z = palm.z();
+  const Eigen::Vector2f image(camera_.fx * (finger.x() * z - palm.x() * finger.z()),
+                              camera_.fy * (finger.y() * z - palm.y() * finger.z()));
+  const float length = image.norm() / (camera_.fx * z);  // projected length of a unit direction
+  return length > 0.3f && image.normalized().dot(obs_.finger_direction()) < 0;
+}
+
 void Tracker::search() {
   const Eigen::Vector3f ray = obs_.palm_surface().normalized();
   const Eigen::Vector3f palm = obs_.palm_surface() + kPalmDepth * shape_.scale * ray;
@@ -240,6 +252,7 @@ void Tracker::search() {
     up.normalize();
     for (int turn = 0; turn < kSearchTurns; ++turn) {
       const Eigen::Vector3f u = Eigen::AngleAxisf(kTwoPi * static_cast<float>(turn) / kSearchTurns, normal) * up;
+      if (points_away_from_fingers(palm, u)) continue;
       Eigen::Matrix3f r;
       r.col(1) = u;
       r.col(2) = normal;

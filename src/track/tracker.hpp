@@ -99,6 +99,7 @@ class Tracker {
   void note(int particle, const Pose& p, float cost);
   void seed_around(const Pose& centre, int first, int count, float widen);
   void search();
+  bool points_away_from_fingers(const Eigen::Vector3f& palm, const Eigen::Vector3f& finger) const;
   void optimise();
   // A damped Gauss-Newton step from normal equations h, g (rigid: position and rotation
   // only); false if it failed.
