@@ -236,6 +236,26 @@ TEST(TrackObservation, FingerDirectionFollowsTheFingers) {
   EXPECT_FALSE(f.obs.has_finger_direction());
 }
 
+// ICPPSO and PSO compared at equal cost: as_pso() spends the ICP steps' evaluations on
+// generations.
+TEST(TrackConfig, PsoAtTheSameBudget) {
+  const auto o = counting_options(1);
+  Frames f(o);
+  const synth::SynthTruth t = f.render(0);
+  const TrackerConfig icppso = TrackerConfig::for_active_depth();
+  const TrackerConfig pso = icppso.as_pso();
+  EXPECT_EQ(pso.kind, TrackerKind::pso);
+  long evaluations[2] = {0, 0};
+  int k = 0;
+  for (const TrackerConfig& c : {icppso, pso}) {
+    Tracker tracker(camera_of(o.rig), c);
+    tracker.start_from(to_pose(t.pose), t.hand_scale);
+    evaluations[k++] = tracker.track(f.frame.mask, f.depth).cost_evaluations;
+  }
+  EXPECT_EQ(evaluations[0], evaluations[1]);
+  EXPECT_GT(evaluations[0], 0);
+}
+
 TEST(TrackCost, LowestAtTheTruth) {
   const auto o = counting_options(40);
   Frames f(o);

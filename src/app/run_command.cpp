@@ -194,7 +194,7 @@ void add_run(CLI::App& app) {
       throw Error("--input must be synth or stb:DIR; got '" + a->input + "'");
     }
     track::TrackerConfig config;
-    config.kind = a->tracker == "pso" ? track::TrackerKind::pso : track::TrackerKind::icppso;
+    if (a->tracker == "pso") config = config.as_pso();
     HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads),
                           a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
                           config, side);

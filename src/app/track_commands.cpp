@@ -119,7 +119,7 @@ void add_eval_track(CLI::App& app) {
     // Active depth is clean: the thresholds that tell a right fit from a wrong one are
     // tighter there than on stereo depth.
     track::TrackerConfig config = a->depth == "gt" ? track::TrackerConfig::for_active_depth() : track::TrackerConfig{};
-    config.kind = a->tracker == "pso" ? track::TrackerKind::pso : track::TrackerKind::icppso;
+    if (a->tracker == "pso") config = config.as_pso();
     config.smoothing = !a->no_smoothing;
     config.validate();
     const StereoKind stereo = a->depth == "traditional" ? StereoKind::traditional : StereoKind::constrained;

@@ -117,6 +117,13 @@ TrackerConfig TrackerConfig::for_active_depth() {
   return c;
 }
 
+TrackerConfig TrackerConfig::as_pso() const {
+  TrackerConfig c = *this;
+  c.kind = Kind::pso;
+  if (kind == Kind::icppso) c.generations = generations * (1 + icp_steps);
+  return c;
+}
+
 OneEuroFilter::OneEuroFilter(float min_cutoff_hz, float beta, float derivative_cutoff_hz, float rate_hz)
     : min_cutoff_(min_cutoff_hz), beta_(beta), derivative_cutoff_(derivative_cutoff_hz), rate_(rate_hz) {}
 

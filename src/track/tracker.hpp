@@ -54,6 +54,9 @@ struct TrackerConfig {
   // good fit gives 1.3-1.5 mm there and wrong ones that look alike (hand flipped,
   // fingers swapped) 1.9-5 mm, so the stereo thresholds would accept those.
   static TrackerConfig for_active_depth();
+  // The paper's PSO at this configuration's budget: each ICP step is one cost
+  // evaluation, so PSO gets that many more generations.
+  TrackerConfig as_pso() const;
 };
 
 enum class TrackState { searching, tracking, lost };
