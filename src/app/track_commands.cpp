@@ -234,7 +234,10 @@ void add_track_plot(CLI::App& app) {
   cmd->add_option("-o,--out", *out, "SVG to write")->required();
   cmd->add_option("--title", *title, "Title above the plot");
   cmd->callback([=] {
-    const int w = 640, h = 420, left = 60, right = 200, top = 40, bottom = 50;
+    std::size_t longest = 0;
+    for (const std::string& csv : *csvs) longest = std::max(longest, fs::path(csv).stem().string().size());
+    const int right = 50 + 7 * static_cast<int>(longest);  // legend: about 7 px per character
+    const int w = 440 + right, h = 420, left = 60, top = 40, bottom = 50;
     const int pw = w - left - right, ph = h - top - bottom;
     auto px = [&](double x) { return left + pw * (x - kLowMm) / (kHighMm - kLowMm); };
     auto py = [&](double y) { return top + ph * (1 - y); };
