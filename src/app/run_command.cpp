@@ -65,6 +65,11 @@ SkinModel train(StereoSource& source, int frames) {
   return trainer.model();
 }
 
+// Checked before the training phase, which takes a while.
+void check_overlay_frame(int frame, int frames) {
+  if (frame >= frames) throw Error("--overlay-frame " + std::to_string(frame) + " is past the last frame");
+}
+
 // A board trains once per scene: a saved model that loads replaces the training phase; one
 // that does not (missing, corrupt, another version) is reported and trained anew.
 bool load_skin_model(const std::string& path, SkinModel& model) {
@@ -159,6 +164,7 @@ void add_run(CLI::App& app) {
       if (a->training_frames < 2) throw Error("--training-frames must be at least 2");
       o.training_frames = a->training_frames;
       o.validate();
+      check_overlay_frame(a->overlay_frame, o.frames);
       if (!load_skin_model(a->skin_model, skin)) {
         synth::SynthSource training(o.training());
         std::printf("training the skin model on %d frames of %s\n", a->training_frames,
@@ -175,6 +181,7 @@ void add_run(CLI::App& app) {
       auto replay = std::make_unique<StbReplay>(dir);
       rig = replay->rig();
       frames = std::min(replay->frames(), a->synth.frames);
+      check_overlay_frame(a->overlay_frame, frames);
       const std::string training = training_dir(dir);
       if (!load_skin_model(a->skin_model, skin)) {
         if (fs::is_directory(training)) {
@@ -199,7 +206,6 @@ void add_run(CLI::App& app) {
                           a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
                           config, side);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;
-    if (shown >= frames) throw Error("--overlay-frame " + std::to_string(shown) + " is past the last frame");
     const bool tty = isatty(STDOUT_FILENO);
     double seconds = 0, error_sum = 0;
     int done = 0, with_truth = 0, below20 = 0, below50 = 0, tracking = 0;
