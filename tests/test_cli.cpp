@@ -223,7 +223,9 @@ TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
 }
 
 TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
-  const Outcome r = run("run --frames 3 --training-frames 10 --overlay " + path("o.png"));
+  // Half-size images (and focal length) keep it quick under the sanitizers.
+  const Outcome r = run("run --frames 3 --training-frames 10 --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " +
+                        path("o.png"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("3 frames,"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("mean joint error"), std::string::npos) << r.output;
@@ -236,7 +238,9 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
 
 // A board trains once per scene; a corrupt saved model is reported and trained anew.
 TEST_F(Cli, RunSavesLoadsAndReplacesACorruptSkinModel) {
-  const std::string model = " --skin-model " + path("skin.bin") + " --frames 1 --training-frames 5 --overlay " + path("o.png");
+  const std::string model = " --skin-model " + path("skin.bin") +
+                            " --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " +
+                            path("o.png");
   const Outcome first = run("run" + model);
   ASSERT_EQ(first.status, 0) << first.output;
   EXPECT_NE(first.output.find("skin model saved"), std::string::npos) << first.output;
