@@ -11,6 +11,7 @@
 #include "eval/middlebury.hpp"
 #include "eval/scene.hpp"
 #include "image/png_io.hpp"
+#include "skin/background_gmm.hpp"
 #include "stereo/stereo.hpp"
 
 namespace sh::app {
@@ -202,6 +203,24 @@ void add_eval_stereo(CLI::App& app) {
                 config.guide == GuideKind::rgb ? "rgb" : "grey");
     std::printf("nonocc=%.2f all=%.2f disc=%.2f\n", bad.nonocc, bad.all, bad.disc);
   });
+}
+
+SkinModel train_skin_model(StereoSource& source, int frames, const std::string& name, double* foreground_f1) {
+  BackgroundGmm gmm(source.width(), source.height());
+  SkinTrainer trainer;
+  ImageU8 foreground(source.width(), source.height());
+  MaskAgreement agreement;
+  for (int n = 0; n < frames; ++n) {
+    const StereoFrame* f = source.next();
+    if (!f) break;
+    gmm.apply(f->left, foreground);
+    if (gmm.frames_seen() <= 1) continue;  // the first frame is all new
+    trainer.add(f->left, foreground);
+    if (f->has_mask) agreement.add(foreground, f->mask);
+  }
+  if (trainer.hand_pixels() == 0) throw Error(name + " shows no moving hand");
+  if (foreground_f1) *foreground_f1 = agreement.f1();
+  return trainer.model();
 }
 
 }  // namespace sh::app

@@ -17,7 +17,6 @@
 #include "image/draw.hpp"
 #include "image/png_io.hpp"
 #include "pipeline/hand_pipeline.hpp"
-#include "skin/background_gmm.hpp"
 #include "synth/synth_source.hpp"
 #ifdef STEREOHAND_HAVE_STB
 #include "input/stb.hpp"
@@ -37,32 +36,17 @@ const char* state_name(track::TrackState s) {
   return "searching";
 }
 
-float mean_joint_error(const HandJoints& a, const HandJoints& b) {
-  float sum = 0;
-  for (int j = 0; j < track::kJoints; ++j) sum += std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]);
-  return sum / track::kJoints;
-}
+struct JointError {
+  float mean = 0, max = 0;  // mm over the 21 joints
+};
 
-float max_joint_error(const HandJoints& a, const HandJoints& b) {
-  float worst = 0;
-  for (int j = 0; j < track::kJoints; ++j)
-    worst = std::max(worst, std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]));
-  return worst;
-}
-
-// The paper's training phase: background subtraction over frames with a waving hand.
-SkinModel train(StereoSource& source, int frames) {
-  BackgroundGmm gmm(source.width(), source.height());
-  SkinTrainer trainer;
-  ImageU8 foreground(source.width(), source.height());
-  for (int n = 0; n < frames; ++n) {
-    const StereoFrame* f = source.next();
-    if (!f) break;
-    gmm.apply(f->left, foreground);
-    if (gmm.frames_seen() > 1) trainer.add(f->left, foreground);  // the first frame is all new
+JointError joint_error(const HandJoints& a, const HandJoints& b) {
+  JointError e;
+  for (int j = 0; j < track::kJoints; ++j) {
+    const float d = std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]);
+    e.mean += d / track::kJoints, e.max = std::max(e.max, d);
   }
-  if (trainer.hand_pixels() == 0) throw Error("the training phase saw no moving hand");
-  return trainer.model();
+  return e;
 }
 
 // Checked before the training phase, which takes a while.
@@ -169,7 +153,7 @@ void add_run(CLI::App& app) {
         synth::SynthSource training(o.training());
         std::printf("training the skin model on %d frames of %s\n", a->training_frames,
                     o.training().sequence_name().c_str());
-        skin = train(training, a->training_frames);
+        skin = train_skin_model(training, a->training_frames, "the training phase", nullptr);
         save_skin_model(a->skin_model, skin);
       }
       source = std::make_unique<synth::SynthSource>(o);
@@ -219,9 +203,9 @@ void add_run(CLI::App& app) {
       tracking += r.state == track::TrackState::tracking;
       float error = -1;
       if (f->has_joints) {
-        error = mean_joint_error(r.smoothed, f->joints);
-        const float worst = max_joint_error(r.smoothed, f->joints);
-        error_sum += error, ++with_truth, below20 += worst < 20, below50 += worst < 50;
+        const JointError e = joint_error(r.smoothed, f->joints);
+        error = e.mean;
+        error_sum += e.mean, ++with_truth, below20 += e.max < 20, below50 += e.max < 50;
       }
       if (n == shown) {
         write_png(a->overlay, overlay(f->left, r, side, rig, f->has_joints ? &f->joints : nullptr));

@@ -14,7 +14,6 @@
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
 #include "segment/hand_segmenter.hpp"
-#include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
 
@@ -31,39 +30,9 @@ std::string training_dir(const std::string& sequence_dir) {
   return (dir.parent_path() / (name.substr(0, 2) + "Training")).string();
 }
 
-namespace {
-
-struct Agreement {
-  long tp = 0, fp = 0, fn = 0;
-  void add(const ImageU8& mask, const ImageU8& truth) {
-    for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
-      const bool m = mask.pixels[i], t = truth.pixels[i];
-      tp += m && t, fp += m && !t, fn += !m && t;
-    }
-  }
-  double f1() const { return tp ? 2.0 * tp / (2.0 * tp + fp + fn) : 0.0; }
-  double iou() const { return tp ? static_cast<double>(tp) / (tp + fp + fn) : 0.0; }
-  double precision() const { return tp ? static_cast<double>(tp) / (tp + fp) : 0.0; }
-  double recall() const { return tp ? static_cast<double>(tp) / (tp + fn) : 0.0; }
-};
-
-}  // namespace
-
 SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
   StbReplay replay(training);
-  BackgroundGmm gmm(replay.width(), replay.height());
-  SkinTrainer trainer;
-  ImageU8 foreground(replay.width(), replay.height());
-  Agreement agreement;
-  while (const StereoFrame* f = replay.next()) {
-    gmm.apply(f->left, foreground);
-    if (gmm.frames_seen() <= 1) continue;  // the first frame is all new
-    trainer.add(f->left, foreground);
-    if (f->has_mask) agreement.add(foreground, f->mask);
-  }
-  if (trainer.hand_pixels() == 0) throw Error("training sequence '" + training + "' shows no moving hand");
-  if (foreground_f1) *foreground_f1 = agreement.f1();
-  return trainer.model();
+  return train_skin_model(replay, replay.frames(), "training sequence '" + training + "'", foreground_f1);
 }
 
 void add_eval_seg(CLI::App& app) {
@@ -113,7 +82,7 @@ void add_eval_seg(CLI::App& app) {
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double iou_sum = 0, mae_sum = 0;
     int evaluated = 0;
-    Agreement total;
+    MaskAgreement total;
     long hand_pixels = 0, bad2 = 0;
     for (int n = 0; n < limit; ++n) {
       const StereoFrame* f = replay.next();
@@ -128,7 +97,7 @@ void add_eval_seg(CLI::App& app) {
       const ImageF32& disparity = constrained ? constrained_stereo->compute(f->left, f->right, p_skin)
                                               : traditional->compute(f->left, f->right).disparity;
       const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
-      Agreement a;
+      MaskAgreement a;
       a.add(mask, f->mask);
       total.add(mask, f->mask);
       if (!save->empty()) {

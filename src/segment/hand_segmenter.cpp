@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "segment/finger_direction.hpp"
 
 namespace sh {
 
@@ -100,26 +101,12 @@ void HandSegmenter::cut_forearm(int label) {
       if (d > best) best = d, palm_x_ = static_cast<float>(x), palm_y_ = static_cast<float>(y);
     }
   palm_radius_ = best / 3.0f;
-  // The fingers' direction: the thin part of the region's medial axis (pixels whose
-  // distance is a local maximum) outside the palm's circle; the arm lies the other way.
-  const float thin = config_.finger_width * best, outside = 1.5f * palm_radius_;
-  auto distance = [&](int x, int y) -> int {
-    return x < b.x0 || x > b.x1 || y < b.y0 || y > b.y1 ? 0 : distance_[static_cast<std::size_t>(y) * width_ + x];
-  };
-  double ux = 0, uy = 0;
-  long count = 0;
-  for (int y = b.y0; y <= b.y1; ++y)
-    for (int x = b.x0; x <= b.x1; ++x) {
-      const float dx = x - palm_x_, dy = y - palm_y_;
-      const int d = distance(x, y);
-      if (d > 0 && d < thin && dx * dx + dy * dy > outside * outside && d >= distance(x - 1, y) &&
-          d >= distance(x + 1, y) && d >= distance(x, y - 1) && d >= distance(x, y + 1))
-        ux -= dx, uy -= dy, ++count;
-    }
-  // No fingers to tell the direction (a fist): nothing to cut.
-  if (count < palm_radius_) return;
-  const double norm = std::hypot(ux, uy);
-  ux /= norm, uy /= norm;
+  // The arm lies opposite the fingers; with no fingers to tell (a fist) nothing is cut.
+  float fx = 0, fy = 0;
+  if (!finger_direction(distance_.data(), width_, b.x0, b.y0, b.x1 + 1, b.y1 + 1, palm_x_, palm_y_,
+                        static_cast<float>(best), 1.0f / 3, config_.finger_width, fx, fy))
+    return;
+  const double ux = -fx, uy = -fy;
   const double cut = config_.wrist_cut * palm_radius_;
   for (int y = b.y0; y <= b.y1; ++y)
     for (int x = b.x0; x <= b.x1; ++x) {

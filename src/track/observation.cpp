@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "segment/finger_direction.hpp"
 
 namespace sh::track {
 namespace {
@@ -220,23 +221,11 @@ void Observation::estimate_palm() {
 }
 
 void Observation::estimate_finger_direction() {
-  const int w = camera_.width;
-  auto inside = [&](int x, int y) -> float {
-    return x < x0_ || x >= x1_ || y < y0_ || y >= y1_ ? 0.0f : inside_[static_cast<std::size_t>(y) * w + x];
-  };
-  const float thin = 0.5f * palm_radius_px_, outside = 1.5f * palm_radius_px_;
-  float du = 0, dv = 0;
-  int count = 0;
-  for (int y = y0_; y < y1_; ++y)
-    for (int x = x0_; x < x1_; ++x) {
-      const float d = inside(x, y);
-      const float dx = static_cast<float>(x - palm_u_), dy = static_cast<float>(y - palm_v_);
-      if (d > 0 && d < thin && dx * dx + dy * dy > outside * outside && d >= inside(x - 1, y) &&
-          d >= inside(x + 1, y) && d >= inside(x, y - 1) && d >= inside(x, y + 1))
-        du += dx, dv += dy, ++count;
-    }
-  has_finger_direction_ = count >= palm_radius_px_ && std::hypot(du, dv) > 0;
-  finger_direction_ = has_finger_direction_ ? Eigen::Vector2f(du, dv).normalized() : Eigen::Vector2f::Zero();
+  float ux = 0, uy = 0;
+  has_finger_direction_ = sh::finger_direction(inside_.data(), camera_.width, x0_, y0_, x1_, y1_,
+                                               static_cast<float>(palm_u_), static_cast<float>(palm_v_),
+                                               palm_radius_px_, 1.0f, 0.5f, ux, uy);
+  finger_direction_ = has_finger_direction_ ? Eigen::Vector2f(ux, uy) : Eigen::Vector2f::Zero();
 }
 
 void Observation::estimate_axes() {
