@@ -59,7 +59,7 @@ double frame_de(int num) { return double(pair().left.width) * pair().left.height
 void BM_Census(benchmark::State& state) {
   const auto& p = pair();
   sh::ThreadPool pool(static_cast<int>(state.range(0)));
-  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, 64, 1);
+  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, 64, kMinDisparity + 64, 1);
   for (auto _ : state) census.compute(p.left_grey, p.right_grey, pool);
   state.counters["Mpx/s"] = benchmark::Counter(2.0 * p.left.width * p.left.height / 1e6,
                                                benchmark::Counter::kIsIterationInvariantRate);
@@ -71,7 +71,7 @@ void BM_Cost(benchmark::State& state) {
   const auto& p = pair();
   const int num = static_cast<int>(state.range(0));
   sh::ThreadPool pool(static_cast<int>(state.range(1)));
-  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, num, 1);
+  sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, num, kMinDisparity + num, 1);
   census.compute(p.left_grey, p.right_grey, pool);
   std::vector<std::vector<uint16_t>> rows(pool.size(), std::vector<uint16_t>(static_cast<std::size_t>(p.left.width) * num));
   auto band = [&](int b, int w) {
@@ -102,7 +102,7 @@ void BM_Aggregation(benchmark::State& state) {
   const int num = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
   const bool rgb = state.range(2) != 0;
   const auto c = config(num, threads, rgb ? sh::GuideKind::rgb : sh::GuideKind::grey);
-  sh::CensusCost census(c.width, c.height, c.census, c.min_disparity, num, 1);
+  sh::CensusCost census(c.width, c.height, c.census, c.min_disparity, num, c.min_disparity + num, 1);
   sh::ThreadPool pool(1);
   census.compute(p.left_grey, p.right_grey, pool);
   sh::GuideStatistics guide(c.width, c.height, rgb ? 3 : 1, c.radius, c.eps, 1);

@@ -184,7 +184,7 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   const sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
   sh::synth::SynthSource source(o);
   sh::StereoConfig c;
-  c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 80;
+  c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 80, c.max_disparity = 144;
   sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   const sh::StereoFrame* f = source.next();
   pipeline.process(f->left, f->right);

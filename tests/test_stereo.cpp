@@ -6,6 +6,8 @@
 
 #include "core/error.hpp"
 #include "eval/scene.hpp"
+#include "stereo/constrained_stereo.hpp"
+#include "stereo/disparity_window.hpp"
 #include "stereo/stereo.hpp"
 
 namespace {
@@ -140,6 +142,70 @@ TEST(StereoConfig, BadValuesNameTheProblem) {
   expect_error([](auto& c) { c.eps = -1; }, "eps");
   expect_error([](auto& c) { c.threads = 0; }, "threads");
   expect_error([](auto& c) { c.width = 0; }, "size");
+  expect_error([](auto& c) { c.max_disparity = 32; }, "max-disp");
+  expect_error([](auto& c) { c.max_disparity = 321; }, "max-disp");
+}
+
+// A window moved at run time gives the bytes a window configured there gives, for the
+// traditional and the constrained stereo; a window outside the buffers is an error.
+TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
+  const auto scene = sh::make_layered_scene(192, 144, 4);
+  auto moving = small_config(scene);
+  moving.max_disparity = moving.min_disparity + moving.num_disparities + 32;
+  auto fixed = small_config(scene);
+  fixed.min_disparity += 24;
+  sh::ImageU8 skin(scene.left.width, scene.left.height, 1);
+  for (std::size_t i = 0; i < skin.pixels.size(); ++i) skin.pixels[i] = scene.left.pixels[3 * i];
+
+  sh::TraditionalStereo traditional(moving), traditional_fixed(fixed);
+  traditional.compute(scene.left, scene.right);
+  traditional.set_min_disparity(fixed.min_disparity);
+  const auto& a = traditional.compute(scene.left, scene.right);
+  const auto& b = traditional_fixed.compute(scene.left, scene.right);
+  EXPECT_EQ(a.disparity.pixels, b.disparity.pixels);
+  EXPECT_EQ(a.occluded.pixels, b.occluded.pixels);
+  EXPECT_EQ(a.confidence.pixels, b.confidence.pixels);
+
+  sh::ConstrainedStereo constrained(moving), constrained_fixed(fixed);
+  constrained.compute(scene.left, scene.right, skin);
+  constrained.set_min_disparity(fixed.min_disparity);
+  EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels,
+            constrained_fixed.compute(scene.left, scene.right, skin).pixels);
+
+  for (const int bad : {-1, moving.min_disparity + 33}) {
+    try {
+      traditional.set_min_disparity(bad);
+      ADD_FAILURE() << "accepted window at " << bad;
+    } catch (const sh::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("disparity window"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(DisparityWindow, RisesWithANearHandAndFallsBackWithAFarOne) {
+  sh::StereoConfig c;
+  c.width = 640, c.height = 480;
+  c.min_disparity = 96, c.num_disparities = 256, c.max_disparity = 548;
+  sh::DisparityWindow window(c);
+  sh::ImageU8 mask(200, 100, 1);
+  sh::ImageF32 disparity(200, 100, 1);
+  auto hand = [&](float near, float far, int pixels) {
+    std::fill(mask.pixels.begin(), mask.pixels.end(), 0);
+    for (int i = 0; i < pixels; ++i) {
+      mask.pixels[i] = 255;
+      disparity.pixels[i] = far + (near - far) * i / (pixels - 1);
+    }
+    return window.follow(mask, disparity);
+  };
+  EXPECT_EQ(hand(250, 150, 5000), 96);              // well inside: the configured window
+  const int near = hand(340, 200, 5000);            // near the top: the window ends 64 above
+  EXPECT_GE(near, 340 + 64 - 256 - 4);
+  EXPECT_LE(near, 340 + 64 - 256);
+  EXPECT_EQ(hand(700, 400, 5000), 548 - 256);       // nearer than the buffers allow
+  EXPECT_EQ(hand(340, 200, 10), 96);                // too few pixels to be a hand
+  EXPECT_EQ(hand(250, 150, 5000), 96);
+  sh::ImageU8 other(100, 100, 1);
+  EXPECT_THROW(window.follow(other, disparity), sh::Error);
 }
 
 TEST(TraditionalStereo, WrongInputSizeIsAnError) {

@@ -16,6 +16,7 @@
 #include "segment/hand_segmenter.hpp"
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
+#include "stereo/disparity_window.hpp"
 
 namespace sh::app {
 
@@ -78,6 +79,7 @@ void add_eval_seg(CLI::App& app) {
     else
       traditional = std::make_unique<TraditionalStereo>(config);
     HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
+    DisparityWindow window(config);
     ImageU8 p_skin(config.width, config.height);
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double iou_sum = 0, mae_sum = 0;
@@ -97,6 +99,11 @@ void add_eval_seg(CLI::App& app) {
       const ImageF32& disparity = constrained ? constrained_stereo->compute(f->left, f->right, p_skin)
                                               : traditional->compute(f->left, f->right).disparity;
       const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
+      const int next_min = window.follow(mask, disparity);
+      if (constrained)
+        constrained_stereo->set_min_disparity(next_min);
+      else
+        traditional->set_min_disparity(next_min);
       MaskAgreement a;
       a.add(mask, f->mask);
       total.add(mask, f->mask);

@@ -60,6 +60,9 @@ StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp
   config.num_disparities =
       num_disp > 0 ? num_disp
                    : std::min(256, (static_cast<int>(rig.disparity(280.0f)) - config.min_disparity + 15) / 16 * 16);
+  // Room for the window to follow a hand up to 180 mm from the camera.
+  config.max_disparity = std::max(config.min_disparity + config.num_disparities,
+                                  std::min(static_cast<int>(rig.disparity(180.0f)), rig.width));
   config.threads = threads;
   config.validate();
   return config;

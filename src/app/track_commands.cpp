@@ -163,6 +163,7 @@ void add_eval_track(CLI::App& app) {
         if (a->mask == "gt" && !f->has_mask)
           throw Error("frame " + std::to_string(n) + " of '" + dir + "' has no GT mask");
         const ImageU8& mask = a->mask == "gt" ? f->mask : pipeline.segment(*disparity);
+        if (a->depth != "gt") pipeline.follow_hand(mask, *disparity);
         if (n == 0 && a->start == "labels") {
           float scale = 1;
           const track::Pose start = track::fit_to_joints(f->joints, &scale, side);

@@ -12,6 +12,7 @@ HandPipeline::HandPipeline(const StereoRig& rig, const StereoConfig& stereo, Ste
       skin_(skin),
       traditional_(kind == StereoKind::traditional ? std::make_unique<TraditionalStereo>(stereo) : nullptr),
       constrained_(kind == StereoKind::constrained ? std::make_unique<ConstrainedStereo>(stereo) : nullptr),
+      window_(stereo),
       segmenter_(rig.width, rig.height, rig.fx * rig.baseline_mm),
       tracker_(camera(rig), tracker, side),
       skin_probability_(rig.width, rig.height),
@@ -31,6 +32,18 @@ const ImageF32& HandPipeline::disparity(const ImageU8& left, const ImageU8& righ
                       : traditional_->compute(left, right).disparity;
 }
 
+void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
+  const int d = window_.follow(mask, disparity);
+  if (constrained_)
+    constrained_->set_min_disparity(d);
+  else
+    traditional_->set_min_disparity(d);
+}
+
+int HandPipeline::min_disparity() const {
+  return (constrained_ ? constrained_->config() : traditional_->config()).min_disparity;
+}
+
 const ImageF32& HandPipeline::depth_from_disparity(const ImageF32& disparity) {
   const float focal_baseline = rig_.fx * rig_.baseline_mm;
   for (std::size_t i = 0; i < depth_mm_.pixels.size(); ++i) {
@@ -44,7 +57,9 @@ const track::TrackResult& HandPipeline::process(const ImageU8& left, const Image
   skin(left);
   const ImageF32& d = disparity(left, right);
   const ImageU8& mask = segment(d);
-  return tracker_.track(mask, depth_from_disparity(d));
+  const track::TrackResult& result = tracker_.track(mask, depth_from_disparity(d));
+  follow_hand(mask, d);
+  return result;
 }
 
 }  // namespace sh

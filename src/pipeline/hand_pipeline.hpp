@@ -5,14 +5,15 @@
 #include "segment/hand_segmenter.hpp"
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
+#include "stereo/disparity_window.hpp"
 #include "track/tracker.hpp"
 
 namespace sh {
 
 // One frame of the whole path after capture: skin lookup -> stereo (the paper's
 // constrained matching, or the traditional pass alone) -> skin x depth hand mask ->
-// depth in mm on the hand -> tracking. All buffers are sized here; process() does not
-// allocate.
+// depth in mm on the hand -> tracking; the stereo search window then follows the hand
+// (DisparityWindow). All buffers are sized here; process() does not allocate.
 enum class StereoKind { traditional, constrained };
 
 class HandPipeline {
@@ -28,6 +29,9 @@ class HandPipeline {
   const ImageF32& disparity(const ImageU8& left, const ImageU8& right);  // after skin()
   const ImageU8& segment(const ImageF32& disparity) { return segmenter_.segment(skin_probability_, disparity); }
   const ImageF32& depth_from_disparity(const ImageF32& disparity);
+  // Moves the next frame's disparity window after this frame's hand mask.
+  void follow_hand(const ImageU8& mask, const ImageF32& disparity);
+  int min_disparity() const;
 
   track::Tracker& tracker() { return tracker_; }
   const ImageU8& skin_probability() const { return skin_probability_; }
@@ -40,6 +44,7 @@ class HandPipeline {
   SkinModel skin_;
   std::unique_ptr<TraditionalStereo> traditional_;
   std::unique_ptr<ConstrainedStereo> constrained_;
+  DisparityWindow window_;
   HandSegmenter segmenter_;
   track::Tracker tracker_;
   ImageU8 skin_probability_;

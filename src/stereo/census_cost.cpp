@@ -10,19 +10,20 @@
 namespace sh {
 
 CensusCost::CensusCost(int width, int height, CensusWindow window, int min_disparity,
-                       int num_disparities, int row_step)
+                       int num_disparities, int max_disparity, int row_step)
     : width_(width),
       height_(height),
       window_(window),
       min_disparity_(min_disparity),
       num_(num_disparities),
+      max_disparity_(std::max(max_disparity, min_disparity + num_disparities)),
       row_step_(row_step),
       wide_(window.bits() > 32),
       pad_x_(window.width / 2),
       pad_y_(window.height / 2),
       padded_(width + 2 * (window.width / 2), height + 2 * (window.height / 2), 1),
       right_front_(std::max(0, -min_disparity)),
-      right_stride_(right_front_ + width + std::max(0, min_disparity + num_disparities - 1)) {
+      right_stride_(right_front_ + width + std::max(0, max_disparity_ - 1)) {
   if (window.width % 2 == 0 || window.height % 2 == 0 || window.width < 3 || window.height < 3)
     throw Error("census window must have odd sides of at least 3");
   if (window.bits() > 64) throw Error("census window has more than 64 neighbours");
@@ -77,6 +78,13 @@ void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey, Th
                   std::to_string(g->height) + "x" + std::to_string(g->channels));
   transform(left_grey, false, pool);
   transform(right_grey, true, pool);
+}
+
+void CensusCost::set_min_disparity(int d) {
+  if (d < -right_front_ || d + num_ > max_disparity_)
+    throw Error("census: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num_) +
+                ") leaves the padded range");
+  min_disparity_ = d;
 }
 
 void CensusCost::row(int y, int x0, int step, int n, std::uint16_t* out) const {

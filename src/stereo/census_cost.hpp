@@ -20,8 +20,9 @@ struct CensusWindow {
 // subsampled guided filter asks for no others.
 class CensusCost final : public CostSource {
  public:
+  // The right buffers are padded for windows up to max_disparity (at least the first).
   CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities,
-             int row_step);
+             int max_disparity, int row_step);
 
   // Rows are spread over the pool's workers.
   void compute(const ImageU8& left_grey, const ImageU8& right_grey, ThreadPool& pool);
@@ -34,13 +35,15 @@ class CensusCost final : public CostSource {
   // reaching past the border neither attracts nor repels a disparity.
   std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits() / 2); }
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override;
+  // Within [-(initial min_disparity) when negative, max_disparity - num_disparities].
+  void set_min_disparity(int d);
 
  private:
   void transform(const ImageU8& grey, bool reversed, ThreadPool& pool);
 
   int width_, height_;
   CensusWindow window_;
-  int min_disparity_, num_, row_step_;
+  int min_disparity_, num_, max_disparity_, row_step_;
   bool wide_;
   int pad_x_, pad_y_;
   ImageU8 padded_;

@@ -80,17 +80,18 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
 // right image.
 class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
  public:
-  WinnerSink(ImageF32& out, int min_disparity, int num) : out_(out), d0_(min_disparity), num_(num) {}
+  WinnerSink(ImageF32& out, const StereoConfig& window) : out_(out), window_(window) {}
   void consume(int y, int x0, int n, const float* q) override {
+    const int d0 = window_.min_disparity, num = window_.num_disparities;
     float* row = out_.row(y);
     for (int i = 0; i < n; ++i) {
       const int x = x0 + i;
-      if (x - d0_ < 0) {
+      if (x - d0 < 0) {
         row[x] = -1;
         continue;
       }
-      const float* c = q + static_cast<std::ptrdiff_t>(i) * num_;
-      const int reach = std::min(num_, x - d0_ + 1);  // disparities whose match is in the image
+      const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
+      const int reach = std::min(num, x - d0 + 1);  // disparities whose match is in the image
       int best = 0;
       for (int k = 1; k < reach; ++k)
         if (c[k] < c[best]) best = k;
@@ -99,18 +100,17 @@ class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
         const float denom = c[best - 1] - 2 * c[best] + c[best + 1];
         if (denom > 0) d += 0.5f * (c[best - 1] - c[best + 1]) / denom;
       }
-      row[x] = d0_ + d;
+      row[x] = d0 + d;
     }
   }
 
  private:
   ImageF32& out_;
-  int d0_, num_;
+  const StereoConfig& window_;
 };
 
 ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const ConstrainedConfig& constrained)
-    : config_(stereo),
-      constrained_(constrained),
+    : constrained_(constrained),
       traditional_(stereo),
       skin_guide_(stereo.width, stereo.height, 1, grid_radius(stereo), stereo.eps, stereo.subsample),
       skin_aggregation_(aggregation_config(stereo, 1)),
@@ -119,8 +119,8 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
       masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
       constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
                                                           skin_disparity_, constrained)),
-      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, stereo.min_disparity, stereo.num_disparities)),
-      winner_(std::make_unique<WinnerSink>(disparity_, stereo.min_disparity, stereo.num_disparities)) {
+      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config())),
+      winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
   if (!(constrained.alpha >= 0) || !(constrained.beta >= 0))
     throw Error("constrained stereo: alpha and beta must not be negative");
 }
@@ -128,9 +128,10 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
 ConstrainedStereo::~ConstrainedStereo() = default;
 
 const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& right, const ImageU8& skin) {
-  if (skin.width != config_.width || skin.height != config_.height || skin.channels != 1)
-    throw Error("constrained stereo: P_skin must be one channel of " + std::to_string(config_.width) + "x" +
-                std::to_string(config_.height));
+  const StereoConfig& c = traditional_.config();
+  if (skin.width != c.width || skin.height != c.height || skin.channels != 1)
+    throw Error("constrained stereo: P_skin must be one channel of " + std::to_string(c.width) + "x" +
+                std::to_string(c.height));
   traditional_.compute(left, right);
   skin_guide_.compute(skin);
   skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_);

@@ -28,6 +28,8 @@ class ConstrainedStereo {
 
   // P_skin in 1/255 steps, the size of the images.
   const ImageF32& compute(const ImageU8& left, const ImageU8& right, const ImageU8& skin);
+  void set_min_disparity(int d) { traditional_.set_min_disparity(d); }
+  const StereoConfig& config() const { return traditional_.config(); }
 
   const StereoResult& traditional() const { return traditional_.result(); }
   const ImageF32& skin_disparity() const { return skin_disparity_; }  // D^N
@@ -38,7 +40,6 @@ class ConstrainedStereo {
   class ConstrainedCost;
   class WinnerSink;
 
-  StereoConfig config_;
   ConstrainedConfig constrained_;
   TraditionalStereo traditional_;
   GuideStatistics skin_guide_;

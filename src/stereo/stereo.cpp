@@ -19,6 +19,9 @@ void StereoConfig::validate() const {
     fail("disparity range [" + std::to_string(min_disparity) + ", " +
          std::to_string(min_disparity + num_disparities) + ") is wider than the image (" +
          std::to_string(width) + " px)");
+  if (max_disparity != 0 && (max_disparity < min_disparity + num_disparities || max_disparity > width))
+    fail("max-disp must be 0 or in [" + std::to_string(min_disparity + num_disparities) + ", " +
+         std::to_string(width) + "], got " + std::to_string(max_disparity));
   if (census.width % 2 == 0 || census.height % 2 == 0 || census.width < 3 || census.height < 3 ||
       census.bits() > 64)
     fail("census window must have odd sides >= 3 and at most 65 pixels, got " +
@@ -96,14 +99,14 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
       census_(config.width, config.height, config.census, config.min_disparity,
-              config.num_disparities, config.subsample),
+              config.num_disparities, config.reach(), config.subsample),
       guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config),
              config.eps, config.subsample),
       aggregation_(aggregation_config(config, config.guide == GuideKind::rgb ? 3 : 1)),
       best_k_(config.width, config.height, 1),
       best_cost_(config.width, config.height, 1),
       second_cost_(config.width, config.height, 1),
-      right_keys_(config.width + config.min_disparity + config.num_disparities, config.height, 1),
+      right_keys_(config.width + config.reach(), config.height, 1),
       filled_(config.width, config.height, 1),
       sink_(std::make_unique<WinnerSink>(*this)) {
   const int w = config.width, h = config.height;
@@ -128,6 +131,14 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
 }
 
 TraditionalStereo::~TraditionalStereo() = default;
+
+void TraditionalStereo::set_min_disparity(int d) {
+  if (d < 0 || d + config_.num_disparities > config_.reach())
+    throw Error("stereo: disparity window [" + std::to_string(d) + ", " + std::to_string(d + config_.num_disparities) +
+                ") leaves [0, " + std::to_string(config_.reach()) + ")");
+  config_.min_disparity = d;
+  census_.set_min_disparity(d);
+}
 
 const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU8& right) {
   const StereoConfig& c = config_;

@@ -18,6 +18,9 @@ struct StereoConfig {
   int height = 0;
   int min_disparity = 0;
   int num_disparities = 64;  // multiple of 16, at most 256
+  // A window moved by set_min_disparity() stays below this disparity; buffers are sized
+  // for it. 0: the window does not move (min_disparity + num_disparities).
+  int max_disparity = 0;
   CensusWindow census{9, 7};
   int radius = 11;           // guided filter box radius (full-resolution pixels)
   // 2: fast guided filter on every second pixel and row (box radius (radius + 1) / 2 on
@@ -36,6 +39,8 @@ struct StereoConfig {
   float median_sigma_colour = 0.1f;    // intensity in [0, 1]
   int threads = 1;
   std::size_t cache_budget = STEREOHAND_CACHE_BUDGET;  // from the board file
+
+  int reach() const { return max_disparity > 0 ? max_disparity : min_disparity + num_disparities; }
 
   // Throws sh::Error naming the first bad field.
   void validate() const;
@@ -67,6 +72,10 @@ class TraditionalStereo {
 
   // Rectified RGB (3 channels) or grey (1 channel) images of the configured size.
   const StereoResult& compute(const ImageU8& left, const ImageU8& right);
+
+  // Moves the search window to [d, d + num_disparities) from the next frame on; it must
+  // stay within [0, max_disparity).
+  void set_min_disparity(int d);
 
   const StereoConfig& config() const { return config_; }
   const StereoResult& result() const { return result_; }

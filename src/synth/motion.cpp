@@ -117,8 +117,14 @@ HandPose PoseSequence::random_key(int k) const {
     const int dip = finger_dof(f, 3);  // distal follows middle flexion, as in real hands
     p[dip] = std::clamp(0.65f * p[finger_dof(f, 2)] + uniform(key(s, dip), -0.2f, 0.2f), l.lo[dip], l.hi[dip]);
   }
-  p[tz] = uniform(key(s, 100), 380, 820);
-  p[tx] = uniform(key(s, 101), -0.18f, 0.18f) * p[tz];
+  // Key positions stay in front of the rig, where both cameras see the hand: centred half
+  // the STB baseline (120 mm) right of the left camera, and no nearer than 430 mm, where
+  // the common view is about 210 mm wide. (They were centred on the left camera and came
+  // to 380 mm: up to 37 % of a Random sequence's frames had the hand partly outside the
+  // right view, which no stereo method can match.)
+  constexpr float kRigCentreMm = 60;
+  p[tz] = uniform(key(s, 100), 430, 820);
+  p[tx] = kRigCentreMm + uniform(key(s, 101), -0.08f, 0.08f) * p[tz];
   p[ty] = uniform(key(s, 102), -0.12f, 0.12f) * p[tz];
   p[rx] = uniform(key(s, 103), -0.9f, 0.9f);
   p[ry] = uniform(key(s, 104), -1.0f, 1.0f);

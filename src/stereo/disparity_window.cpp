@@ -1,0 +1,39 @@
+#include "stereo/disparity_window.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace sh {
+
+DisparityWindow::DisparityWindow(const StereoConfig& config, int guard)
+    : base_min_(config.min_disparity),
+      num_(config.num_disparities),
+      reach_(config.reach()),
+      guard_(guard > 0 ? guard : config.num_disparities / 4),
+      histogram_(static_cast<std::size_t>(config.reach()), 0) {}
+
+int DisparityWindow::follow(const ImageU8& mask, const ImageF32& disparity) {
+  if (mask.width != disparity.width || mask.height != disparity.height || mask.channels != 1)
+    throw Error("disparity window: the hand mask (" + std::to_string(mask.width) + "x" + std::to_string(mask.height) +
+                ") and the disparity (" + std::to_string(disparity.width) + "x" + std::to_string(disparity.height) +
+                ") differ");
+  constexpr int kMinPixels = 64;
+  constexpr float kNearShare = 0.02f;
+  std::fill(histogram_.begin(), histogram_.end(), 0);
+  int pixels = 0;
+  for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
+    const float d = disparity.pixels[i];
+    if (!mask.pixels[i] || d < 0) continue;
+    ++histogram_[std::min(static_cast<int>(d), reach_ - 1)];
+    ++pixels;
+  }
+  if (pixels < kMinPixels) return base_min_;
+  int near = reach_ - 1;
+  for (int above = 0; near > 0; --near)
+    if ((above += histogram_[near]) >= kNearShare * pixels) break;
+  return std::clamp(near + guard_ - num_, base_min_, reach_ - num_);
+}
+
+}  // namespace sh
