@@ -17,7 +17,13 @@ struct CostWeights {
   float silhouette = 1.0f;  // sphere centres projecting off the mask (its distance, mm)
   float depth = 1.0f;       // spheres in front of the observed surface
   float collision = 1.0f;   // overlap of spheres on different fingers
-  float depth_margin_mm = 10.0f;
+  // Spheres may lie this far in front of the observed depth. Stereo depth on a hand is
+  // off by 2-3 px on average and more at the silhouette (8 mm per pixel at 800 mm); a
+  // tight margin there pushes the fit behind the truth, a loose one lets it drift where
+  // the stereo is good. Synthetic Random sequences (PCK AUC) / the real STB frame's
+  // perturbed starts (of 20 within 15 mm): 10 mm 0.938 / 19, 25 mm 0.948 / 17, 40 mm
+  // 0.968 / 14. TrackerConfig::for_active_depth() takes 10 mm.
+  float depth_margin_mm = 25.0f;
   // Data residuals are capped here: stereo depth has outliers and its mask can hold the
   // wrist or bits of background, points no sphere should chase (STB frame 0; on the
   // synthetic stereo the search from scratch found B6Random 0.75 -> 0.89 PCK AUC).

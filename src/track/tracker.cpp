@@ -114,6 +114,7 @@ TrackerConfig TrackerConfig::for_active_depth() {
   c.lost_rms_mm = 4.0f;
   c.found_rms_mm = 1.9f;
   c.weights.data_cap_mm = 1e9f;
+  c.weights.depth_margin_mm = 10.0f;
   return c;
 }
 

@@ -52,7 +52,8 @@ struct TrackerConfig {
   void validate() const;  // throws sh::Error naming the bad value
   // For clean active depth (a ToF or structured-light sensor, the synthetic GT depth): a
   // good fit gives 1.3-1.5 mm there and wrong ones that look alike (hand flipped,
-  // fingers swapped) 1.9-5 mm, so the stereo thresholds would accept those.
+  // fingers swapped) 1.9-5 mm, so the stereo thresholds would accept those; the depth is
+  // exact, so spheres may lie only 10 mm in front of it.
   static TrackerConfig for_active_depth();
   // The paper's PSO at this configuration's budget: each ICP step is one cost
   // evaluation, so PSO gets that many more generations.
