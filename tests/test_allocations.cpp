@@ -181,14 +181,21 @@ TEST(Allocations, TrackingFrameDoesNotAllocate) {
 
 // The main job's frame: skin, constrained stereo, hand mask, depth and tracking.
 TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
-  const sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
+  sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
+  o.frames = 4;
   sh::synth::SynthSource source(o);
   sh::StereoConfig c;
-  c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 80, c.max_disparity = 144;
+  // A window too low for the hand, so that it moves.
+  c.width = 160, c.height = 120, c.min_disparity = 0, c.num_disparities = 32, c.max_disparity = 144;
   sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
-  const sh::StereoFrame* f = source.next();
-  pipeline.process(f->left, f->right);
+  const sh::StereoFrame* f = nullptr;
+  for (int i = 0; i < 3; ++i) {
+    f = source.next();
+    pipeline.process(f->left, f->right);
+  }
+  EXPECT_GT(pipeline.min_disparity(), 0);
   f = source.next();
+  ASSERT_NE(f, nullptr);
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
 }
 

@@ -147,39 +147,52 @@ TEST(StereoConfig, BadValuesNameTheProblem) {
 }
 
 // A window moved at run time gives the bytes a window configured there gives, for the
-// traditional and the constrained stereo; a window outside the buffers is an error.
+// traditional and the constrained stereo, up to the highest window the buffers allow and
+// for both census word sizes; a window outside the buffers is an error.
 TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   const auto scene = sh::make_layered_scene(192, 144, 4);
-  auto moving = small_config(scene);
-  moving.max_disparity = moving.min_disparity + moving.num_disparities + 32;
-  auto fixed = small_config(scene);
-  fixed.min_disparity += 24;
   sh::ImageU8 skin(scene.left.width, scene.left.height, 1);
   for (std::size_t i = 0; i < skin.pixels.size(); ++i) skin.pixels[i] = scene.left.pixels[3 * i];
+  for (const sh::CensusWindow census : {sh::CensusWindow{7, 7}, sh::CensusWindow{5, 5}}) {
+    auto moving = small_config(scene);
+    moving.census = census;
+    moving.max_disparity = moving.min_disparity + moving.num_disparities + 32;
+    auto fixed = small_config(scene);
+    fixed.census = census;
+    fixed.min_disparity = moving.max_disparity - moving.num_disparities;
 
-  sh::TraditionalStereo traditional(moving), traditional_fixed(fixed);
-  traditional.compute(scene.left, scene.right);
-  traditional.set_min_disparity(fixed.min_disparity);
-  const auto& a = traditional.compute(scene.left, scene.right);
-  const auto& b = traditional_fixed.compute(scene.left, scene.right);
-  EXPECT_EQ(a.disparity.pixels, b.disparity.pixels);
-  EXPECT_EQ(a.occluded.pixels, b.occluded.pixels);
-  EXPECT_EQ(a.confidence.pixels, b.confidence.pixels);
+    sh::TraditionalStereo traditional(moving), traditional_fixed(fixed);
+    traditional.compute(scene.left, scene.right);
+    traditional.set_min_disparity(fixed.min_disparity);
+    const auto& a = traditional.compute(scene.left, scene.right);
+    const auto& b = traditional_fixed.compute(scene.left, scene.right);
+    EXPECT_EQ(a.disparity.pixels, b.disparity.pixels);
+    EXPECT_EQ(a.occluded.pixels, b.occluded.pixels);
+    EXPECT_EQ(a.confidence.pixels, b.confidence.pixels);
 
-  sh::ConstrainedStereo constrained(moving), constrained_fixed(fixed);
-  constrained.compute(scene.left, scene.right, skin);
-  constrained.set_min_disparity(fixed.min_disparity);
-  EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels,
-            constrained_fixed.compute(scene.left, scene.right, skin).pixels);
+    sh::ConstrainedStereo constrained(moving), constrained_fixed(fixed);
+    constrained.compute(scene.left, scene.right, skin);
+    constrained.set_min_disparity(fixed.min_disparity);
+    EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels,
+              constrained_fixed.compute(scene.left, scene.right, skin).pixels);
 
-  for (const int bad : {-1, moving.min_disparity + 33}) {
-    try {
-      traditional.set_min_disparity(bad);
-      ADD_FAILURE() << "accepted window at " << bad;
-    } catch (const sh::Error& e) {
-      EXPECT_NE(std::string(e.what()).find("disparity window"), std::string::npos) << e.what();
+    for (const int bad : {-1, fixed.min_disparity + 1}) {
+      try {
+        traditional.set_min_disparity(bad);
+        ADD_FAILURE() << "accepted window at " << bad;
+      } catch (const sh::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("disparity window"), std::string::npos) << e.what();
+      }
     }
   }
+  // Without max_disparity the limit is the configured window's top: a window moved down
+  // can come back up.
+  auto c = small_config(scene);
+  c.min_disparity = 16;
+  sh::TraditionalStereo stereo(c);
+  stereo.set_min_disparity(0);
+  EXPECT_NO_THROW(stereo.set_min_disparity(16));
+  EXPECT_THROW(stereo.set_min_disparity(17), sh::Error);
 }
 
 TEST(DisparityWindow, RisesWithANearHandAndFallsBackWithAFarOne) {
@@ -206,6 +219,8 @@ TEST(DisparityWindow, RisesWithANearHandAndFallsBackWithAFarOne) {
   EXPECT_EQ(hand(250, 150, 5000), 96);
   sh::ImageU8 other(100, 100, 1);
   EXPECT_THROW(window.follow(other, disparity), sh::Error);
+  c.max_disparity = 300;  // below the configured window's top
+  EXPECT_THROW(sh::DisparityWindow{c}, sh::Error);
 }
 
 TEST(TraditionalStereo, WrongInputSizeIsAnError) {

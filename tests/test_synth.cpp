@@ -109,25 +109,27 @@ TEST(SynthHand, PosesStayWithinTheJointLimitsAndMoveSmoothly) {
 // the rig (a joint may leave the right view now and then, a hand may not).
 TEST(SynthHand, BothCamerasSeeTheHand) {
   const sh::StereoRig rig;
-  for (const Motion m : {Motion::counting, Motion::random})
-    for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
-      const PoseSequence poses(m, seed, Handedness::left);
-      int frames_out = 0, joints_out = 0;
-      const int frames = 600;
-      for (int frame = 0; frame < frames; ++frame) {
-        const HandGeometry g = pose_hand(poses.at(frame), {1.0f, Handedness::left});
-        int out = 0;
-        for (const auto& j : g.joints)
-          for (const float camera_x : {0.0f, rig.baseline_mm}) {
-            const float x = rig.cx + rig.fx * (j[0] - camera_x) / j[2];
-            out += x < 0 || x >= rig.width;
-          }
-        joints_out += out;
-        frames_out += out > 3;
+  for (const Handedness side : {Handedness::left, Handedness::right})
+    for (const Motion m : {Motion::counting, Motion::random})
+      for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+        const PoseSequence poses(m, seed, side);
+        int frames_out = 0, joints_out = 0;
+        const int frames = 600;
+        for (int frame = 0; frame < frames; ++frame) {
+          const HandGeometry g = pose_hand(poses.at(frame), {1.0f, side});
+          int out = 0;
+          for (const auto& j : g.joints)
+            for (const float camera_x : {0.0f, rig.baseline_mm}) {
+              const float x = rig.cx + rig.fx * (j[0] - camera_x) / j[2];
+              out += x < 0 || x >= rig.width;
+            }
+          joints_out += out;
+          frames_out += out > 3;
+        }
+        const char* hand = side == Handedness::left ? "left" : "right";
+        EXPECT_LE(frames_out, frames / 50) << hand << " " << to_string(m) << " seed " << seed;
+        EXPECT_LE(joints_out, frames * 21 / 100) << hand << " " << to_string(m) << " seed " << seed;
       }
-      EXPECT_LE(frames_out, frames / 50) << to_string(m) << " seed " << seed;
-      EXPECT_LE(joints_out, frames * 21 / 100) << to_string(m) << " seed " << seed;
-    }
 }
 
 TEST(SynthHand, RightHandIsTheMirrorImage) {

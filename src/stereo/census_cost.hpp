@@ -35,7 +35,7 @@ class CensusCost final : public CostSource {
   // reaching past the border neither attracts nor repels a disparity.
   std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits() / 2); }
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override;
-  // Within [-(initial min_disparity) when negative, max_disparity - num_disparities].
+  // Within [min(0, initial min_disparity), max_disparity - num_disparities].
   void set_min_disparity(int d);
 
  private:

@@ -7,8 +7,17 @@
 
 namespace sh {
 
+namespace {
+
+const StereoConfig& validated(const StereoConfig& c) {
+  c.validate();
+  return c;
+}
+
+}  // namespace
+
 DisparityWindow::DisparityWindow(const StereoConfig& config, int guard)
-    : base_min_(config.min_disparity),
+    : base_min_(validated(config).min_disparity),
       num_(config.num_disparities),
       reach_(config.reach()),
       guard_(guard > 0 ? guard : config.num_disparities / 4),

@@ -109,6 +109,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       right_keys_(config.width + config.reach(), config.height, 1),
       filled_(config.width, config.height, 1),
       sink_(std::make_unique<WinnerSink>(*this)) {
+  config_.max_disparity = config.reach();  // the buffers' limit, whatever the window does
   const int w = config.width, h = config.height;
   // Quarter-pixel bins over the search range; weight tables for the median.
   median_bins_.assign((static_cast<std::size_t>(config.num_disparities) * 4 + 1) * config.threads, 0.0f);

@@ -74,7 +74,7 @@ class TraditionalStereo {
   const StereoResult& compute(const ImageU8& left, const ImageU8& right);
 
   // Moves the search window to [d, d + num_disparities) from the next frame on; it must
-  // stay within [0, max_disparity).
+  // stay within [0, reach()) of the configuration it was built with.
   void set_min_disparity(int d);
 
   const StereoConfig& config() const { return config_; }

@@ -11,6 +11,8 @@ namespace sh::synth {
 namespace {
 
 constexpr float kFps = 30;
+// Half STB's 120 mm baseline: the middle of both cameras' views, in the left camera's frame.
+constexpr float kRigCentreMm = 60;
 constexpr float kTwoPi = 2 * std::numbers::pi_v<float>;
 
 float smooth(float t) { return t * t * (3 - 2 * t); }
@@ -75,7 +77,8 @@ HandPose PoseSequence::at(int frame) const {
     case Motion::random: p = random(frame); break;
     case Motion::training: p = training(frame); break;
   }
-  if (side_ == Handedness::right) p[tx] = -p[tx], p[ry] = -p[ry], p[rz] = -p[rz];
+  // The mirror plane is the rig's middle, so a right hand stays where both cameras see it.
+  if (side_ == Handedness::right) p[tx] = 2 * kRigCentreMm - p[tx], p[ry] = -p[ry], p[rz] = -p[rz];
   return p;
 }
 
@@ -117,12 +120,11 @@ HandPose PoseSequence::random_key(int k) const {
     const int dip = finger_dof(f, 3);  // distal follows middle flexion, as in real hands
     p[dip] = std::clamp(0.65f * p[finger_dof(f, 2)] + uniform(key(s, dip), -0.2f, 0.2f), l.lo[dip], l.hi[dip]);
   }
-  // Key positions stay in front of the rig, where both cameras see the hand: centred half
-  // the STB baseline (120 mm) right of the left camera, and no nearer than 430 mm, where
-  // the common view is about 210 mm wide. (They were centred on the left camera and came
-  // to 380 mm: up to 37 % of a Random sequence's frames had the hand partly outside the
-  // right view, which no stereo method can match.)
-  constexpr float kRigCentreMm = 60;
+  // Key positions stay in front of the rig, where both cameras see the hand: centred on
+  // the rig's middle, and no nearer than 430 mm, where the common view is about 210 mm
+  // wide. (They were centred on the left camera and came to 380 mm: up to 37 % of a
+  // Random sequence's frames had the hand partly outside the right view, which no stereo
+  // method can match.) Test SynthHand.BothCamerasSeeTheHand.
   p[tz] = uniform(key(s, 100), 430, 820);
   p[tx] = kRigCentreMm + uniform(key(s, 101), -0.08f, 0.08f) * p[tz];
   p[ty] = uniform(key(s, 102), -0.12f, 0.12f) * p[tz];

@@ -18,7 +18,7 @@ struct CostWeights {
   float depth = 1.0f;       // spheres in front of the observed surface
   float collision = 1.0f;   // overlap of spheres on different fingers
   // Spheres may lie this far in front of the observed depth. Stereo depth on a hand is
-  // off by 2-3 px on average and more at the silhouette (8 mm per pixel at 800 mm); a
+  // off by 2-3 px on average and more at the silhouette (6.5 mm per pixel at 800 mm); a
   // tight margin there pushes the fit behind the truth, a loose one lets it drift where
   // the stereo is good. Synthetic Random sequences (PCK AUC) / the real STB frame's
   // perturbed starts (of 20 within 15 mm): 10 mm 0.938 / 19, 25 mm 0.948 / 17, 40 mm
