@@ -7,21 +7,14 @@
 
 namespace sh {
 
-namespace {
-
-const StereoConfig& validated(const StereoConfig& c) {
-  c.validate();
-  return c;
-}
-
-}  // namespace
-
 DisparityWindow::DisparityWindow(const StereoConfig& config, int guard)
-    : base_min_(validated(config).min_disparity),
+    : base_min_(config.min_disparity),
       num_(config.num_disparities),
       reach_(config.reach()),
-      guard_(guard > 0 ? guard : config.num_disparities / 4),
-      histogram_(static_cast<std::size_t>(config.reach()), 0) {}
+      guard_(guard > 0 ? guard : config.num_disparities / 4) {
+  config.validate();  // before sizing anything from it
+  histogram_.assign(static_cast<std::size_t>(reach_), 0);
+}
 
 int DisparityWindow::follow(const ImageU8& mask, const ImageF32& disparity) {
   if (mask.width != disparity.width || mask.height != disparity.height || mask.channels != 1)
