@@ -23,4 +23,21 @@ inline uint8x16_t pairwise_add(uint8x16_t a, uint8x16_t b) {
 #endif
 }
 
+// a / b per lane, rounded as the scalar division is: AArch64's FDIV, SSE's DIVPS under
+// SIMDe (which has no vdivq_f32). ARMv7 NEON has no divide and its reciprocal estimate
+// would not match a scalar twin, so there the lanes go through VFP one by one.
+inline float32x4_t divide(float32x4_t a, float32x4_t b) {
+#if defined(__aarch64__)
+  return vdivq_f32(a, b);
+#elif defined(SIMDE_X86_SSE_NATIVE)
+  return simde_float32x4_from_m128(_mm_div_ps(simde_float32x4_to_m128(a), simde_float32x4_to_m128(b)));
+#else
+  float q[4], d[4];
+  vst1q_f32(q, a);
+  vst1q_f32(d, b);
+  for (int l = 0; l < 4; ++l) q[l] /= d[l];
+  return vld1q_f32(q);
+#endif
+}
+
 }  // namespace sh::simd

@@ -3,12 +3,14 @@
 // (tolerance 0), except on ARMv7 whose NEON flushes denormals (not reached here).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "simd/background_gmm.hpp"
 #include "simd/census.hpp"
 #include "simd/colour.hpp"
 #include "simd/guided_kernels.hpp"
@@ -300,3 +302,79 @@ TEST(WtaKernels, SecondBestSkipsTheWinnersFlanks) {
 }
 
 }  // namespace
+
+// Both twins from an empty model over frames whose pixels are steady, flip between two
+// colours, visit six (full mixtures, the weakest replaced) or are new noise each frame;
+// 405 pixels: a scalar tail. Masks and every live component must agree bit for bit.
+TEST(BackgroundGmmKernel, NeonMatchesScalar) {
+  using namespace sh::simd;
+  const int n = 8 * 50 + 5;
+  std::vector<float> model_neon(gmm_model_size(n), 0.0f), model_scalar = model_neon;
+  const auto palette = random_vector<uint8_t>(3 * 6, 0, 255);
+  std::uniform_int_distribution<int> noise(-3, 3), pick(0, 5), any(0, 255);
+  std::vector<uint8_t> rgb(3 * n), fg_neon(n), fg_scalar(n);
+  long foreground = 0, full = 0;
+  for (int t = 1; t <= 80; ++t) {
+    for (int i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) {
+        int v = 0;
+        switch (i % 4) {
+          case 0: v = 40 + i % 150 + 30 * c + noise(rng); break;
+          case 1: v = palette[3 * (pick(rng) % 2) + c] + noise(rng); break;
+          case 2: v = palette[3 * pick(rng) + c]; break;
+          default: v = any(rng);
+        }
+        rgb[3 * i + c] = static_cast<uint8_t>(std::clamp(v, 0, 255));
+      }
+    const float alpha = 1.0f / static_cast<float>(std::min(2 * t, 30));
+    const GmmStep step{alpha, alpha * 0.05f, 16, 9, 15, 4, 75, 0.9f};
+    gmm_update_neon(rgb.data(), n, step, model_neon.data(), fg_neon.data());
+    gmm_update_scalar(rgb.data(), n, step, model_scalar.data(), fg_scalar.data());
+    ASSERT_EQ(fg_neon, fg_scalar) << "frame " << t;
+    for (int i = 0; i < n; ++i) {
+      foreground += fg_neon[i] != 0;
+      for (int m = 0; m < kGmmSlots; ++m) {
+        const std::size_t weight = gmm_index(i, m, kGmmWeight);
+        ASSERT_EQ(model_neon[weight], model_scalar[weight]) << "frame " << t << " pixel " << i << " slot " << m;
+        if (model_scalar[weight] == 0) continue;  // a free slot: the rest is stale
+        full += m == kGmmSlots - 1;
+        for (int f = kGmmVariance; f < kGmmFields; ++f)
+          ASSERT_EQ(model_neon[gmm_index(i, m, f)], model_scalar[gmm_index(i, m, f)])
+              << "frame " << t << " pixel " << i << " slot " << m << " field " << f;
+      }
+    }
+  }
+  EXPECT_GT(foreground, 80L * n / 8);  // every path taken
+  EXPECT_GT(full, 80L * n / 8);
+}
+
+// Exact ties: an updated owner (0.5 * 0.5 + 0.5) or a new component (0.5) that only
+// equals the component before it (0.5 * 1.5, 0.5 * 1) stays behind it, as the insertion
+// does. alpha 0.5 and no pruning keep every value exact.
+TEST(BackgroundGmmKernel, TiesKeepTheEarlierComponentFirst) {
+  using namespace sh::simd;
+  const int n = 8;
+  std::vector<float> model(gmm_model_size(n), 0.0f);
+  auto set = [&](int i, int m, float weight, float colour) {
+    model[gmm_index(i, m, kGmmWeight)] = weight;
+    model[gmm_index(i, m, kGmmVariance)] = 15;
+    for (int f = kGmmMeanR; f <= kGmmMeanB; ++f) model[gmm_index(i, m, f)] = colour;
+  };
+  for (int i = 0; i < n; ++i) {
+    set(i, 0, i % 2 ? 1.0f : 1.5f, 200);
+    if (i % 2 == 0) set(i, 1, 0.5f, 100);  // the owner of the frame's colour
+  }
+  const std::vector<uint8_t> rgb(3 * n, 100);
+  const GmmStep step{0.5f, 0.0f, 16, 9, 15, 4, 75, 0.9f};
+  std::vector<float> scalar = model;
+  std::vector<uint8_t> fg_neon(n), fg_scalar(n);
+  gmm_update_neon(rgb.data(), n, step, model.data(), fg_neon.data());
+  gmm_update_scalar(rgb.data(), n, step, scalar.data(), fg_scalar.data());
+  EXPECT_EQ(model, scalar);
+  EXPECT_EQ(fg_neon, fg_scalar);
+  for (int i = 0; i < n; ++i) {
+    EXPECT_EQ(model[gmm_index(i, 0, kGmmMeanR)], 200.0f) << i;
+    EXPECT_EQ(model[gmm_index(i, 1, kGmmMeanR)], 100.0f) << i;
+    EXPECT_EQ(model[gmm_index(i, 0, kGmmWeight)], model[gmm_index(i, 1, kGmmWeight)]) << i;
+  }
+}

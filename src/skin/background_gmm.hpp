@@ -1,8 +1,8 @@
 #pragma once
-#include <cstdint>
 #include <vector>
 
 #include "image/image.hpp"
+#include "simd/background_gmm.hpp"
 
 namespace sh {
 
@@ -20,6 +20,11 @@ struct BackgroundGmmConfig {
   float background_ratio = 0.9f;  // 1 - c_f: weight share that makes up the background
 };
 
+// The kernel's parameters for the frame that makes frames_seen: until T frames are seen a
+// rate that falls with them (1 / 2t: a fast start that still lets a moving hand stay
+// foreground for a few frames), then 1 / T.
+simd::GmmStep gmm_step(const BackgroundGmmConfig& config, int frames_seen);
+
 class BackgroundGmm {
  public:
   static constexpr int kMaxComponents = 4;
@@ -31,13 +36,10 @@ class BackgroundGmm {
   int frames_seen() const { return frames_; }
 
  private:
-  struct Component {
-    float weight, variance, mean[3];
-  };
   int width_, height_;
   BackgroundGmmConfig config_;
-  std::vector<Component> components_;  // kMaxComponents per pixel, by falling weight
-  std::vector<std::uint8_t> used_;
+  // The mixtures by blocks of four pixels (layout: simd/background_gmm.hpp).
+  std::vector<float> model_;
   int frames_ = 0;
 };
 
