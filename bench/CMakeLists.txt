@@ -4,6 +4,9 @@ target_link_libraries(stereo_frames PRIVATE sh_io)
 # Tracking steps and whole pipeline frames, the same way.
 add_executable(track_frames track_frames.cpp)
 target_link_libraries(track_frames PRIVATE sh_hand sh_synth)
+# The background model's kernel twins, the same way.
+add_executable(background_frames background_frames.cpp)
+target_link_libraries(background_frames PRIVATE sh_pipeline sh_synth)
 
 # Google Benchmark (host), with OpenCV's StereoBM / StereoSGBM as peers where installed.
 if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)

@@ -1,8 +1,10 @@
 // The segmentation stage at 640x480, 128 disparities: skin lookup, constrained stereo
 // (traditional pass + skin-guided pass + colour-guided pass) and the hand mask, on a
-// synthetic B1 frame; and each part alone, to show where the time goes.
+// synthetic B1 frame; and each part alone, to show where the time goes. Also the
+// background model that gives the skin training its foreground, both kernel twins.
 #include <benchmark/benchmark.h>
 
+#include "background_bench.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/skin_model.hpp"
@@ -98,6 +100,17 @@ void BM_HandMask(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HandMask)->Unit(benchmark::kMillisecond);
+
+// The background model (skin training's foreground), NEON kernel and scalar twin.
+void BM_BackgroundGmm(benchmark::State& state, sh::bench::BackgroundBench::Update update) {
+  sh::bench::BackgroundBench bench(update, 16);
+  for (auto _ : state) {
+    bench.frame();
+    benchmark::DoNotOptimize(bench.foreground().data());
+  }
+}
+BENCHMARK_CAPTURE(BM_BackgroundGmm, neon, sh::simd::gmm_update_neon)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BackgroundGmm, scalar, sh::simd::gmm_update_scalar)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
