@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/error.hpp"
 #include "skin/background_gmm.hpp"
 #include "synth/synth_source.hpp"
 
@@ -23,6 +24,7 @@ class BackgroundBench {
     o.training_frames = frames;
     synth::SynthSource source(o.training());
     while (const StereoFrame* f = source.next()) frames_.push_back(f->left);
+    if (frames_.size() < 2) throw Error("background bench: needs at least 2 frames");
     pixels_ = frames_.front().width * frames_.front().height;
     model_.assign(simd::gmm_model_size(pixels_), 0.0f);
     foreground_.resize(static_cast<std::size_t>(pixels_));

@@ -24,7 +24,7 @@ inline uint8x16_t pairwise_add(uint8x16_t a, uint8x16_t b) {
 }
 
 // a / b per lane, rounded as the scalar division is: AArch64's FDIV, SSE's DIVPS under
-// SIMDe (which has no vdivq_f32). ARMv7 NEON has no divide and its reciprocal estimate
+// SIMDe (0.7 has no vdivq_f32). ARMv7 NEON has no divide and its reciprocal estimate
 // would not match a scalar twin, so there the lanes go through VFP one by one.
 inline float32x4_t divide(float32x4_t a, float32x4_t b) {
 #if defined(__aarch64__)

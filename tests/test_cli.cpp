@@ -186,13 +186,9 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   EXPECT_GE(field(c.output, "iou"), 0.8) << c.output;
   EXPECT_LT(field(c.output, "hand_mae_px"), field(t.output, "hand_mae_px"));
   EXPECT_LT(field(c.output, "hand_mae_px"), 3.0);
-  // The error's breakdown by first-pass flag covers every evaluated hand pixel once.
-  const auto flags = c.output.find("hand error by first-pass flag:");
-  ASSERT_NE(flags, std::string::npos) << c.output;
-  const std::string line = c.output.substr(flags, c.output.find('\n', flags) - flags);
-  double share = 0;
-  for (auto at = line.find('('); at != std::string::npos; at = line.find('(', at + 1)) share += std::stod(line.substr(at + 1));
-  EXPECT_NEAR(share, 100.0, 2.0) << line;
+  // The error's breakdown is printed (its arithmetic is HandDisparityError's test).
+  EXPECT_NE(c.output.find("hand error by first-pass flag: consistent "), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("hand error by distance to the silhouette"), std::string::npos) << c.output;
   // Without its training sequence beside it, the trained model cannot be made.
   std::filesystem::remove_all(path("s") + "/images/B1Training");
   expect_failure(run("eval-seg " + seq), "B1Training");

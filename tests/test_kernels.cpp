@@ -301,10 +301,10 @@ TEST(WtaKernels, SecondBestSkipsTheWinnersFlanks) {
   EXPECT_EQ(s, 3.0f);
 }
 
-}  // namespace
 
 // Both twins from an empty model over frames whose pixels are steady, flip between two
-// colours, visit six (full mixtures, the weakest replaced) or are new noise each frame;
+// colours, visit six (full mixtures, the weakest replaced), are new noise each frame or
+// are steady with one-off colours now and then (components the prior drives out);
 // 405 pixels: a scalar tail. Masks and every live component must agree bit for bit.
 TEST(BackgroundGmmKernel, NeonMatchesScalar) {
   using namespace sh::simd;
@@ -313,26 +313,40 @@ TEST(BackgroundGmmKernel, NeonMatchesScalar) {
   const auto palette = random_vector<uint8_t>(3 * 6, 0, 255);
   std::uniform_int_distribution<int> noise(-3, 3), pick(0, 5), any(0, 255);
   std::vector<uint8_t> rgb(3 * n), fg_neon(n), fg_scalar(n);
-  long foreground = 0, full = 0;
+  auto live = [&](int i) {
+    int count = 0;
+    for (int m = 0; m < kGmmSlots; ++m) count += model_scalar[gmm_index(i, m, kGmmWeight)] > 0;
+    return count;
+  };
+  std::vector<int> live_before(n);
+  long foreground = 0, full = 0, dropped = 0;
   for (int t = 1; t <= 80; ++t) {
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < n; ++i) {
+      // A new colour every 9-14 frames, never the same twice: the prior drives each out,
+      // for some pixels just as the next arrives (a drop in a frame without an owner).
+      const int period = 9 + (i / 5) % 6;
+      const bool one_off = t % period == (i / 30) % period;
       for (int c = 0; c < 3; ++c) {
         int v = 0;
-        switch (i % 4) {
+        switch (i % 5) {
           case 0: v = 40 + i % 150 + 30 * c + noise(rng); break;
           case 1: v = palette[3 * (pick(rng) % 2) + c] + noise(rng); break;
           case 2: v = palette[3 * pick(rng) + c]; break;
-          default: v = any(rng);
+          case 3: v = any(rng); break;
+          default: v = one_off ? (40 + i % 150 + 30 * c + 67 * t) % 256 : 40 + i % 150 + 30 * c;
         }
         rgb[3 * i + c] = static_cast<uint8_t>(std::clamp(v, 0, 255));
       }
+      live_before[i] = live(i);
+    }
     const float alpha = 1.0f / static_cast<float>(std::min(2 * t, 30));
     const GmmStep step{alpha, alpha * 0.05f, 16, 9, 15, 4, 75, 0.9f};
     gmm_update_neon(rgb.data(), n, step, model_neon.data(), fg_neon.data());
     gmm_update_scalar(rgb.data(), n, step, model_scalar.data(), fg_scalar.data());
     ASSERT_EQ(fg_neon, fg_scalar) << "frame " << t;
     for (int i = 0; i < n; ++i) {
-      foreground += fg_neon[i] != 0;
+      foreground += fg_neon[i] != 0 && i % 5 != 3;
+      dropped += live(i) < live_before[i];
       for (int m = 0; m < kGmmSlots; ++m) {
         const std::size_t weight = gmm_index(i, m, kGmmWeight);
         ASSERT_EQ(model_neon[weight], model_scalar[weight]) << "frame " << t << " pixel " << i << " slot " << m;
@@ -344,8 +358,10 @@ TEST(BackgroundGmmKernel, NeonMatchesScalar) {
       }
     }
   }
-  EXPECT_GT(foreground, 80L * n / 8);  // every path taken
+  // Every path taken: new colours outside the noise, full mixtures, components dropped.
+  EXPECT_GT(foreground, 80L * n / 50);
   EXPECT_GT(full, 80L * n / 8);
+  EXPECT_GT(dropped, 80L * n / 100);
 }
 
 // Exact ties: an updated owner (0.5 * 0.5 + 0.5) or a new component (0.5) that only
@@ -378,3 +394,5 @@ TEST(BackgroundGmmKernel, TiesKeepTheEarlierComponentFirst) {
     EXPECT_EQ(model[gmm_index(i, 0, kGmmWeight)], model[gmm_index(i, 1, kGmmWeight)]) << i;
   }
 }
+
+}  // namespace

@@ -11,6 +11,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
+#include "eval/hand_error.hpp"
 #include "image/contact_sheet.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
@@ -34,58 +35,12 @@ std::string training_dir(const std::string& sequence_dir) {
 
 namespace {
 
-// Where the hand's disparity error comes from: by the first (traditional) pass's flags, and
-// by distance to the GT silhouette.
-class HandErrorBreakdown {
- public:
-  void add(const ImageF32& disparity, const StereoFrame& f, const StereoResult& first) {
-    const int w = f.mask.width, h = f.mask.height;
-    distance_.assign(static_cast<std::size_t>(w) * h, 0);
-    // Chessboard distance to the nearest non-hand pixel (or the border), capped at kFar.
-    auto at = [&](int x, int y) { return x < 0 || y < 0 || x >= w || y >= h ? 0 : distance_[y * w + x]; };
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        if (f.mask.at(x, y))
-          distance_[y * w + x] = std::min({kFar, at(x - 1, y) + 1, at(x - 1, y - 1) + 1, at(x, y - 1) + 1, at(x + 1, y - 1) + 1});
-    for (int y = h - 1; y >= 0; --y)
-      for (int x = w - 1; x >= 0; --x)
-        if (distance_[y * w + x])
-          distance_[y * w + x] = std::min({distance_[y * w + x], at(x + 1, y) + 1, at(x + 1, y + 1) + 1,
-                                           at(x, y + 1) + 1, at(x - 1, y + 1) + 1});
-    for (std::size_t i = 0; i < distance_.size(); ++i) {
-      if (!distance_[i] || disparity.pixels[i] < 0) continue;
-      const double e = disparity.pixels[i] - f.disparity.pixels[i];
-      const int flag = (first.occluded.pixels[i] ? 1 : 0) + (first.unstable.pixels[i] ? 2 : 0);
-      const int band = distance_[i] == 1 ? 0 : distance_[i] <= 3 ? 1 : 2;
-      by_flag_[flag].add(e), by_band_[band].add(e), all_.add(e);
-    }
-  }
-  void print() const {
-    std::printf("hand error by first-pass flag: consistent %s, occluded %s, unstable %s, both %s\n",
-                by_flag_[0].text(all_).c_str(), by_flag_[1].text(all_).c_str(), by_flag_[2].text(all_).c_str(),
-                by_flag_[3].text(all_).c_str());
-    std::printf("hand error by distance to the silhouette: 1 px %s, 2-3 px %s, farther %s; mean signed %+.2f px\n",
-                by_band_[0].text(all_).c_str(), by_band_[1].text(all_).c_str(), by_band_[2].text(all_).c_str(),
-                all_.count ? all_.sum / all_.count : 0.0);
-  }
-
- private:
-  static constexpr int kFar = 4;
-  struct Sum {
-    double sum = 0, abs_sum = 0;
-    long count = 0;
-    void add(double e) { sum += e, abs_sum += std::abs(e), ++count; }
-    // "MAE px (share of the pixels)"
-    std::string text(const Sum& all) const {
-      char buffer[48];
-      std::snprintf(buffer, sizeof buffer, "%.2f px (%.0f %%)", count ? abs_sum / count : 0.0,
-                    all.count ? 100.0 * count / all.count : 0.0);
-      return buffer;
-    }
-  };
-  std::vector<int> distance_;
-  Sum by_flag_[4], by_band_[3], all_;
-};
+// "MAE px (share of the pixels)"
+std::string mae_and_share(const HandDisparityError& e, const HandDisparityError::Group& g) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.2f px (%.0f %%)", g.mae(), 100.0 * e.share(g));
+  return text;
+}
 
 }  // namespace
 
@@ -143,8 +98,7 @@ void add_eval_seg(CLI::App& app) {
     double iou_sum = 0, mae_sum = 0;
     int evaluated = 0;
     MaskAgreement total;
-    HandErrorBreakdown breakdown;
-    long hand_pixels = 0, bad2 = 0;
+    HandDisparityError errors;
     for (int n = 0; n < limit; ++n) {
       const StereoFrame* f = replay.next();
       if (!f) break;
@@ -171,24 +125,27 @@ void add_eval_seg(CLI::App& app) {
         write_png(*save + "/skin_" + std::to_string(n) + ".png", p_skin);
         write_png(*save + "/hand_" + std::to_string(n) + ".png", mask);
       }
-      breakdown.add(disparity, *f, constrained ? constrained_stereo->traditional() : traditional->result());
-      double abs_sum = 0;
-      long pixels = 0;
-      for (std::size_t i = 0; i < f->mask.pixels.size(); ++i)
-        if (f->mask.pixels[i] && disparity.pixels[i] >= 0)
-          abs_sum += std::abs(disparity.pixels[i] - f->disparity.pixels[i]), ++pixels,
-              bad2 += std::abs(disparity.pixels[i] - f->disparity.pixels[i]) > 2;
-      hand_pixels += pixels;
+      const StereoResult& first = constrained ? constrained_stereo->traditional() : traditional->result();
+      mae_sum += errors.add(disparity, f->disparity, f->mask, first.occluded, first.unstable);
       iou_sum += a.iou();
-      mae_sum += pixels ? abs_sum / pixels : 0;
       ++evaluated;
     }
     if (evaluated == 0) throw Error("no frames evaluated");
     std::printf("%s: %d frames, %s stereo, %s skin model\n", dir->c_str(), evaluated, stereo_kind->c_str(),
                 skin_kind->c_str());
     std::printf("mask precision %.3f recall %.3f; GT hand pixels off by > 2 px: %.2f %%\n", total.precision(),
-                total.recall(), hand_pixels ? 100.0 * bad2 / hand_pixels : 0.0);
-    breakdown.print();
+                total.recall(), 100.0 * errors.share_bad2());
+    using E = HandDisparityError;
+    std::printf("hand error by first-pass flag: consistent %s, occluded %s, unstable %s, both %s\n",
+                mae_and_share(errors, errors.by_flag(E::Flag::consistent)).c_str(),
+                mae_and_share(errors, errors.by_flag(E::Flag::occluded)).c_str(),
+                mae_and_share(errors, errors.by_flag(E::Flag::unstable)).c_str(),
+                mae_and_share(errors, errors.by_flag(E::Flag::both)).c_str());
+    std::printf("hand error by distance to the silhouette (or the image border): 1 px %s, 2-3 px %s, farther %s; "
+                "mean signed %+.2f px\n",
+                mae_and_share(errors, errors.by_band(E::Band::edge)).c_str(),
+                mae_and_share(errors, errors.by_band(E::Band::near_edge)).c_str(),
+                mae_and_share(errors, errors.by_band(E::Band::inside)).c_str(), errors.mean_signed());
     std::printf("iou=%.4f hand_mae_px=%.3f\n", iou_sum / evaluated, mae_sum / evaluated);
   });
 }

@@ -27,7 +27,7 @@ simd::GmmStep gmm_step(const BackgroundGmmConfig& config, int frames_seen);
 
 class BackgroundGmm {
  public:
-  static constexpr int kMaxComponents = 4;
+  static constexpr int kMaxComponents = simd::kGmmSlots;
   BackgroundGmm(int width, int height, const BackgroundGmmConfig& config = {});
 
   // Classifies each pixel of an RGB frame against the model, then updates the model with
