@@ -8,7 +8,7 @@ namespace sh {
 
 // Adaptive Gaussian-mixture background subtraction after Zivkovic (2004), "Improved
 // adaptive Gaussian mixture model for background subtraction": per pixel up to
-// kMaxComponents isotropic RGB Gaussians whose number adapts (components whose weight the
+// simd::kGmmSlots (4) isotropic RGB Gaussians whose number adapts (components whose weight the
 // Dirichlet prior c_T drives below zero are dropped). Memory is fixed at construction.
 struct BackgroundGmmConfig {
   int history = 500;            // T: the learning rate is 1 / T once T frames are seen
@@ -27,7 +27,6 @@ simd::GmmStep gmm_step(const BackgroundGmmConfig& config, int frames_seen);
 
 class BackgroundGmm {
  public:
-  static constexpr int kMaxComponents = simd::kGmmSlots;
   BackgroundGmm(int width, int height, const BackgroundGmmConfig& config = {});
 
   // Classifies each pixel of an RGB frame against the model, then updates the model with
