@@ -171,7 +171,8 @@ double field(const std::string& out, const std::string& name) {
 }
 
 // A short synthetic B1 sequence: the trained skin model finds the hand, and the
-// constrained stereo gets the hand's disparity closer than the traditional one.
+// constrained stereo gets the hand's mask and disparity closer than the traditional one
+// (measured: IoU 0.957 / 0.866, hand MAE 2.59 / 4.26 px).
 TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   ASSERT_EQ(run("synth --background B1 --frames 3 --training-frames 20 -o " + path("s")).status, 0);
   const std::string seq = path("s") + "/images/B1Counting";
@@ -183,7 +184,8 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   EXPECT_EQ(last.find("iou="), 0u);
   EXPECT_NE(last.find(" hand_mae_px="), std::string::npos) << last;
   EXPECT_GE(field(t.output, "iou"), 0.8) << t.output;
-  EXPECT_GE(field(c.output, "iou"), 0.8) << c.output;
+  EXPECT_GE(field(c.output, "iou"), 0.85) << c.output;  // the goal
+  EXPECT_GT(field(c.output, "iou"), field(t.output, "iou"));
   EXPECT_LT(field(c.output, "hand_mae_px"), field(t.output, "hand_mae_px"));
   EXPECT_LT(field(c.output, "hand_mae_px"), 3.0);
   // The error's breakdown is printed (its arithmetic is HandDisparityError's test).

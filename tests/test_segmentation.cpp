@@ -231,8 +231,21 @@ TEST(HandSegmenter, CutsTheForearmOppositeTheFingers) {
   EXPECT_NEAR(seg.palm_radius(), r, 4);
   EXPECT_EQ(mask.at(cx - 24, 40), 255);  // a fingertip
   EXPECT_EQ(mask.at(cx, cy + 20), 255);  // the palm
-  EXPECT_EQ(mask.at(cx, cy + 45), 0);    // the forearm
-  EXPECT_EQ(mask.at(cx, 220), 0);
+  // The forearm: cut wrist_cut palm radii from the inscribed circle's centre.
+  const int cut = static_cast<int>(seg.palm_y() + sh::SegmenterConfig{}.wrist_cut * seg.palm_radius());
+  ASSERT_LT(cut + 3, h);
+  EXPECT_EQ(mask.at(cx, cut - 3), 255);
+  EXPECT_EQ(mask.at(cx, cut + 3), 0);
+  EXPECT_EQ(mask.at(cx, h - 1), 0);
+  // Missed pixels in the palm stay missed but do not shrink its circle, so the cut stays.
+  for (int y = cy - 4; y <= cy + 4; ++y)
+    for (int x = cx - 4; x <= cx + 4; ++x) skin.at(x, y) = 0;
+  sh::HandSegmenter holed(w, h, fb);
+  const sh::ImageU8& with_hole = holed.segment(skin, disparity);
+  ASSERT_TRUE(holed.found());
+  EXPECT_EQ(with_hole.at(cx, cy), 0);
+  EXPECT_FLOAT_EQ(holed.palm_radius(), seg.palm_radius());
+  EXPECT_EQ(with_hole.at(cx, cut - 3), 255);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -214,6 +215,8 @@ TEST(StbSegmentation, GenericModelFindsTheLabelledHandNotTheFace) {
         }
       ++pixels, near += best <= 25;
     }
+  std::printf("%d of 21 label joints inside; %.1f %% of %ld pixels within 25 px of the skeleton\n", inside,
+              100.0 * static_cast<double>(near) / static_cast<double>(pixels), pixels);
   EXPECT_GE(near, 0.8 * pixels) << near << " of " << pixels;
   EXPECT_NEAR(segmenter.hand_depth_mm(), f->joints[0][2], 40.0f);
   // The face (left of the image) is no part of it.

@@ -325,4 +325,39 @@ TEST(SynthTruth, WarpingByTheWrongDisparityShows) {
   EXPECT_GT(c.shifted_residual, c.residual + 0.3);
 }
 
+TEST(SynthTruth, HandMaskEndsAtTheWristPlane) {
+  // The forearm capsule's rounded end stands out of the palm; on the hand's side of the
+  // wrist it is hand, beyond it forearm (a sleeve hides all of that but the end).
+  constexpr int kForearmShape = HandGeometry::kCapsules - 1;
+  int hand_side = 0, arm_side = 0;
+  for (const Background b : {Background::b2, Background::b6})
+    for (const Motion m : {Motion::counting, Motion::random}) {
+      SynthOptions options = small(b, m);
+      options.sleeve = b == Background::b6;  // a bare forearm shows beyond the wrist
+      const SynthSequence seq(options);
+      const SynthOptions& o = seq.options();
+      Renderer renderer(o.rig, o.render);
+      RenderedFrame f = make_rendered_frame(o.rig);
+      for (const int frame : {0, 20, 41}) {
+        const SynthTruth t = seq.render(frame, renderer, f);
+        const auto& shapes = renderer.clean_shapes(0);
+        for (int y = 0; y < o.rig.height; ++y)
+          for (int x = 0; x < o.rig.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * o.rig.width + x;
+            if (shapes[i] - 1 != kForearmShape) continue;
+            const float z = renderer.clean_depth(0).at(x, y);
+            const Vector3f p(z * (x - o.rig.cx) / o.rig.fx, z * (y - o.rig.cy) / o.rig.fy, z);
+            const float beyond = (p - t.geometry.wrist).dot(t.geometry.forearm_direction);
+            if (std::abs(beyond) < 0.01f) continue;  // rounding decides on the plane itself
+            const bool before_wrist = beyond < 0;
+            (before_wrist ? hand_side : arm_side)++;
+            ASSERT_EQ(f.mask.pixels[i], before_wrist ? 255 : 0) << seq.options().sequence_name() << " frame " << frame
+                                                                << " at " << x << "," << y;
+          }
+      }
+    }
+  EXPECT_GT(hand_side, 100);
+  EXPECT_GT(arm_side, 100);
+}
+
 }  // namespace

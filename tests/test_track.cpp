@@ -79,7 +79,7 @@ TEST(TrackModel, SpheresLieOnTheGeneratorsHand) {
     if (local.cwiseQuotient(g.palm_axes).norm() <= 1.0f) inside = std::min(inside, -1.0f);
     EXPECT_LT(inside, 0.5f) << "sphere " << k;
     EXPECT_GT(s.r[k], 5.0f);
-    EXPECT_LT(s.r[k], 16.0f);
+    EXPECT_LT(s.r[k], k == kPalmSpheres - 1 ? 23.0f : 16.0f);  // the heel, as thick as the wrist
   }
 }
 
@@ -463,12 +463,12 @@ TEST(TrackTracker, FindsTheHandFromNothing) {
   const RunStats s = run(f, tracker, 30, nullptr, "scratch");
   std::printf("From nothing: mean %.1f mm, palm %.1f mm, %d of 30 frames tracking\n", s.mean_error, s.palm_error,
               s.tracking_frames);
-  // Measured: the palm within about 9 mm, the fingers in a near miss (two fingers up,
-  // found as the neighbouring pair, mean 28 mm) whose misfit stays above found_rms_mm,
-  // so the state honestly stays `searching`.
-  EXPECT_LT(s.palm_error, 15.0f);
-  EXPECT_LT(s.mean_error, 35.0f);
-  EXPECT_NE(tracker.result().state, TrackState::lost);
+  // Measured: 3.1 mm (palm 2.7), tracking from the first frame. Before the model had the
+  // heel of the hand: a near miss (two fingers up found as the neighbouring pair, 28 mm)
+  // that honestly stayed `searching`.
+  EXPECT_LT(s.palm_error, 10.0f);
+  EXPECT_LT(s.mean_error, 12.0f);
+  EXPECT_EQ(tracker.result().state, TrackState::tracking);
 }
 
 // From nothing on whole sequences: Counting and Random, two backgrounds (each its own
@@ -479,7 +479,7 @@ TEST(TrackTracker, FromNothingOnSequences) {
     synth::Motion motion;
     float bar;
   };
-  // Measured: 7.8, 7.7, 22.8 (a wrong fit the search never leaves), 10.7 mm.
+  // Measured: 8.3, 8.2, 19.9 (a wrong fit the search never leaves), 8.1 mm.
   const Case cases[] = {{synth::Background::b2, synth::Motion::counting, 12.0f},
                         {synth::Background::b2, synth::Motion::random, 12.0f},
                         {synth::Background::b5, synth::Motion::counting, 28.0f},
@@ -529,8 +529,8 @@ TEST(TrackTracker, BadInputIsReportedAndRecovered) {
   }
   std::printf("re-entered at frame 20, tracking again from frame %d; frames 35-39: error %.1f mm, palm %.1f mm\n",
               found, error, palm);
-  EXPECT_GE(found, 20);  // measured: from frame 26
-  EXPECT_LT(palm, 8.0f);  // measured 3.3 mm (all joints 3.3 mm)
+  EXPECT_GE(found, 20);  // measured: from frame 21
+  EXPECT_LT(palm, 8.0f);  // measured 1.9 mm (all joints 3.2 mm)
   EXPECT_LT(error, 8.0f);
   // reset() goes back to searching.
   tracker.reset();

@@ -72,15 +72,31 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
 void HandSegmenter::distance_transform(int label) {
   const Box& b = boxes_[label];
   constexpr int kFar = 1 << 28;
+  // Outside is what the box's border reaches through non-hand pixels; the rest, holes
+  // included, is inside (a few missed pixels in the palm would shrink its circle).
+  int tail = 0;
+  for (int y = b.y0; y <= b.y1; ++y)
+    for (int x = b.x0; x <= b.x1; ++x) {
+      const int i = y * width_ + x;
+      const bool border = x == b.x0 || x == b.x1 || y == b.y0 || y == b.y1;
+      distance_[i] = labels_[i] == label || !border ? kFar : 0;
+      if (!distance_[i]) queue_[tail++] = i;
+    }
+  for (int head = 0; head < tail; ++head) {
+    const int i = queue_[head], x = i % width_, y = i / width_;
+    for (const int j : {x > b.x0 ? i - 1 : -1, x < b.x1 ? i + 1 : -1, y > b.y0 ? i - width_ : -1,
+                        y < b.y1 ? i + width_ : -1})
+      if (j >= 0 && distance_[j] && labels_[j] != label) distance_[j] = 0, queue_[tail++] = j;
+  }
   auto at = [&](int x, int y) -> int {
     return x < b.x0 || x > b.x1 || y < b.y0 || y > b.y1 ? 0 : distance_[static_cast<std::size_t>(y) * width_ + x];
   };
   for (int y = b.y0; y <= b.y1; ++y)
     for (int x = b.x0; x <= b.x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
-      distance_[i] = labels_[i] != label
-                         ? 0
-                         : std::min({kFar, at(x - 1, y) + 3, at(x, y - 1) + 3, at(x - 1, y - 1) + 4, at(x + 1, y - 1) + 4});
+      if (distance_[i])
+        distance_[i] =
+            std::min({kFar, at(x - 1, y) + 3, at(x, y - 1) + 3, at(x - 1, y - 1) + 4, at(x + 1, y - 1) + 4});
     }
   for (int y = b.y1; y >= b.y0; --y)
     for (int x = b.x1; x >= b.x0; --x) {

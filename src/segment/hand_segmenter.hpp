@@ -18,10 +18,11 @@ namespace sh {
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
-// distance transform); the fingers are the thin parts outside it (inscribed radius under
-// finger_width palm radii), and the arm lies the other way: the region is cut
-// wrist_cut palm radii from the centre in that direction. With no fingers in view (a
-// fist) nothing is cut.
+// distance transform, holes filled); the fingers are the thin parts outside it
+// (inscribed radius under finger_width palm radii), and the arm lies the other way: the
+// region is cut wrist_cut palm radii from the centre in that direction. The wrist lies
+// about 1.3 radii out, but the circle moves with the pose, and a cut at one radius also
+// took the heel of the hand. With no fingers in view (a fist) nothing is cut.
 struct SegmenterConfig {
   float sigma_mm = 150;
   float threshold = 0.1f;
@@ -31,7 +32,7 @@ struct SegmenterConfig {
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
   int smooth_radius = 2;     // box over which P_hand is averaged
   float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
-  float wrist_cut = 1.0f;      // palm centre to the wrist line, in palm radii
+  float wrist_cut = 2.0f;      // palm centre to the wrist line, in palm radii
 };
 
 class HandSegmenter {
@@ -59,7 +60,8 @@ class HandSegmenter {
   int pick_region(const ImageF32& disparity, float target);
   float median_depth(int label);
   void cut_forearm(int label);
-  // Chamfer (3-4) distance to the nearest pixel outside `label`, in 1/3 px, inside box_.
+  // Chamfer (3-4) distance to the nearest pixel outside `label` and its holes, in 1/3 px,
+  // inside its box.
   void distance_transform(int label);
   void smooth(ImageF32& image);
 

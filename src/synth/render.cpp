@@ -121,6 +121,7 @@ void Renderer::shade(const FrameScene& scene, int camera) {
       } else {
         const Material& m = scene.materials[scene.shapes[view.shape[i] - 1].material];
         albedo = m.albedo, specular = m.specular, shininess = m.shininess, part = m.part;
+        if (part == Part::forearm && (p - scene.wrist).dot(scene.forearm_direction) < 0) part = Part::hand;
       }
       const Vector3f to_light = unit(light.position - p);
       const float diffuse = std::max(0.0f, n.dot(to_light));

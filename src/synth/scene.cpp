@@ -386,6 +386,7 @@ void SceneModel::compose(const HandGeometry& hand, int frame, float skin_shift, 
   for (int i = 0; i < HandGeometry::kCapsules; ++i)
     out.add_capsule(hand.capsules[i], hand.parts[i] == HandPart::forearm ? arm_m : hand_m);
   out.add_ellipsoid(hand.palm_centre, hand.palm_rotation, hand.palm_axes, hand_m);
+  out.wrist = hand.wrist, out.forearm_direction = hand.forearm_direction;
   if (options_.sleeve) {
     const Capsule& arm = hand.capsules[HandGeometry::kCapsules - 1];
     const Vector3f start = hand.wrist + 0.6f * arm.ra * hand.forearm_direction;

@@ -73,6 +73,10 @@ struct FrameScene {
     int blob_count = 0;
   } backdrop_frame;
   int frame = 0;
+  // The hand begins at the wrist joint: forearm-capsule surface on the hand's side of the
+  // plane through the wrist, normal to the forearm, is hand (the capsule's rounded end
+  // stands out of the palm there). A zero direction labels by material alone.
+  Eigen::Vector3f wrist = Eigen::Vector3f::Zero(), forearm_direction = Eigen::Vector3f::Zero();
 
   int add_material(const Material& m);
   void add_capsule(const Capsule& c, int material);

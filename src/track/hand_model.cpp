@@ -48,8 +48,10 @@ struct PalmSphere {
 };
 
 // The palm plate (an ellipse about 72 x 72 mm, 25 mm thick) in three rows of spheres as
-// thick as the plate, plus the thumb's metacarpal (15 mm at the wrist, the thumb's base
-// width at its joint).
+// thick as the plate, the thumb's metacarpal (15 mm at the wrist, the thumb's base width
+// at its joint) and one sphere on the heel of the hand, up to the wrist and thicker than
+// the plate (42 mm; the generator's wrist is 46): a hand mask ends at the wrist, and the
+// points of an unmodelled heel pull the palm towards the wrist.
 const std::array<PalmSphere, kPalmSpheres>& palm_spheres() {
   static const std::array<PalmSphere, kPalmSpheres> table = [] {
     std::array<PalmSphere, kPalmSpheres> t{};
@@ -61,6 +63,7 @@ const std::array<PalmSphere, kPalmSpheres>& palm_spheres() {
     const Finger& thumb = fingers()[4];
     for (float s : {0.25f, 0.75f})
       t[n++] = {wrist_end + s * (thumb.base - wrist_end), 15.0f + s * (thumb.radius[0] - 15.0f)};
+    t[n++] = {Vector3f(-3, -35, 0), 21.0f};
     return t;
   }();
   return table;

@@ -31,15 +31,15 @@ const Pose& pose_lower();
 const Pose& pose_upper();
 Pose clamp_to_limits(Pose pose);
 
-// 48 spheres (hand frame, left hand: x towards the little finger, y along the fingers,
+// 49 spheres (hand frame, left hand: x towards the little finger, y along the fingers,
 // z out of the palm):
-//   0-12  palm: 11 on the palm plate in rows at y = -20 (3), -1 (4), 17 (4) and two on
-//         the thumb's metacarpal;
-//   13-47 seven per finger, little .. thumb: two on the first bone (its base joint and
+//   0-13  palm: 11 on the palm plate in rows at y = -20 (3), -1 (4), 17 (4), two on the
+//         thumb's metacarpal and one on the heel of the hand at the wrist (y = -35, the last);
+//   14-48 seven per finger, little .. thumb: two on the first bone (its base joint and
 //         mid-bone), two on the second, three on the third (joint, middle, fingertip).
 // Radii follow the STB subject's finger widths, scaled by the hand size.
-constexpr int kSpheres = 48;
-constexpr int kPalmSpheres = 13;
+constexpr int kSpheres = 49;
+constexpr int kPalmSpheres = 14;
 constexpr int kSpheresPerFinger = 7;
 
 // A point hung on the kinematic tree depends on at most 10 DOFs: translation, rotation,
