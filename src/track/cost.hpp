@@ -21,8 +21,8 @@ struct CostWeights {
   // off by 2-3 px on average and more at the silhouette (6.5 mm per pixel at 800 mm); a
   // tight margin there pushes the fit behind the truth, a loose one lets it drift where
   // the stereo is good. Synthetic Random sequences (PCK AUC) / the real STB frame's
-  // perturbed starts (of 20 within 15 mm): 10 mm 0.938 / 19, 25 mm 0.948 / 17, 40 mm
-  // 0.968 / 14. TrackerConfig::for_active_depth() takes 10 mm.
+  // perturbed starts (of 20 within 15 mm), before the heel sphere: 10 mm 0.938 / 19,
+  // 25 mm 0.948 / 17, 40 mm 0.968 / 14. TrackerConfig::for_active_depth() takes 10 mm.
   float depth_margin_mm = 25.0f;
   // Data residuals are capped here: stereo depth has outliers and its mask can hold the
   // wrist or bits of background, points no sphere should chase (STB frame 0; on the

@@ -49,9 +49,9 @@ struct PalmSphere {
 
 // The palm plate (an ellipse about 72 x 72 mm, 25 mm thick) in three rows of spheres as
 // thick as the plate, the thumb's metacarpal (15 mm at the wrist, the thumb's base width
-// at its joint) and one sphere on the heel of the hand, up to the wrist and thicker than
-// the plate (42 mm; the generator's wrist is 46): a hand mask ends at the wrist, and the
-// points of an unmodelled heel pull the palm towards the wrist.
+// at its joint) and one sphere on the heel of the hand, centred at the wrist and thicker
+// than the plate (42 mm; the generator's wrist is 46): a hand mask ends at the wrist, and
+// the points of an unmodelled heel pull the palm towards the wrist.
 const std::array<PalmSphere, kPalmSpheres>& palm_spheres() {
   static const std::array<PalmSphere, kPalmSpheres> table = [] {
     std::array<PalmSphere, kPalmSpheres> t{};
