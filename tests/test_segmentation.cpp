@@ -1,14 +1,17 @@
 // Skin model, background subtraction and hand segmentation on generated data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "eval/hand_error.hpp"
 #include "expect_error.hpp"
 #include "segment/hand_segmenter.hpp"
+#include "segment/region_holes.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
 #include "synth/synth_source.hpp"
@@ -231,8 +234,9 @@ TEST(HandSegmenter, CutsTheForearmOppositeTheFingers) {
   EXPECT_NEAR(seg.palm_radius(), r, 4);
   EXPECT_EQ(mask.at(cx - 24, 40), 255);  // a fingertip
   EXPECT_EQ(mask.at(cx, cy + 20), 255);  // the palm
-  // The forearm: cut wrist_cut palm radii from the inscribed circle's centre.
-  const int cut = static_cast<int>(seg.palm_y() + sh::SegmenterConfig{}.wrist_cut * seg.palm_radius());
+  // The forearm: cut two palm radii from the inscribed circle's centre (the wrist lies
+  // about 1.3 out; at one the cut took the heel of the hand).
+  const int cut = static_cast<int>(seg.palm_y() + 2.0f * seg.palm_radius());
   ASSERT_LT(cut + 3, h);
   EXPECT_EQ(mask.at(cx, cut - 3), 255);
   EXPECT_EQ(mask.at(cx, cut + 3), 0);
@@ -246,6 +250,39 @@ TEST(HandSegmenter, CutsTheForearmOppositeTheFingers) {
   EXPECT_EQ(with_hole.at(cx, cy), 0);
   EXPECT_FLOAT_EQ(holed.palm_radius(), seg.palm_radius());
   EXPECT_EQ(with_hole.at(cx, cut - 3), 255);
+  // A real gap (25x25, 6 % of the hand) does shrink it.
+  for (int y = cy - 12; y <= cy + 12; ++y)
+    for (int x = cx - 12; x <= cx + 12; ++x) skin.at(x, y) = 0;
+  sh::HandSegmenter gap(w, h, fb);
+  gap.segment(skin, disparity);
+  ASSERT_TRUE(gap.found());
+  EXPECT_LT(gap.palm_radius(), seg.palm_radius() - 5);
+}
+
+// A one-pixel square ring encloses a hole; where two of its pixels touch only at a corner,
+// the hole is open to the outside (the complement of a 4-connected region is 8-connected).
+TEST(RegionHoles, FillsSmallEnclosedHolesOnly) {
+  const int n = 20;
+  auto ring = [&](bool diagonal_break) {
+    std::vector<int> b(n * n, 0);
+    for (int k = 2; k <= 17; ++k) b[2 * n + k] = b[17 * n + k] = b[k * n + 17] = 1;
+    for (int y = 2; y <= 17; ++y) b[y * n + (diagonal_break && y >= 10 ? 3 : 2)] = 1;
+    if (diagonal_break) b[17 * n + 2] = 0;
+    return b;
+  };
+  std::vector<int> queue(n * n);
+  std::vector<int> closed = ring(false), broken = ring(true);
+  sh::fill_small_holes(closed.data(), n, 0, 0, n - 1, n - 1, 1, 4.0f, queue.data());
+  sh::fill_small_holes(broken.data(), n, 0, 0, n - 1, n - 1, 1, 4.0f, queue.data());
+  EXPECT_EQ(closed[9 * n + 9], 1);
+  EXPECT_EQ(broken[9 * n + 9], 0);
+  EXPECT_EQ(closed[0], 0);
+  EXPECT_EQ(closed[19 * n + 19], 0);
+  // The ring has 60 pixels, its hole 14x14: at a share below 196 / 60 the hole stays.
+  std::vector<int> small = ring(false);
+  sh::fill_small_holes(small.data(), n, 0, 0, n - 1, n - 1, 1, 3.0f, queue.data());
+  EXPECT_EQ(small[9 * n + 9], 0);
+  EXPECT_EQ(std::count(small.begin(), small.end(), 1), 60);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "segment/finger_direction.hpp"
+#include "segment/region_holes.hpp"
 
 namespace sh {
 
@@ -72,22 +73,13 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
 void HandSegmenter::distance_transform(int label) {
   const Box& b = boxes_[label];
   constexpr int kFar = 1 << 28;
-  // Outside is what the box's border reaches through non-hand pixels; the rest, holes
-  // included, is inside (a few missed pixels in the palm would shrink its circle).
-  int tail = 0;
+  // Small holes count as inside: a few missed pixels in the palm would shrink its circle.
   for (int y = b.y0; y <= b.y1; ++y)
     for (int x = b.x0; x <= b.x1; ++x) {
       const int i = y * width_ + x;
-      const bool border = x == b.x0 || x == b.x1 || y == b.y0 || y == b.y1;
-      distance_[i] = labels_[i] == label || !border ? kFar : 0;
-      if (!distance_[i]) queue_[tail++] = i;
+      distance_[i] = labels_[i] == label ? kFar : 0;
     }
-  for (int head = 0; head < tail; ++head) {
-    const int i = queue_[head], x = i % width_, y = i / width_;
-    for (const int j : {x > b.x0 ? i - 1 : -1, x < b.x1 ? i + 1 : -1, y > b.y0 ? i - width_ : -1,
-                        y < b.y1 ? i + width_ : -1})
-      if (j >= 0 && distance_[j] && labels_[j] != label) distance_[j] = 0, queue_[tail++] = j;
-  }
+  fill_small_holes(distance_.data(), width_, b.x0, b.y0, b.x1, b.y1, kFar, kMaxHoleShare, queue_.data());
   auto at = [&](int x, int y) -> int {
     return x < b.x0 || x > b.x1 || y < b.y0 || y > b.y1 ? 0 : distance_[static_cast<std::size_t>(y) * width_ + x];
   };
