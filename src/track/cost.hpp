@@ -60,7 +60,8 @@ class Cost {
   int max_points_;
   std::vector<float> distance_;  // per point: |dist to centre - radius| of its nearest sphere
   std::vector<int> nearest_;
-  static constexpr int kMaxPairs = 35 * 34 / 2;
+  static constexpr int kFingerSpheres = kSpheres - kPalmSpheres;
+  static constexpr int kMaxPairs = kFingerSpheres * (kFingerSpheres - 1) / 2;
   std::array<std::array<std::int8_t, 2>, kMaxPairs> pairs_;
   int pair_count_ = 0;
 };
