@@ -250,7 +250,7 @@ TEST(HandSegmenter, CutsTheForearmOppositeTheFingers) {
   EXPECT_EQ(with_hole.at(cx, cy), 0);
   EXPECT_FLOAT_EQ(holed.palm_radius(), seg.palm_radius());
   EXPECT_EQ(with_hole.at(cx, cut - 3), 255);
-  // A real gap (25x25, 6 % of the hand) does shrink it.
+  // A real gap (25x25 painted, about 5 % of the region after smoothing) does shrink it.
   for (int y = cy - 12; y <= cy + 12; ++y)
     for (int x = cx - 12; x <= cx + 12; ++x) skin.at(x, y) = 0;
   sh::HandSegmenter gap(w, h, fb);
@@ -283,6 +283,13 @@ TEST(RegionHoles, FillsSmallEnclosedHolesOnly) {
   sh::fill_small_holes(small.data(), n, 0, 0, n - 1, n - 1, 1, 3.0f, queue.data());
   EXPECT_EQ(small[9 * n + 9], 0);
   EXPECT_EQ(std::count(small.begin(), small.end(), 1), 60);
+  // Within a box of the buffer: what lies outside the box is left alone.
+  std::vector<int> boxed = ring(false);
+  boxed[0] = 5;
+  sh::fill_small_holes(boxed.data(), n, 1, 1, n - 2, n - 2, 1, 4.0f, queue.data());
+  EXPECT_EQ(boxed[9 * n + 9], 1);
+  EXPECT_EQ(boxed[0], 5);
+  EXPECT_EQ(boxed[1 * n + 1], 0);
 }
 
 }  // namespace

@@ -73,7 +73,8 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
 void HandSegmenter::distance_transform(int label) {
   const Box& b = boxes_[label];
   constexpr int kFar = 1 << 28;
-  // Small holes count as inside: a few missed pixels in the palm would shrink its circle.
+  // Small holes (a share of the region before the cut) count as inside: a few missed
+  // pixels in the palm would shrink its circle.
   for (int y = b.y0; y <= b.y1; ++y)
     for (int x = b.x0; x <= b.x1; ++x) {
       const int i = y * width_ + x;

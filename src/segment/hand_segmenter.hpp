@@ -18,7 +18,7 @@ namespace sh {
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
-// distance transform, holes filled); the fingers are the thin parts outside it
+// distance transform, small holes filled); the fingers are the thin parts outside it
 // (inscribed radius under finger_width palm radii), and the arm lies the other way: the
 // region is cut wrist_cut palm radii from the centre in that direction. The wrist lies
 // about 1.3 radii out, but the circle moves with the pose, and a cut at one radius also
@@ -60,8 +60,8 @@ class HandSegmenter {
   int pick_region(const ImageF32& disparity, float target);
   float median_depth(int label);
   void cut_forearm(int label);
-  // Chamfer (3-4) distance to the nearest pixel outside `label` and its holes, in 1/3 px,
-  // inside its box.
+  // Chamfer (3-4) distance to the nearest pixel outside `label` and its small holes, in
+  // 1/3 px, inside its box.
   void distance_transform(int label);
   void smooth(ImageF32& image);
 

@@ -1,11 +1,12 @@
 #pragma once
 #include <algorithm>
 #include <cstddef>
+#include <type_traits>
 
 namespace sh {
 
-// Stereo leaves holes of a few pixels in skin (5x5 smoothing, skin-on-skin errors); a
-// thumb-index ring is several per cent of the hand's area.
+// Skin-on-skin stereo errors leave holes of a few pixels that survive the segmenter's
+// smoothing; a thumb-index ring is several per cent of the hand's area.
 inline constexpr float kMaxHoleShare = 0.02f;
 
 // Holes of a region that are small enough to be missed pixels rather than real gaps (a
@@ -20,6 +21,7 @@ inline constexpr float kMaxHoleShare = 0.02f;
 template <typename T>
 void fill_small_holes(T* buffer, int stride, int x0, int y0, int x1, int y1, T inside, float max_hole_share,
                       int* queue) {
+  static_assert(std::is_signed_v<T>, "-1 marks visited pixels");
   const T unvisited{0}, visited = static_cast<T>(-1);
   auto index = [&](int x, int y) { return static_cast<std::size_t>(y) * stride + x; };
   long area = 0;

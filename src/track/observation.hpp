@@ -38,7 +38,7 @@ class Observation {
   bool on_hand(int u, int v) const;
   float depth(int u, int v) const;  // <= 0: none (or outside the image)
 
-  // Palm estimates: the mask pixel deepest inside the silhouette, the observed surface
+  // Palm estimates: the pixel deepest inside the silhouette (small holes count as hand), the observed surface
   // there and the inscribed radius; the hand points' centroid and principal axes
   // (columns: largest spread first, so the last is the normal of a flat hand).
   Eigen::Vector3f palm_surface() const { return palm_surface_; }
