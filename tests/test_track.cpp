@@ -236,32 +236,6 @@ TEST(TrackObservation, FingerDirectionFollowsTheFingers) {
   EXPECT_FALSE(f.obs.has_finger_direction());
 }
 
-// A few missed pixels in the palm leave its inscribed circle where it was; a real gap
-// (8 % of the hand) shrinks it.
-TEST(TrackObservation, PalmCircleIgnoresSmallHolesOnly) {
-  const sh::StereoRig rig = small_rig();
-  Observation obs(camera_of(rig), 256);
-  sh::ImageU8 disc(rig.width, rig.height);
-  auto paint = [&](int hole) {
-    for (int y = 0; y < rig.height; ++y)
-      for (int x = 0; x < rig.width; ++x) {
-        const bool in_hole = std::abs(x - 160) <= hole / 2 && std::abs(y - 120) <= hole / 2;
-        disc.at(x, y) = (x - 160) * (x - 160) + (y - 120) * (y - 120) < 40 * 40 && !in_hole ? 255 : 0;
-      }
-  };
-  sh::ImageF32 flat(rig.width, rig.height, 1, 500.0f);
-  paint(0);
-  obs.set(disc, flat);
-  const float whole = obs.palm_radius_mm();
-  ASSERT_GT(whole, 0.0f);
-  paint(5);
-  obs.set(disc, flat);
-  EXPECT_FLOAT_EQ(obs.palm_radius_mm(), whole);
-  paint(21);
-  obs.set(disc, flat);
-  EXPECT_LT(obs.palm_radius_mm(), 0.8f * whole);
-}
-
 // ICPPSO and PSO compared at equal cost: as_pso() spends the ICP steps' evaluations on
 // generations.
 TEST(TrackConfig, PsoAtTheSameBudget) {

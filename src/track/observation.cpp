@@ -7,7 +7,6 @@
 
 #include "core/error.hpp"
 #include "segment/finger_direction.hpp"
-#include "segment/region_holes.hpp"
 
 namespace sh::track {
 namespace {
@@ -93,7 +92,6 @@ Observation::Observation(const CameraModel& camera, int max_points, int min_poin
   const std::size_t n = static_cast<std::size_t>(camera.width) * camera.height;
   outside_.resize(n);
   inside_.resize(n);
-  queue_.resize(n);
 }
 
 void Observation::set(const ImageU8& mask, const ImageF32& depth_mm) {
@@ -165,7 +163,6 @@ void Observation::distance_transforms() {
     }
   }
   chamfer(outside_, w, x0_, y0_, x1_, y1_);
-  fill_small_holes(inside_.data(), w, x0_, y0_, x1_ - 1, y1_ - 1, kFar, kMaxHoleShare, queue_.data());
   // The image border counts as background for the inside distance.
   for (int y = y0_; y < y1_; ++y)
     for (int x = x0_; x < x1_; ++x)

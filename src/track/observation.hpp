@@ -38,7 +38,7 @@ class Observation {
   bool on_hand(int u, int v) const;
   float depth(int u, int v) const;  // <= 0: none (or outside the image)
 
-  // Palm estimates: the pixel deepest inside the silhouette (small holes count as hand), the observed surface
+  // Palm estimates: the mask pixel deepest inside the silhouette, the observed surface
   // there and the inscribed radius; the hand points' centroid and principal axes
   // (columns: largest spread first, so the last is the normal of a flat hand).
   Eigen::Vector3f palm_surface() const { return palm_surface_; }
@@ -61,9 +61,7 @@ class Observation {
   const ImageU8* mask_ = nullptr;
   const ImageF32* depth_ = nullptr;
   std::vector<float> x_, y_, z_;
-  // Full-image layout, valid inside the region; inside_ counts small holes as hand.
-  std::vector<float> outside_, inside_;
-  std::vector<int> queue_;
+  std::vector<float> outside_, inside_;  // full-image layout, valid inside the region
   int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0;  // region: the mask's box plus a margin, [x0, x1)
   int count_ = 0, valid_ = 0;
   Eigen::Vector3f palm_surface_ = Eigen::Vector3f::Zero(), centroid_ = Eigen::Vector3f::Zero();
