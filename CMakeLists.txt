@@ -60,7 +60,7 @@ add_library(sh_pipeline STATIC
   src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp
   src/stereo/stereo.cpp src/stereo/constrained_stereo.cpp src/stereo/disparity_window.cpp
   src/skin/background_gmm.cpp src/skin/skin_model.cpp
-  src/segment/hand_segmenter.cpp)
+  src/segment/hand_segmenter.cpp src/segment/region_holes.cpp)
 find_package(ZLIB REQUIRED)  # CRC-32 of model files
 target_include_directories(sh_pipeline PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(sh_pipeline PUBLIC sh_simd Threads::Threads PRIVATE ZLIB::ZLIB)

@@ -8,6 +8,13 @@
 #include "segment/region_holes.hpp"
 
 namespace sh {
+namespace {
+
+// Skin-on-skin stereo errors leave holes of a few pixels that survive the smoothing; a
+// thumb-index ring is several per cent of the hand's area.
+constexpr float kMaxHoleShare = 0.02f;
+
+}  // namespace
 
 HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const SegmenterConfig& config)
     : width_(width),
