@@ -177,6 +177,36 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
   EXPECT_FALSE(seg.found());
 }
 
+// A thumb across the palm, read a step nearer than the disparity lets regions connect,
+// is still the hand; a skin-coloured thing touching it 100 mm behind is not, nor a speck
+// smaller than P_hand's smoothing box.
+TEST(HandSegmenter, JoinsTouchingPartsAtTheHandsDepth) {
+  const int w = 160, h = 120;
+  const float fb = 822.79f * 120.054f;
+  sh::ImageU8 skin(w, h);
+  sh::ImageF32 disparity(w, h, 1, 20.0f);
+  auto rect = [&](int x0, int y0, int x1, int y1, float depth_mm) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) skin.at(x, y) = 200, disparity.at(x, y) = fb / depth_mm;
+  };
+  rect(60, 30, 100, 70, 550);   // palm
+  rect(100, 40, 115, 60, 500);  // thumb: 18 px nearer, a step that splits regions
+  rect(60, 70, 100, 90, 650);   // something behind, touching the palm
+  rect(60, 50, 63, 53, 500);     // a speck at the thumb's depth: below the mask's resolution
+  sh::HandSegmenter seg(w, h, fb);
+  const sh::ImageU8& mask = seg.segment(skin, disparity);
+  ASSERT_TRUE(seg.found());
+  EXPECT_EQ(mask.at(80, 50), 255);
+  EXPECT_EQ(mask.at(108, 50), 255);
+  EXPECT_EQ(mask.at(80, 82), 0);
+  EXPECT_EQ(mask.at(61, 51), 0);
+  sh::SegmenterConfig apart;
+  apart.join_mm = 40;
+  sh::HandSegmenter strict(w, h, fb, apart);
+  EXPECT_EQ(strict.segment(skin, disparity).at(108, 50), 0);
+  EXPECT_EQ(strict.mask().at(80, 50), 255);
+}
+
 // A skin-coloured hand on a dark sleeve moves over a grey wall: the sleeve is foreground
 // too, but the generic prior keeps it out of H_hand.
 TEST(SkinTrainer, ForegroundSleeveDoesNotBecomeSkin) {

@@ -34,9 +34,11 @@ HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const 
       distance_(static_cast<std::size_t>(width) * height),
       boxes_(static_cast<std::size_t>(width) * height + 1),
       area_median_(static_cast<std::size_t>(width) * height + 1),
+      join_(static_cast<std::size_t>(width) * height + 1),
       scratch_(static_cast<std::size_t>(width) * height) {
   if (!(focal_baseline > 0)) throw Error("hand segmenter: focal length x baseline must be positive");
   if (!(config.sigma_mm > 0)) throw Error("hand segmenter: sigma_d must be positive");
+  if (!(config.join_mm >= 0)) throw Error("hand segmenter: join_mm must not be negative");
   if (!(config.finger_width > 0) || !(config.wrist_cut > 0))
     throw Error("hand segmenter: finger width and wrist cut must be positive");
 }
@@ -70,6 +72,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
   const int hand = pick_region(disparity, depth_mm_);
   found_ = hand != 0;
+  if (found_) join_touching(hand);
   palm_radius_ = 0;
   if (found_) cut_forearm(hand);
   for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
@@ -201,11 +204,48 @@ int HandSegmenter::pick_region(const ImageF32& disparity, float target) {
   return best;
 }
 
+void HandSegmenter::join_touching(int label) {
+  std::fill(join_.begin(), join_.begin() + regions_ + 1, 0);
+  const float depth = median_depth(label);
+  // Bits smaller than P_hand's smoothing box are below the mask's resolution.
+  const int smallest_part = (2 * config_.smooth_radius + 1) * (2 * config_.smooth_radius + 1);
+  for (bool grew = true; grew;) {
+    grew = false;
+    const Box b = boxes_[label];
+    for (int y = b.y0; y <= b.y1; ++y)
+      for (int x = b.x0; x <= b.x1; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+        if (labels_[i] != label) continue;
+        for (const std::size_t j : {x > 0 ? i - 1 : i, x + 1 < width_ ? i + 1 : i, y > 0 ? i - width_ : i,
+                                    y + 1 < height_ ? i + width_ : i}) {
+          const int other = labels_[j];
+          if (other == 0 || other == label || join_[other]) continue;
+          const bool near = std::abs(median_depth(other) - depth) <= config_.join_mm;
+          join_[other] = area_[other] >= smallest_part && near ? 1 : -1;
+          if (join_[other] < 0) continue;
+          const Box& o = boxes_[other];
+          for (int v = o.y0; v <= o.y1; ++v)
+            for (int u = o.x0; u <= o.x1; ++u) {
+              int& l = labels_[static_cast<std::size_t>(v) * width_ + u];
+              if (l == other) l = label;
+            }
+          area_[label] += area_[other];
+          Box& h = boxes_[label];
+          h = {std::min(h.x0, o.x0), std::min(h.y0, o.y0), std::max(h.x1, o.x1), std::max(h.y1, o.y1)};
+          grew = true;
+        }
+      }
+  }
+}
+
 float HandSegmenter::median_depth(int label) {
   std::size_t count = 0;
-  const std::size_t n = static_cast<std::size_t>(width_) * height_;
-  for (std::size_t i = 0; i < n; ++i)
-    if (labels_[i] == label && depth_.pixels[i] > 0) scratch_[count++] = depth_.pixels[i];
+  const Box& b = boxes_[label];
+  for (int y = b.y0; y <= b.y1; ++y)
+    for (int x = b.x0; x <= b.x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+      if (labels_[i] == label && depth_.pixels[i] > 0) scratch_[count++] = depth_.pixels[i];
+    }
   if (count == 0) return 1e9f;
   std::nth_element(scratch_.begin(), scratch_.begin() + count / 2, scratch_.begin() + count);
   return scratch_[count / 2];

@@ -12,9 +12,9 @@ namespace sh {
 // colour over neighbouring histogram bins. The hand is the largest connected region of
 // hand pixels whose median depth lies within sigma_d of mu_d; neighbours connect only
 // where the disparity is continuous, so a hand in front of skin-coloured things stays
-// apart from them. With no previous frame (start, or the hand was lost) mu_d is the median
-// depth of the largest region of likely skin (P_skin >= start_skin) near the nearest
-// hand-sized one.
+// apart from them; regions touching it within join_mm of its median depth join it. With
+// no previous frame (start, or the hand was lost) mu_d is the median depth of the largest
+// region of likely skin (P_skin >= start_skin) near the nearest hand-sized one.
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
@@ -30,6 +30,7 @@ struct SegmenterConfig {
   float min_area = 0.0015f;   // of the image, for a region to count as a hand
   float start_area = 0.005f;  // the same when there is no previous hand
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
+  float join_mm = 60;        // touching regions this close in median depth are one hand
   int smooth_radius = 2;     // box over which P_hand is averaged
   float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
   float wrist_cut = 2.0f;      // palm centre to the wrist line, in palm radii
@@ -58,6 +59,10 @@ class HandSegmenter {
   // least min_area_ pixels whose median depth lies within sigma_d of `target` (target < 0:
   // of the nearest such region), 0 if none.
   int pick_region(const ImageF32& disparity, float target);
+  // Regions that touch `label` with a median depth within join_mm of its own become
+  // part of it: a step in the disparity (a thumb lying across the palm, read a few px
+  // off) splits the hand's own parts as it splits the hand from things behind it.
+  void join_touching(int label);
   float median_depth(int label);
   void cut_forearm(int label);
   // Chamfer (3-4) distance to the nearest pixel outside `label` and its small holes, in
@@ -77,6 +82,7 @@ class HandSegmenter {
   };
   std::vector<Box> boxes_;  // per region
   std::vector<float> area_median_;  // per region, -1 if too small
+  std::vector<std::int8_t> join_;   // per region: 0 not seen, 1 joined, -1 kept apart
   std::vector<float> scratch_;
   int regions_ = 0;
   bool found_ = false;
