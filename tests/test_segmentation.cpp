@@ -192,6 +192,7 @@ TEST(HandSegmenter, JoinsTouchingPartsAtTheHandsDepth) {
   rect(60, 30, 100, 70, 550);   // palm
   rect(100, 40, 115, 60, 500);  // thumb: 18 px nearer, a step that splits regions
   rect(60, 70, 100, 90, 650);   // something behind, touching the palm
+  rect(115, 45, 125, 55, 580);  // the thumb's tip, read a step farther: touches the thumb only
   rect(60, 50, 63, 53, 500);     // a speck at the thumb's depth: below the mask's resolution
   sh::HandSegmenter seg(w, h, fb);
   const sh::ImageU8& mask = seg.segment(skin, disparity);
@@ -199,12 +200,15 @@ TEST(HandSegmenter, JoinsTouchingPartsAtTheHandsDepth) {
   EXPECT_EQ(mask.at(80, 50), 255);
   EXPECT_EQ(mask.at(108, 50), 255);
   EXPECT_EQ(mask.at(80, 82), 0);
+  EXPECT_EQ(mask.at(120, 50), 255);
   EXPECT_EQ(mask.at(61, 51), 0);
   sh::SegmenterConfig apart;
   apart.join_mm = 40;
   sh::HandSegmenter strict(w, h, fb, apart);
   EXPECT_EQ(strict.segment(skin, disparity).at(108, 50), 0);
   EXPECT_EQ(strict.mask().at(80, 50), 255);
+  apart.join_mm = -1;
+  expect_error([&] { sh::HandSegmenter bad(w, h, fb, apart); }, "join_mm");
 }
 
 // A skin-coloured hand on a dark sleeve moves over a grey wall: the sleeve is foreground

@@ -206,33 +206,35 @@ int HandSegmenter::pick_region(const ImageF32& disparity, float target) {
 
 void HandSegmenter::join_touching(int label) {
   std::fill(join_.begin(), join_.begin() + regions_ + 1, 0);
+  join_[label] = 1;
   const float depth = median_depth(label);
   // Bits smaller than P_hand's smoothing box are below the mask's resolution.
   const int smallest_part = (2 * config_.smooth_radius + 1) * (2 * config_.smooth_radius + 1);
-  for (bool grew = true; grew;) {
-    grew = false;
-    const Box b = boxes_[label];
+  // Each joined region's box is swept once: its pixels take the hand's label and its
+  // neighbours are decided.
+  int head = 0, tail = 0;
+  queue_[tail++] = label;
+  while (head < tail) {
+    const int region = queue_[head++];
+    const Box b = boxes_[region];
     for (int y = b.y0; y <= b.y1; ++y)
       for (int x = b.x0; x <= b.x1; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
-        if (labels_[i] != label) continue;
+        if (labels_[i] != region) continue;
+        labels_[i] = label;
         for (const std::size_t j : {x > 0 ? i - 1 : i, x + 1 < width_ ? i + 1 : i, y > 0 ? i - width_ : i,
                                     y + 1 < height_ ? i + width_ : i}) {
           const int other = labels_[j];
-          if (other == 0 || other == label || join_[other]) continue;
-          const bool near = std::abs(median_depth(other) - depth) <= config_.join_mm;
-          join_[other] = area_[other] >= smallest_part && near ? 1 : -1;
-          if (join_[other] < 0) continue;
+          if (other == 0 || join_[other]) continue;
+          const bool part = area_[other] >= smallest_part &&
+                            std::abs((area_median_[other] > 0 ? area_median_[other] : median_depth(other)) - depth) <=
+                                config_.join_mm;
+          join_[other] = part ? 1 : -1;
+          if (!part) continue;
+          queue_[tail++] = other;
           const Box& o = boxes_[other];
-          for (int v = o.y0; v <= o.y1; ++v)
-            for (int u = o.x0; u <= o.x1; ++u) {
-              int& l = labels_[static_cast<std::size_t>(v) * width_ + u];
-              if (l == other) l = label;
-            }
-          area_[label] += area_[other];
-          Box& h = boxes_[label];
-          h = {std::min(h.x0, o.x0), std::min(h.y0, o.y0), std::max(h.x1, o.x1), std::max(h.y1, o.y1)};
-          grew = true;
+          Box& hand = boxes_[label];
+          hand = {std::min(hand.x0, o.x0), std::min(hand.y0, o.y0), std::max(hand.x1, o.x1), std::max(hand.y1, o.y1)};
         }
       }
   }

@@ -12,7 +12,7 @@ namespace sh {
 // colour over neighbouring histogram bins. The hand is the largest connected region of
 // hand pixels whose median depth lies within sigma_d of mu_d; neighbours connect only
 // where the disparity is continuous, so a hand in front of skin-coloured things stays
-// apart from them; regions touching it within join_mm of its median depth join it. With
+// apart from them; parts touching it within join_mm of its median depth join it. With
 // no previous frame (start, or the hand was lost) mu_d is the median depth of the largest
 // region of likely skin (P_skin >= start_skin) near the nearest hand-sized one.
 //
@@ -30,7 +30,7 @@ struct SegmenterConfig {
   float min_area = 0.0015f;   // of the image, for a region to count as a hand
   float start_area = 0.005f;  // the same when there is no previous hand
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
-  float join_mm = 60;        // touching regions this close in median depth are one hand
+  float join_mm = 60;        // touching parts this close in median depth are one hand
   int smooth_radius = 2;     // box over which P_hand is averaged
   float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
   float wrist_cut = 2.0f;      // palm centre to the wrist line, in palm radii
@@ -59,9 +59,10 @@ class HandSegmenter {
   // least min_area_ pixels whose median depth lies within sigma_d of `target` (target < 0:
   // of the nearest such region), 0 if none.
   int pick_region(const ImageF32& disparity, float target);
-  // Regions that touch `label` with a median depth within join_mm of its own become
-  // part of it: a step in the disparity (a thumb lying across the palm, read a few px
-  // off) splits the hand's own parts as it splits the hand from things behind it.
+  // Regions of at least P_hand's smoothing box that touch `label` or a part already
+  // joined, with a median depth within join_mm of label's, become part of it: a step in
+  // the disparity (a thumb lying across the palm, read a few px off) splits the hand's
+  // own parts as it splits the hand from things behind it.
   void join_touching(int label);
   float median_depth(int label);
   void cut_forearm(int label);
