@@ -72,9 +72,11 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
   const int hand = pick_region(disparity, depth_mm_);
   found_ = hand != 0;
-  if (found_) join_touching(hand);
   palm_radius_ = 0;
-  if (found_) cut_forearm(hand);
+  if (found_) {
+    join_touching(hand);
+    cut_forearm(hand);
+  }
   for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
   if (found_) depth_mm_ = median_depth(hand);
   return mask_;
