@@ -31,6 +31,13 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
   }
 }
 
+int first_min_index_scalar(const float* c, int len) {
+  int kb = 0;
+  for (int k = 1; k < len; ++k)
+    if (c[k] < c[kb]) kb = k;
+  return kb;
+}
+
 void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys) {
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
@@ -106,6 +113,33 @@ void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, floa
       best[i] = m1;
       second[i] = m2;
     }
+}
+
+// Per lane (k mod 16: four vectors, four short dependency chains) the minimum, no indices
+// in the loop; then the first index of the minimum in the lanes that hold it; then the
+// scalar tail past the last whole block, which only a strictly smaller cost takes.
+int first_min_index_neon(const float* c, int len) {
+  constexpr int kLanes = 16;
+  const int body = len / kLanes * kLanes;
+  if (body == 0) return first_min_index_scalar(c, len);
+  float32x4_t b[4];
+  for (int h = 0; h < 4; ++h) b[h] = vld1q_f32(c + 4 * h);
+  for (int k = kLanes; k < body; k += kLanes)
+    for (int h = 0; h < 4; ++h) b[h] = vminq_f32(b[h], vld1q_f32(c + k + 4 * h));
+  float v[kLanes];
+  for (int h = 0; h < 4; ++h) vst1q_f32(v + 4 * h, b[h]);
+  float m1 = v[0];
+  for (int l = 1; l < kLanes; ++l) m1 = v[l] < m1 ? v[l] : m1;
+  int kb = body;
+  for (int l = 0; l < kLanes; ++l) {
+    if (v[l] != m1) continue;
+    int k = l;
+    while (c[k] != m1) k += kLanes;
+    kb = k < kb ? k : kb;
+  }
+  for (int k = body; k < len; ++k)
+    if (c[k] < c[kb]) kb = k;
+  return kb;
 }
 
 }  // namespace sh::simd

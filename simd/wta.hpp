@@ -22,6 +22,11 @@ void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, floa
 void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
                 uint32_t* keys);
 
+// The first k of the minimum of c[0, len), len >= 1: the left view's winner alone, over
+// the disparities whose match lies in the image.
+int first_min_index_neon(const float* c, int len);
+int first_min_index_scalar(const float* c, int len);
+
 // The scalar twin's two halves.
 void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second);
 void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys);

@@ -301,6 +301,24 @@ TEST(WtaKernels, SecondBestSkipsTheWinnersFlanks) {
   EXPECT_EQ(s, 3.0f);
 }
 
+// Lengths with and without a scalar tail, below one vector, and coarse values for ties.
+TEST(WtaKernels, FirstMinIndexNeonMatchesScalar) {
+  const int num = 64;
+  auto q = random_vector<int>(static_cast<std::size_t>(num) * 200, -3, 20);
+  const std::vector<float> costs(q.begin(), q.end());
+  for (int trial = 0; trial < 200; ++trial) {
+    const float* c = costs.data() + static_cast<std::ptrdiff_t>(trial) * num;
+    for (int len = 1; len <= num; ++len)
+      ASSERT_EQ(sh::simd::first_min_index_neon(c, len), sh::simd::first_min_index_scalar(c, len))
+          << "trial " << trial << " len " << len;
+  }
+  std::vector<float> one(num, 5.0f);
+  one[13] = one[45] = -1.0f;
+  EXPECT_EQ(sh::simd::first_min_index_neon(one.data(), num), 13);
+  one[60] = -2.0f;  // in the tail of a 61-long search, not in a 56-long one
+  EXPECT_EQ(sh::simd::first_min_index_neon(one.data(), 61), 60);
+  EXPECT_EQ(sh::simd::first_min_index_neon(one.data(), 56), 13);
+}
 
 // Both twins from an empty model over frames whose pixels are steady, flip between two
 // colours, visit six (full mixtures, the weakest replaced), are new noise each frame or

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "simd/wta.hpp"
 
 namespace sh {
 namespace {
@@ -92,9 +93,7 @@ class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
       }
       const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
       const int reach = std::min(num, x - d0 + 1);  // disparities whose match is in the image
-      int best = 0;
-      for (int k = 1; k < reach; ++k)
-        if (c[k] < c[best]) best = k;
+      const int best = simd::first_min_index_neon(c, reach);
       float d = static_cast<float>(best);
       if (best > 0 && best + 1 < reach) {
         const float denom = c[best - 1] - 2 * c[best] + c[best + 1];
