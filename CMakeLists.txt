@@ -47,7 +47,8 @@ find_package(PNG REQUIRED)
 
 # Kernels: NEON intrinsics, through SIMDe where the target is not ARM.
 add_library(sh_simd STATIC
-  simd/background_gmm.cpp simd/colour.cpp simd/census.cpp simd/hamming_cost.cpp simd/guided_kernels.cpp simd/wta.cpp)
+  simd/background_gmm.cpp simd/colour.cpp simd/census.cpp simd/hamming_cost.cpp simd/guided_kernels.cpp simd/wta.cpp
+  simd/constrained_pull.cpp)
 target_include_directories(sh_simd PUBLIC ${CMAKE_SOURCE_DIR})
 if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm)")
   find_path(SIMDE_INCLUDE_DIR simde/arm/neon.h REQUIRED)

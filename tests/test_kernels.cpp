@@ -13,6 +13,7 @@
 #include "simd/background_gmm.hpp"
 #include "simd/census.hpp"
 #include "simd/colour.hpp"
+#include "simd/constrained_pull.hpp"
 #include "simd/guided_kernels.hpp"
 #include "simd/hamming_cost.hpp"
 #include "simd/wta.hpp"
@@ -318,6 +319,29 @@ TEST(WtaKernels, FirstMinIndexNeonMatchesScalar) {
   one[60] = -2.0f;  // in the tail of a 61-long search, not in a 56-long one
   EXPECT_EQ(sh::simd::first_min_index_neon(one.data(), 61), 60);
   EXPECT_EQ(sh::simd::first_min_index_neon(one.data(), 56), 13);
+}
+
+// Both weights, kept and replaced costs, fractional targets inside and outside the range,
+// a cap that binds and one that does not, saturation at 65535, a scalar tail (num 37).
+TEST(ConstrainedPullKernel, NeonMatchesScalar) {
+  std::uniform_real_distribution<float> target(-20.0f, 180.0f);
+  for (const int num : {64, 128, 37}) {
+    for (int trial = 0; trial < 100; ++trial) {
+      auto c1 = random_vector<uint16_t>(num, 0, trial % 10 == 0 ? 65535 : 64);
+      auto c2 = c1;
+      const float t = target(rng), weight = trial % 2 ? 2.0f : 0.5f;
+      const float cap = trial % 3 ? 31.0f : 1e9f;
+      const bool keep = trial % 4 != 0;
+      sh::simd::pull_costs_neon(c1.data(), num, 96 - trial, t, weight, cap, keep);
+      sh::simd::pull_costs_scalar(c2.data(), num, 96 - trial, t, weight, cap, keep);
+      ASSERT_EQ(c1, c2) << "num " << num << " trial " << trial;
+    }
+  }
+  std::vector<uint16_t> one(16, 10);
+  sh::simd::pull_costs_neon(one.data(), 16, 100, 104.25f, 2.0f, 5.0f, true);
+  EXPECT_EQ(one[4], 11);   // 10 + 0.5
+  EXPECT_EQ(one[2], 15);   // 10 + min(5, 4.5), rounded
+  EXPECT_EQ(one[0], 15);   // the cap
 }
 
 // Both twins from an empty model over frames whose pixels are steady, flip between two

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "simd/constrained_pull.hpp"
 #include "simd/wta.hpp"
 
 namespace sh {
@@ -60,13 +61,10 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
     for (int i = 0; i < n; ++i) {
       const int x = x0 + i * step;
       if (target[x] < 0 || !(occluded[x] || unstable[x])) continue;
-      const float weight = occluded[x] ? config_.alpha : config_.beta;
-      std::uint16_t* c = out + i * num;
-      for (int k = 0; k < num; ++k) {
-        const float pull = std::min(cap_, weight * std::abs(static_cast<float>(d0 + k) - target[x]));
-        const float cost = (occluded[x] ? 0.0f : c[k]) + pull;
-        c[k] = static_cast<std::uint16_t>(std::min(65535.0f, cost + 0.5f));
-      }
+      if (occluded[x])
+        simd::pull_costs_neon(out + i * num, num, d0, target[x], config_.alpha, cap_, false);
+      else
+        simd::pull_costs_neon(out + i * num, num, d0, target[x], config_.beta, cap_, true);
     }
   }
 
