@@ -191,6 +191,11 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   // The error's breakdown is printed (its arithmetic is HandDisparityError's test).
   EXPECT_NE(c.output.find("hand error by first-pass flag: consistent "), std::string::npos) << c.output;
   EXPECT_NE(c.output.find("hand error by distance to the silhouette"), std::string::npos) << c.output;
+  // The pulls reach the stereo: without them D^N constrains nothing.
+  const Outcome free = run("eval-seg " + seq + " --alpha 0 --beta 0");
+  ASSERT_EQ(free.status, 0) << free.output;
+  EXPECT_NE(field(free.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << free.output;
+  expect_failure(run("eval-seg " + seq + " --alpha -1"), "--alpha");
   // Without its training sequence beside it, the trained model cannot be made.
   std::filesystem::remove_all(path("s") + "/images/B1Training");
   expect_failure(run("eval-seg " + seq), "B1Training");

@@ -58,6 +58,13 @@ void add_eval_seg(CLI::App& app) {
   auto step = std::make_shared<int>(1);
   auto threads = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto save = std::make_shared<std::string>();
+  auto pulls = std::make_shared<ConstrainedConfig>();
+  cmd->add_option("--alpha", pulls->alpha, "Constrained stereo: pull of an occluded pixel towards D^N (bits per px)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--beta", pulls->beta, "Constrained stereo: pull of an unstable pixel towards D^N (bits per px)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
   cmd->add_option("SEQ_DIR", *dir, "ROOT/images/SEQ (with mask_i.png; the skin model trains on ROOT/images/<B>Training)")
       ->required();
@@ -88,7 +95,7 @@ void add_eval_seg(CLI::App& app) {
     std::unique_ptr<TraditionalStereo> traditional;
     std::unique_ptr<ConstrainedStereo> constrained_stereo;
     if (constrained)
-      constrained_stereo = std::make_unique<ConstrainedStereo>(config);
+      constrained_stereo = std::make_unique<ConstrainedStereo>(config, *pulls);
     else
       traditional = std::make_unique<TraditionalStereo>(config);
     HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
