@@ -133,10 +133,13 @@ int first_min_index_neon(const float* c, int len) {
   int kb = body;
   for (int l = 0; l < kLanes; ++l) {
     if (v[l] != m1) continue;
-    int k = l;
-    while (c[k] != m1) k += kLanes;
-    kb = k < kb ? k : kb;
+    for (int k = l; k < kb; k += kLanes)
+      if (c[k] == m1) {
+        kb = k;
+        break;
+      }
   }
+  if (kb == body) return first_min_index_scalar(c, len);  // a NaN, or a flushed denormal (ARMv7)
   for (int k = body; k < len; ++k)
     if (c[k] < c[kb]) kb = k;
   return kb;

@@ -337,6 +337,9 @@ TEST(ConstrainedPullKernel, NeonMatchesScalar) {
       ASSERT_EQ(c1, c2) << "num " << num << " trial " << trial;
     }
   }
+  std::vector<uint16_t> top(16, 65530);
+  sh::simd::pull_costs_neon(top.data(), 16, 100, 90.0f, 2.0f, 1e9f, true);
+  EXPECT_EQ(top, std::vector<uint16_t>(16, 65535));  // saturated, not wrapped
   std::vector<uint16_t> one(16, 10);
   sh::simd::pull_costs_neon(one.data(), 16, 100, 104.25f, 2.0f, 5.0f, true);
   EXPECT_EQ(one[4], 11);   // 10 + 0.5

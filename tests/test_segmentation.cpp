@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <vector>
 
 #include "core/error.hpp"
@@ -332,6 +333,17 @@ TEST(RegionHoles, FillsSmallEnclosedHolesOnly) {
 #include "stereo/constrained_stereo.hpp"
 
 namespace {
+
+// An infinite pull times a zero distance would be NaN costs.
+TEST(ConstrainedStereo, RefusesNegativeOrInfiniteWeights) {
+  sh::StereoConfig c;
+  c.width = 64, c.height = 48;
+  for (const float bad : {-1.0f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()}) {
+    expect_error([&] { sh::ConstrainedStereo(c, {.alpha = bad}); }, "alpha and beta must be finite");
+    expect_error([&] { sh::ConstrainedStereo(c, {.beta = bad}); }, "alpha and beta must be finite");
+  }
+  EXPECT_NO_THROW(sh::ConstrainedStereo(c, {.alpha = 0.0f, .beta = 0.0f}));
+}
 
 // A synthetic hand with P_skin = its GT mask: on the hand's occluded and unstable pixels
 // the skin-guided disparity D^N is far closer to the truth than the traditional winner,

@@ -118,8 +118,10 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
                                                           skin_disparity_, constrained)),
       skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config())),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
-  if (!(constrained.alpha >= 0) || !(constrained.beta >= 0))
-    throw Error("constrained stereo: alpha and beta must not be negative");
+  for (const float weight : {constrained.alpha, constrained.beta})
+    if (!(weight >= 0) || !std::isfinite(weight))
+      throw Error("constrained stereo: alpha and beta must be finite and not negative; got alpha " +
+                  std::to_string(constrained.alpha) + ", beta " + std::to_string(constrained.beta));
 }
 
 ConstrainedStereo::~ConstrainedStereo() = default;
