@@ -6,6 +6,7 @@
 #include <string>
 
 #include "expect_error.hpp"
+#include "pipeline/hand_pipeline.hpp"
 #include "synth/rng.hpp"
 #include "synth/synth_source.hpp"
 #include "track/cost.hpp"
@@ -552,6 +553,31 @@ TEST(TrackTracker, SameSeedSameResult) {
   const TrackResult ra = a.track(f.frame.mask, f.depth), rb = b.track(f.frame.mask, f.depth);
   EXPECT_EQ(ra.pose, rb.pose);
   EXPECT_NE(other.track(f.frame.mask, f.depth).pose, ra.pose);
+}
+
+// The pipeline hands its alpha and beta to the constrained stereo: without pulls the
+// disparities differ.
+TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {
+  synth::SynthOptions o;
+  o.background = synth::Background::b2;
+  o.rig.width = 160, o.rig.height = 120;
+  o.rig.fx = o.rig.fy = 205.7f;
+  o.rig.cx = 79.6f, o.rig.cy = 62.6f;
+  o.frames = 1;
+  synth::SynthSource source(o);
+  const sh::StereoFrame* f = source.next();
+  sh::StereoConfig c;
+  c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 64;
+  sh::HandPipeline paper(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  sh::HandPipeline free(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {},
+                        Handedness::left, {.alpha = 0.0f, .beta = 0.0f});
+  paper.skin(f->left);
+  free.skin(f->left);
+  const sh::ImageF32& a = paper.disparity(f->left, f->right);
+  const sh::ImageF32& b = free.disparity(f->left, f->right);
+  int differ = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) differ += a.pixels[i] != b.pixels[i];
+  EXPECT_GT(differ, 100);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 #include "app/commands.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -203,6 +205,21 @@ void add_eval_stereo(CLI::App& app) {
                 config.guide == GuideKind::rgb ? "rgb" : "grey");
     std::printf("nonocc=%.2f all=%.2f disc=%.2f\n", bad.nonocc, bad.all, bad.disc);
   });
+}
+
+void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
+  const CLI::Validator finite_non_negative(
+      [](const std::string& text) {
+        const float v = std::strtof(text.c_str(), nullptr);
+        return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got " + text;
+      },
+      "");
+  cmd.add_option("--alpha", pulls.alpha, "Constrained stereo only: pull of an occluded pixel towards D^N (bits per px)")
+      ->check(finite_non_negative)
+      ->capture_default_str();
+  cmd.add_option("--beta", pulls.beta, "Constrained stereo only: pull of an unstable pixel towards D^N (bits per px)")
+      ->check(finite_non_negative)
+      ->capture_default_str();
 }
 
 SkinModel train_skin_model(StereoSource& source, int frames, const std::string& name, double* foreground_f1) {

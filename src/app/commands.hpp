@@ -5,6 +5,7 @@
 #include "input/rig.hpp"
 #include "input/stereo_source.hpp"
 #include "skin/skin_model.hpp"
+#include "stereo/constrained_stereo.hpp"
 #include "stereo/stereo.hpp"
 
 namespace sh::app {
@@ -35,6 +36,8 @@ struct MaskAgreement {
 // where the source has them. `name` says in the error what showed no moving hand.
 sh::SkinModel train_skin_model(sh::StereoSource& source, int frames, const std::string& name,
                                double* foreground_f1);
+// --alpha and --beta: the constrained stereo's pulls towards D^N, finite and >= 0.
+void add_pull_options(CLI::App& cmd, sh::ConstrainedConfig& pulls);
 // Stereo for hands on a rig: disparities of hands from 280 mm to 1 m (at most 256).
 sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads);
 #ifdef STEREOHAND_HAVE_STB

@@ -115,6 +115,7 @@ void add_run(CLI::App& app) {
     std::string skin_model;
     int training_frames = 60, overlay_frame = -1, threads = 2;
     SynthArgs synth;
+    ConstrainedConfig pulls;
   };
   auto a = std::make_shared<Args>();
   a->synth.backgrounds = "B2";
@@ -128,6 +129,7 @@ void add_run(CLI::App& app) {
   cmd->add_option("--stereo", a->stereo, "constrained or traditional")
       ->check(CLI::IsMember({"constrained", "traditional"}))
       ->capture_default_str();
+  add_pull_options(*cmd, a->pulls);
   cmd->add_option("--overlay", a->overlay, "PNG of the model drawn over the left image")->capture_default_str();
   cmd->add_option("--overlay-frame", a->overlay_frame, "Frame drawn (-1: the last)")->capture_default_str();
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
@@ -188,7 +190,7 @@ void add_run(CLI::App& app) {
     if (a->tracker == "pso") config = config.as_pso();
     HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads),
                           a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
-                          config, side);
+                          config, side, a->pulls);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;
     const bool tty = isatty(STDOUT_FILENO);
     double seconds = 0, error_sum = 0;

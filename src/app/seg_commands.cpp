@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -51,12 +50,6 @@ SkinModel train_skin_model(const std::string& training, double* foreground_f1) {
 }
 
 void add_eval_seg(CLI::App& app) {
-  const CLI::Validator finite_non_negative(
-      [](const std::string& text) {
-        const float v = std::strtof(text.c_str(), nullptr);
-        return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got " + text;
-      },
-      "FLOAT >= 0");
   auto* cmd = app.add_subcommand("eval-seg", "Hand segmentation of an STB-layout sequence against its GT masks");
   auto dir = std::make_shared<std::string>();
   auto stereo_kind = std::make_shared<std::string>("constrained");
@@ -66,12 +59,7 @@ void add_eval_seg(CLI::App& app) {
   auto threads = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto save = std::make_shared<std::string>();
   auto pulls = std::make_shared<ConstrainedConfig>();
-  cmd->add_option("--alpha", pulls->alpha, "Constrained stereo only: pull of an occluded pixel towards D^N (bits per px)")
-      ->check(finite_non_negative)
-      ->capture_default_str();
-  cmd->add_option("--beta", pulls->beta, "Constrained stereo only: pull of an unstable pixel towards D^N (bits per px)")
-      ->check(finite_non_negative)
-      ->capture_default_str();
+  add_pull_options(*cmd, *pulls);
   cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
   cmd->add_option("SEQ_DIR", *dir, "ROOT/images/SEQ (with mask_i.png; the skin model trains on ROOT/images/<B>Training)")
       ->required();

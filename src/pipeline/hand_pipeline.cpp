@@ -7,11 +7,12 @@ track::CameraModel HandPipeline::camera(const StereoRig& rig) {
 }
 
 HandPipeline::HandPipeline(const StereoRig& rig, const StereoConfig& stereo, StereoKind kind, const SkinModel& skin,
-                           const track::TrackerConfig& tracker, track::Handedness side)
+                           const track::TrackerConfig& tracker, track::Handedness side,
+                           const ConstrainedConfig& pulls)
     : rig_(rig),
       skin_(skin),
       traditional_(kind == StereoKind::traditional ? std::make_unique<TraditionalStereo>(stereo) : nullptr),
-      constrained_(kind == StereoKind::constrained ? std::make_unique<ConstrainedStereo>(stereo) : nullptr),
+      constrained_(kind == StereoKind::constrained ? std::make_unique<ConstrainedStereo>(stereo, pulls) : nullptr),
       window_(stereo),
       segmenter_(rig.width, rig.height, rig.fx * rig.baseline_mm),
       tracker_(camera(rig), tracker, side),

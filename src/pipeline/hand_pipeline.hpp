@@ -18,8 +18,10 @@ enum class StereoKind { traditional, constrained };
 
 class HandPipeline {
  public:
+  // `pulls`: the constrained stereo's alpha and beta (unused by the traditional kind).
   HandPipeline(const StereoRig& rig, const StereoConfig& stereo, StereoKind kind, const SkinModel& skin,
-               const track::TrackerConfig& tracker, track::Handedness side = track::Handedness::left);
+               const track::TrackerConfig& tracker, track::Handedness side = track::Handedness::left,
+               const ConstrainedConfig& pulls = {});
   ~HandPipeline();
 
   const track::TrackResult& process(const ImageU8& left, const ImageU8& right);
