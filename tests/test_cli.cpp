@@ -244,6 +244,7 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --frames 3 --overlay-frame 9"), "past the last frame");
   expect_failure(run("run --background B9"), "unknown background 'B9'");
   expect_failure(run("run --beta inf"), "--beta: must be a finite number >= 0");
+  expect_failure(run("run --alpha 1x"), "--alpha: must be a finite number >= 0");
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 

@@ -210,10 +210,12 @@ void add_eval_stereo(CLI::App& app) {
 void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
   const CLI::Validator finite_non_negative(
       [](const std::string& text) {
-        const float v = std::strtof(text.c_str(), nullptr);
-        return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got " + text;
+        char* end = nullptr;
+        const float v = std::strtof(text.c_str(), &end);
+        const bool whole = !text.empty() && *end == '\0';
+        return whole && std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0, got '" + text + "'";
       },
-      "");
+      "FLOAT >= 0");
   cmd.add_option("--alpha", pulls.alpha, "Constrained stereo only: pull of an occluded pixel towards D^N (bits per px)")
       ->check(finite_non_negative)
       ->capture_default_str();
