@@ -16,12 +16,17 @@ constexpr int kPhases = 4;
 
 }  // namespace
 
+int first_min_index_scalar(const float* c, int len) {
+  int kb = 0;
+  for (int k = 1; k < len; ++k)
+    if (c[k] < c[kb]) kb = k;
+  return kb;
+}
+
 void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second) {
   for (int i = 0; i < n; ++i) {
     const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
-    int kb = 0;
-    for (int k = 1; k < num; ++k)
-      if (c[k] < c[kb]) kb = k;
+    const int kb = first_min_index_scalar(c, num);
     float s = kInf;
     for (int k = 0; k < num; ++k)
       if (k < kb - 1 || k > kb + 1) s = c[k] < s ? c[k] : s;
@@ -29,13 +34,6 @@ void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best
     best[i] = c[kb];
     second[i] = s;
   }
-}
-
-int first_min_index_scalar(const float* c, int len) {
-  int kb = 0;
-  for (int k = 1; k < len; ++k)
-    if (c[k] < c[kb]) kb = k;
-  return kb;
 }
 
 void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys) {

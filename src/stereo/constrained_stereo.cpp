@@ -61,10 +61,9 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
     for (int i = 0; i < n; ++i) {
       const int x = x0 + i * step;
       if (target[x] < 0 || !(occluded[x] || unstable[x])) continue;
-      if (occluded[x])
-        simd::pull_costs_neon(out + i * num, num, d0, target[x], config_.alpha, cap_, false);
-      else
-        simd::pull_costs_neon(out + i * num, num, d0, target[x], config_.beta, cap_, true);
+      const bool replace = occluded[x];
+      simd::pull_costs_neon(out + i * num, num, d0, target[x], replace ? config_.alpha : config_.beta, cap_,
+                            !replace);
     }
   }
 
