@@ -109,6 +109,9 @@ void expect_no_frame_allocation(int threads) {
       stereo.compute(scene.left, scene.right);
       EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0)
           << "threads " << threads << " subsample " << subsample;
+      stereo.set_region({21, 13, 130, 97});
+      EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0)
+          << "region, threads " << threads << " subsample " << subsample;
     }
 }
 
@@ -194,6 +197,7 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
     pipeline.process(f->left, f->right);
   }
   EXPECT_GT(pipeline.min_disparity(), 0);
+  EXPECT_NE(pipeline.stereo_region(), sh::Rect::whole(160, 120));  // the hand's region
   f = source.next();
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);

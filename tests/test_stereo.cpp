@@ -223,6 +223,83 @@ TEST(DisparityWindow, RisesWithANearHandAndFallsBackWithAFarOne) {
   EXPECT_THROW(sh::DisparityWindow{c}, sh::Error);
 }
 
+// Counts the pixels of `a` and `b` inside `inner` that differ by more than 0.01 px.
+long differing(const sh::ImageF32& a, const sh::ImageF32& b, const sh::Rect& inner) {
+  long n = 0;
+  for (int y = inner.y0; y < inner.y1; ++y)
+    for (int x = inner.x0; x < inner.x1; ++x) n += std::abs(a.at(x, y) - b.at(x, y)) > 0.01f;
+  return n;
+}
+
+bool inside(const sh::Rect& r, int x, int y) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; }
+
+// A region matches as the whole image does, away from its edges (the filter's reach:
+// there it sees fewer costs); outside it every output is invalid, also when the last
+// frame matched there.
+TEST(TraditionalStereo, ARegionMatchesAsTheWholeImageInsideIt) {
+  const auto scene = sh::make_layered_scene(192, 144, 4);
+  sh::ImageU8 skin(scene.left.width, scene.left.height, 1);
+  for (std::size_t i = 0; i < skin.pixels.size(); ++i) skin.pixels[i] = scene.left.pixels[3 * i];
+  const sh::Rect region{37, 29, 151, 110};
+  for (const int subsample : {1, 2}) {
+    auto c = small_config(scene);
+    c.subsample = subsample;
+    c.cache_budget = 50000;  // several tiles
+    const int reach = 2 * c.radius + c.census.width / 2 + 1;
+    const sh::Rect inner{region.x0 + reach, region.y0 + reach, region.x1 - reach, region.y1 - reach};
+    sh::TraditionalStereo whole(c), part(c);
+    ASSERT_LT(part.aggregation().tile_width(), 192 / subsample);
+    const auto& a = whole.compute(scene.left, scene.right);
+    part.compute(scene.left, scene.right);
+    part.set_region(region);
+    const auto& b = part.compute(scene.left, scene.right);
+    EXPECT_LT(differing(a.raw_disparity, b.raw_disparity, inner), 10) << "subsample " << subsample;
+    EXPECT_LT(differing(a.disparity, b.disparity, inner), 10) << "subsample " << subsample;
+    long valid_inside = 0, valid_outside = 0;
+    for (int y = 0; y < 144; ++y)
+      for (int x = 0; x < 192; ++x) {
+        const bool valid = b.disparity.at(x, y) >= 0 || b.raw_disparity.at(x, y) >= 0 || !b.occluded.at(x, y) ||
+                           !b.unstable.at(x, y) || b.confidence.at(x, y) != 0;
+        (inside(region, x, y) ? valid_inside : valid_outside) += valid;
+      }
+    EXPECT_EQ(valid_outside, 0);
+    EXPECT_GT(valid_inside, region.width() * region.height() / 2);
+
+    sh::ConstrainedStereo constrained_whole(c), constrained_part(c);
+    constrained_whole.compute(scene.left, scene.right, skin);
+    constrained_part.compute(scene.left, scene.right, skin);
+    constrained_part.set_region(region);
+    constrained_part.compute(scene.left, scene.right, skin);
+    EXPECT_LT(differing(constrained_whole.disparity(), constrained_part.disparity(), inner), 10);
+    EXPECT_LT(differing(constrained_whole.skin_disparity(), constrained_part.skin_disparity(), inner), 10);
+    long outside = 0;
+    for (int y = 0; y < 144; ++y)
+      for (int x = 0; x < 192; ++x)
+        if (!inside(region, x, y))
+          outside += constrained_part.disparity().at(x, y) != -1 || constrained_part.skin_disparity().at(x, y) != -1;
+    EXPECT_EQ(outside, 0);
+
+    // Back to the whole image: the same bytes as a stereo that never had a region.
+    part.set_region(sh::Rect::whole(192, 144));
+    EXPECT_EQ(part.compute(scene.left, scene.right).disparity.pixels, a.disparity.pixels);
+  }
+}
+
+TEST(TraditionalStereo, ABadRegionIsAnError) {
+  const auto scene = sh::make_layered_scene(192, 144, 4);
+  sh::TraditionalStereo stereo(small_config(scene));
+  for (const sh::Rect bad : {sh::Rect{10, 10, 10, 50}, sh::Rect{-1, 0, 50, 50}, sh::Rect{0, 0, 193, 144},
+                             sh::Rect{0, 100, 50, 145}}) {
+    try {
+      stereo.set_region(bad);
+      ADD_FAILURE() << "accepted [" << bad.x0 << ", " << bad.x1 << ") x [" << bad.y0 << ", " << bad.y1 << ")";
+    } catch (const sh::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("region"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(stereo.region(), sh::Rect::whole(192, 144));
+}
+
 TEST(TraditionalStereo, WrongInputSizeIsAnError) {
   sh::StereoConfig c;
   c.width = 64;

@@ -555,6 +555,40 @@ TEST(TrackTracker, SameSeedSameResult) {
   EXPECT_NE(other.track(f.frame.mask, f.depth).pose, ra.pose);
 }
 
+// The next frame's stereo matches the hand's box grown by the margin; the whole image
+// when there is no hand or when the hand reaches the region's edge.
+TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
+  synth::SynthOptions o;
+  o.rig.width = 160, o.rig.height = 120;
+  o.rig.fx = o.rig.fy = 205.7f;
+  o.rig.cx = 79.6f, o.rig.cy = 62.6f;
+  sh::StereoConfig c;
+  c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 64;
+  const int m = sh::HandPipeline::region_margin;
+  for (const auto kind : {sh::StereoKind::constrained, sh::StereoKind::traditional}) {
+    sh::HandPipeline pipeline(o.rig, c, kind, sh::SkinModel::generic(), {});
+    const sh::Rect whole = sh::Rect::whole(160, 120);
+    EXPECT_EQ(pipeline.stereo_region(), whole);
+    const sh::ImageF32 disparity(160, 120, 1, 40.0f);
+    auto hand = [](const sh::Rect& box) {
+      sh::ImageU8 mask(160, 120);
+      for (int y = box.y0; y < box.y1; ++y)
+        for (int x = box.x0; x < box.x1; ++x) mask.at(x, y) = 255;
+      return mask;
+    };
+    pipeline.follow_hand(hand({60, 50, 70, 60}), disparity);
+    EXPECT_EQ(pipeline.stereo_region(), (sh::Rect{60 - m, 50 - m, 70 + m, 60 + m}));
+    pipeline.follow_hand(hand({60 - m, 55, 70, 60}), disparity);  // at the region's left edge
+    EXPECT_EQ(pipeline.stereo_region(), whole);
+    pipeline.follow_hand(hand({140, 100, 150, 110}), disparity);  // clamped to the image
+    EXPECT_EQ(pipeline.stereo_region(), (sh::Rect{140 - m, 100 - m, 160, 120}));
+    pipeline.follow_hand(hand({150, 110, 160, 120}), disparity);  // at the image's edge: not cut
+    EXPECT_EQ(pipeline.stereo_region(), (sh::Rect{150 - m, 110 - m, 160, 120}));
+    pipeline.follow_hand(sh::ImageU8(160, 120), disparity);  // no hand
+    EXPECT_EQ(pipeline.stereo_region(), whole);
+  }
+}
+
 // The pipeline hands its alpha and beta to the constrained stereo: without pulls the
 // disparities differ.
 TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {

@@ -25,6 +25,17 @@ struct Image {
   const T& at(int x, int y, int c = 0) const { return row(y)[x * channels + c]; }
 };
 
+// Pixels [x0, x1) x [y0, y1).
+struct Rect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+
+  static Rect whole(int width, int height) { return {0, 0, width, height}; }
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  bool operator==(const Rect&) const = default;
+};
+
 using ImageU8 = Image<std::uint8_t>;
 using ImageU16 = Image<std::uint16_t>;
 using ImageF32 = Image<float>;

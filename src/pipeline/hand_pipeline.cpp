@@ -1,5 +1,7 @@
 #include "pipeline/hand_pipeline.hpp"
 
+#include <algorithm>
+
 namespace sh {
 
 track::CameraModel HandPipeline::camera(const StereoRig& rig) {
@@ -33,16 +35,52 @@ const ImageF32& HandPipeline::disparity(const ImageU8& left, const ImageU8& righ
                       : traditional_->compute(left, right).disparity;
 }
 
+namespace {
+
+// The mask's bounding box; empty if the mask is.
+Rect mask_box(const ImageU8& mask) {
+  Rect box{mask.width, mask.height, 0, 0};
+  for (int y = 0; y < mask.height; ++y) {
+    const std::uint8_t* row = mask.row(y);
+    for (int x = 0; x < mask.width; ++x)
+      if (row[x]) {
+        box.x0 = std::min(box.x0, x), box.x1 = std::max(box.x1, x + 1);
+        box.y0 = std::min(box.y0, y), box.y1 = y + 1;
+      }
+  }
+  return box;
+}
+
+Rect next_region(const Rect& hand, const Rect& region, int width, int height, int margin) {
+  const Rect whole = Rect::whole(width, height);
+  if (hand.empty()) return whole;
+  const bool cut = (hand.x0 <= region.x0 && region.x0 > 0) || (hand.y0 <= region.y0 && region.y0 > 0) ||
+                   (hand.x1 >= region.x1 && region.x1 < width) || (hand.y1 >= region.y1 && region.y1 < height);
+  if (cut) return whole;
+  return {std::max(0, hand.x0 - margin), std::max(0, hand.y0 - margin), std::min(width, hand.x1 + margin),
+          std::min(height, hand.y1 + margin)};
+}
+
+}  // namespace
+
 void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
   const int d = window_.follow(mask, disparity);
-  if (constrained_)
+  const Rect region = next_region(mask_box(mask), stereo_region(), rig_.width, rig_.height, region_margin);
+  if (constrained_) {
     constrained_->set_min_disparity(d);
-  else
+    constrained_->set_region(region);
+  } else {
     traditional_->set_min_disparity(d);
+    traditional_->set_region(region);
+  }
 }
 
 int HandPipeline::min_disparity() const {
   return (constrained_ ? constrained_->config() : traditional_->config()).min_disparity;
+}
+
+const Rect& HandPipeline::stereo_region() const {
+  return constrained_ ? constrained_->region() : traditional_->region();
 }
 
 const ImageF32& HandPipeline::depth_from_disparity(const ImageF32& disparity) {

@@ -12,8 +12,11 @@ namespace sh {
 
 // One frame of the whole path after capture: skin lookup -> stereo (the paper's
 // constrained matching, or the traditional pass alone) -> skin x depth hand mask ->
-// depth in mm on the hand -> tracking; the stereo search window then follows the hand
-// (DisparityWindow). All buffers are sized here; process() does not allocate.
+// depth in mm on the hand -> tracking. The stereo then follows the hand: its search
+// window (DisparityWindow), and the region it matches, the hand's box grown by
+// region_margin px on each side. With no hand, or a hand that reaches the region's edge
+// (it may go on beyond it), the next frame matches the whole image. All buffers are
+// sized here; process() does not allocate.
 enum class StereoKind { traditional, constrained };
 
 class HandPipeline {
@@ -31,9 +34,14 @@ class HandPipeline {
   const ImageF32& disparity(const ImageU8& left, const ImageU8& right);  // after skin()
   const ImageU8& segment(const ImageF32& disparity) { return segmenter_.segment(skin_probability_, disparity); }
   const ImageF32& depth_from_disparity(const ImageF32& disparity);
-  // Moves the next frame's disparity window after this frame's hand mask.
+  // Moves the next frame's disparity window and stereo region after this frame's hand mask.
   void follow_hand(const ImageU8& mask, const ImageF32& disparity);
   int min_disparity() const;
+  const Rect& stereo_region() const;
+
+  // The hand moves less than this between frames (px at 30 frames/s); the guided filter's
+  // reach (2r + the census half-width, 17 px at the live r = 11) is inside it too.
+  static constexpr int region_margin = 48;
 
   track::Tracker& tracker() { return tracker_; }
   const ImageU8& skin_probability() const { return skin_probability_; }

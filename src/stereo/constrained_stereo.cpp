@@ -131,8 +131,11 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
     throw Error("constrained stereo: P_skin must be one channel of " + std::to_string(c.width) + "x" +
                 std::to_string(c.height));
   traditional_.compute(left, right);
+  const Rect& region = traditional_.region();
+  if (region != Rect::whole(c.width, c.height))
+    for (ImageF32* im : {&skin_disparity_, &disparity_}) std::fill(im->pixels.begin(), im->pixels.end(), -1.0f);
   skin_guide_.compute(skin);
-  skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_);
+  skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_, region);
   traditional_.aggregate(*constrained_cost_, *winner_);
   return disparity_;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <string>
 
 #include "core/error.hpp"
 #include "simd/guided_kernels.hpp"
@@ -23,6 +24,7 @@ struct GuidedAggregation::Pass {
   const CostSource* costs;
   const GuideStatistics* guide;
   AggregatedRowSink* sink;
+  Rect region;  // full resolution
 };
 
 namespace {
@@ -81,7 +83,16 @@ GuidedAggregation::~GuidedAggregation() = default;
 
 void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide,
                             AggregatedRowSink& sink) {
+  run(costs, guide, sink, Rect::whole(config_.width, config_.height));
+}
+
+void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink,
+                            const Rect& region) {
   const AggregationConfig& c = config_;
+  if (region.empty() || region.x0 < 0 || region.y0 < 0 || region.x1 > c.width || region.y1 > c.height)
+    throw Error("aggregation: region [" + std::to_string(region.x0) + ", " + std::to_string(region.x1) + ") x [" +
+                std::to_string(region.y0) + ", " + std::to_string(region.y1) + ") is empty or leaves the " +
+                std::to_string(c.width) + "x" + std::to_string(c.height) + " image");
   if (costs.width() != c.width || costs.height() != c.height ||
       costs.num_disparities() != c.num_disparities)
     throw Error("aggregation: cost volume does not match the configuration");
@@ -89,18 +100,21 @@ void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guid
       guide.channels() != c.guide_channels || guide.radius() != c.radius ||
       guide.subsample() != c.subsample)
     throw Error("aggregation: guide statistics do not match the configuration");
-  const Pass pass{&costs, &guide, &sink};
+  const Pass pass{&costs, &guide, &sink, region};
+  // The grid cells that cover the region.
+  const int s = c.subsample;
+  const int gx0 = region.x0 / s, gx1 = (region.x1 + s - 1) / s;
+  const int gy0 = region.y0 / s, rows = (region.y1 + s - 1) / s - gy0;
   const int bands = pool_.size();
   auto band = [&](int b, int worker) {
-    const int y0 = grid_height_ * b / bands, y1 = grid_height_ * (b + 1) / bands;
-    if (y1 > y0) run_band(pass, y0, y1, *workers_[worker]);
+    const int y0 = gy0 + rows * b / bands, y1 = gy0 + rows * (b + 1) / bands;
+    if (y1 > y0) run_band(pass, y0, y1, gx0, gx1, *workers_[worker]);
   };
   pool_.run(bands, band);
 }
 
-void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, Worker& w) {
-  for (int x0 = 0; x0 < grid_width_; x0 += tile_width_)
-    run_tile(pass, y0, y1, x0, std::min(grid_width_, x0 + tile_width_), w);
+void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
+  for (int tx = x0; tx < x1; tx += tile_width_) run_tile(pass, y0, y1, tx, std::min(x1, tx + tile_width_), w);
 }
 
 // Grid rows [y0, y1) of grid columns [x0, x1). Coefficient rows (a, b) are made for rows
@@ -187,14 +201,22 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
       box_cur[q] = w.box_current[q].data();
       box_mid[q] = w.box_midpoint[q].data();
     }
+  // The sink sees the region's part of each row, and no row outside it (the bands hold
+  // only the region's grid rows; subsampled, their first and last may give one more).
+  const Rect& region = pass.region;
+  const int out_x0 = std::max(region.x0, s * x0), out_x1 = std::min(region.x1, s * x1);
+  auto deliver = [&](int y_full) {
+    if (out_x1 > out_x0)
+      pass.sink->consume(y_full, out_x0, out_x1 - out_x0, w.output.data() + (out_x0 - s * x0) * slot);
+  };
   auto emit = [&](int y_full, const float* const* grid_sums) {
-    if (y_full >= config_.height) return;
+    if (y_full < region.y0 || y_full >= region.y1) return;
     const float* gains = pass.guide->gains_row(y_full) + full_x0 * C;
     if (C == 1)
       simd::upsample_output_neon<1>(grid_sums, full_n, num, gains, w.output.data());
     else
       simd::upsample_output_neon<3>(grid_sums, full_n, num, gains, w.output.data());
-    pass.sink->consume(y_full, full_x0, full_n, w.output.data());
+    deliver(y_full);
   };
 
   int next = ya;
@@ -220,7 +242,7 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
         simd::box_output_neon<1>(column_sums, column_sums[1], tw, r, num, gains, w.output.data());
       else
         simd::box_output_neon<3>(column_sums, column_sums[3], tw, r, num, gains, w.output.data());
-      pass.sink->consume(yo, x0, tw, w.output.data());
+      deliver(yo);
       continue;
     }
     std::swap_ranges(box_prev, box_prev + C + 1, box_cur);

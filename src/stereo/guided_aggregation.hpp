@@ -49,11 +49,14 @@ class GuidedAggregation {
   ThreadPool& pool() { return pool_; }
 
   void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink);
+  // Only the pixels of `region` (inside the image, not empty): the sink receives its rows
+  // and columns and nothing else. Costs within the filter's reach around it are read.
+  void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink, const Rect& region);
 
  private:
   struct Worker;
   struct Pass;
-  void run_band(const Pass& pass, int y0, int y1, Worker& w);
+  void run_band(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
   void run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
 
   AggregationConfig config_;

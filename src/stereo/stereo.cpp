@@ -96,6 +96,7 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
 
 TraditionalStereo::TraditionalStereo(const StereoConfig& config)
     : config_(validated(config)),
+      region_(Rect::whole(config.width, config.height)),
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
       census_(config.width, config.height, config.census, config.min_disparity,
@@ -141,6 +142,24 @@ void TraditionalStereo::set_min_disparity(int d) {
   census_.set_min_disparity(d);
 }
 
+void TraditionalStereo::set_region(const Rect& region) {
+  const StereoConfig& c = config_;
+  if (region.empty() || region.x0 < 0 || region.y0 < 0 || region.x1 > c.width || region.y1 > c.height)
+    throw Error("stereo: region [" + std::to_string(region.x0) + ", " + std::to_string(region.x1) + ") x [" +
+                std::to_string(region.y0) + ", " + std::to_string(region.y1) + ") is empty or leaves the " +
+                std::to_string(c.width) + "x" + std::to_string(c.height) + " image");
+  region_ = region;
+}
+
+// Outside a region no stage writes, so last frame's values must not stay there.
+void TraditionalStereo::invalidate_outputs() {
+  for (ImageF32* im : {&result_.disparity, &result_.raw_disparity, &result_.right_disparity})
+    std::fill(im->pixels.begin(), im->pixels.end(), kInvalid);
+  std::fill(result_.occluded.pixels.begin(), result_.occluded.pixels.end(), std::uint8_t{255});
+  std::fill(result_.unstable.pixels.begin(), result_.unstable.pixels.end(), std::uint8_t{255});
+  std::fill(result_.confidence.pixels.begin(), result_.confidence.pixels.end(), 0.0f);
+}
+
 const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU8& right) {
   const StereoConfig& c = config_;
   for (const ImageU8* im : {&left, &right}) {
@@ -158,10 +177,12 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   census_.compute(left_grey_, right_grey_, aggregation_.pool());
   guide_.compute(c.guide == GuideKind::rgb ? left : left_grey_);
   std::fill(right_keys_.pixels.begin(), right_keys_.pixels.end(), simd::kNoRightMatch);
-  aggregation_.run(census_, guide_, *sink_);
+  if (region_ != Rect::whole(c.width, c.height)) invalidate_outputs();
+  aggregation_.run(census_, guide_, *sink_, region_);
   ThreadPool& pool = aggregation_.pool();
   auto finish = [&](int b, int) {
-    const int y0 = c.height * b / pool.size(), y1 = c.height * (b + 1) / pool.size();
+    const int rows = region_.height();
+    const int y0 = region_.y0 + rows * b / pool.size(), y1 = region_.y0 + rows * (b + 1) / pool.size();
     check_consistency(y0, y1);
     if (c.fill_holes) fill_holes(y0, y1);
   };
@@ -190,7 +211,7 @@ void TraditionalStereo::check_consistency(int y0, int y1) {
     const float* best = best_cost_.row(y);
     const float* second = second_cost_.row(y);
     float* raw = result_.raw_disparity.row(y);
-    for (int x = 0; x < W; ++x) {
+    for (int x = region_.x0; x < region_.x1; ++x) {
       const int d = dmin + bk[x];
       const int xr = x - d;
       bool consistent = xr >= 0;
@@ -209,18 +230,18 @@ void TraditionalStereo::check_consistency(int y0, int y1) {
 // Occluded pixels take the farther (smaller) of the nearest consistent disparities to
 // their left and right on the same row: occlusions belong to the background.
 void TraditionalStereo::fill_holes(int y0, int y1) {
-  const int W = config_.width;
+  const int x0 = region_.x0, x1 = region_.x1;
   for (int y = y0; y < y1; ++y) {
     const float* raw = result_.raw_disparity.row(y);
     const uint8_t* occ = result_.occluded.row(y);
     float* out = result_.disparity.row(y);
     float last = kInvalid;
-    for (int x = 0; x < W; ++x) {
+    for (int x = x0; x < x1; ++x) {
       if (!occ[x]) last = raw[x];
       out[x] = occ[x] ? last : raw[x];
     }
     float next = kInvalid;
-    for (int x = W - 1; x >= 0; --x) {
+    for (int x = x1 - 1; x >= x0; --x) {
       if (!occ[x]) {
         next = raw[x];
         continue;
@@ -240,11 +261,12 @@ void TraditionalStereo::weighted_median(const ImageU8& left) {
   const int bins = c.num_disparities * 4 + 1;
   filled_.pixels = result_.disparity.pixels;
   ThreadPool& pool = aggregation_.pool();
+  const int rows = region_.height();
   auto band = [&](int b, int worker) {
     float* hist = median_bins_.data() + static_cast<std::size_t>(worker) * bins;
-    for (int y = H * b / pool.size(); y < H * (b + 1) / pool.size(); ++y) {
+    for (int y = region_.y0 + rows * b / pool.size(); y < region_.y0 + rows * (b + 1) / pool.size(); ++y) {
       const uint8_t* occ = result_.occluded.row(y);
-      for (int x = c.min_disparity; x < W; ++x) {
+      for (int x = std::max(c.min_disparity, region_.x0); x < region_.x1; ++x) {
         if (!occ[x]) continue;
         std::fill_n(hist, bins, 0.0f);
         const uint8_t* centre = left.row(y) + x * C;

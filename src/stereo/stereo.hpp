@@ -76,6 +76,12 @@ class TraditionalStereo {
   // Moves the search window to [d, d + num_disparities) from the next frame on; it must
   // stay within [0, reach()) of the configuration it was built with.
   void set_min_disparity(int d);
+  // Matches only the left image's pixels in `region` from the next frame on (the whole
+  // image by default); outside it every output is invalid (disparities -1, occluded,
+  // unstable, confidence 0), and the right view's disparity is kept only where pixels of
+  // the region match. Throws sh::Error if the region is empty or leaves the image.
+  void set_region(const Rect& region);
+  const Rect& region() const { return region_; }
 
   const StereoConfig& config() const { return config_; }
   const StereoResult& result() const { return result_; }
@@ -83,18 +89,20 @@ class TraditionalStereo {
   const GuidedAggregation& aggregation() const { return aggregation_; }
   // Aggregates another cost volume with the last frame's guide (the constrained stereo's
   // second pass), on the same workers.
-  void aggregate(const CostSource& costs, AggregatedRowSink& sink) { aggregation_.run(costs, guide_, sink); }
+  void aggregate(const CostSource& costs, AggregatedRowSink& sink) { aggregation_.run(costs, guide_, sink, region_); }
   ThreadPool& pool() { return aggregation_.pool(); }
 
  private:
   class WinnerSink;
 
   // Rows [y0, y1); rows are independent, so workers take bands.
+  void invalidate_outputs();
   void check_consistency(int y0, int y1);
   void fill_holes(int y0, int y1);
   void weighted_median(const ImageU8& left);
 
   StereoConfig config_;
+  Rect region_;
   ImageU8 left_grey_, right_grey_;
   CensusCost census_;
   GuideStatistics guide_;

@@ -519,8 +519,10 @@ Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
       for (int c = 0; c < d.count; ++c) row.col(d.dof[c]) = jac.d[k].col(c);
       row.col(26) = jac.d_scale[k];
       const Eigen::Vector3f e(j[k][0] - joints[k][0], j[k][1] - joints[k][1], j[k][2] - joints[k][2]);
-      h += row.transpose() * row;
-      g += row.transpose() * e;
+      // Coefficient-wise products: Eigen's blocked product for 27 x 27 triggers a false
+      // -Wmaybe-uninitialized in GCC 12.2's AVX-512 headers (their self-initialised __Y).
+      h.noalias() += row.transpose().lazyProduct(row);
+      g.noalias() += row.transpose().lazyProduct(e);
     }
     Matrix27 a = h;
     for (int d = 0; d < 27; ++d) a(d, d) += lambda * h(d, d) + 1e-6f;
