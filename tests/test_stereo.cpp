@@ -285,6 +285,32 @@ TEST(TraditionalStereo, ARegionMatchesAsTheWholeImageInsideIt) {
   }
 }
 
+// Hole filling gives an occlusion the farther of its two sides; where the region cuts
+// one side off, the run stays invalid instead of taking the nearer side.
+TEST(TraditionalStereo, AnOcclusionCutByTheRegionStaysInvalid) {
+  const auto scene = sh::make_layered_scene(192, 144, 5);
+  const auto c = small_config(scene);
+  sh::TraditionalStereo whole(c), part(c);
+  const auto& a = whole.compute(scene.left, scene.right);
+  int cut_at = 0, most = 0;  // the column with the most occluded pixels
+  for (int x = 40; x < 150; ++x) {
+    int n = 0;
+    for (int y = 0; y < 144; ++y) n += a.occluded.at(x, y) != 0 && a.occluded.at(x - 1, y) != 0;
+    if (n > most) most = n, cut_at = x;
+  }
+  ASSERT_GT(most, 10);
+  part.set_region({cut_at, 0, 192, 144});
+  const auto& b = part.compute(scene.left, scene.right);
+  int runs = 0, filled = 0;
+  for (int y = 0; y < 144; ++y)
+    for (int x = cut_at; x < 192 && b.occluded.at(x, y); ++x) {
+      runs += x == cut_at;
+      filled += b.disparity.at(x, y) >= 0;
+    }
+  EXPECT_GT(runs, 5);
+  EXPECT_EQ(filled, 0);
+}
+
 TEST(TraditionalStereo, ABadRegionIsAnError) {
   const auto scene = sh::make_layered_scene(192, 144, 4);
   sh::TraditionalStereo stereo(small_config(scene));

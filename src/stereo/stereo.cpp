@@ -228,9 +228,10 @@ void TraditionalStereo::check_consistency(int y0, int y1) {
 }
 
 // Occluded pixels take the farther (smaller) of the nearest consistent disparities to
-// their left and right on the same row: occlusions belong to the background.
+// their left and right on the same row: occlusions belong to the background. A run that
+// reaches a region's edge inside the image stays invalid: its farther side is unknown.
 void TraditionalStereo::fill_holes(int y0, int y1) {
-  const int x0 = region_.x0, x1 = region_.x1;
+  const int x0 = region_.x0, x1 = region_.x1, W = config_.width;
   for (int y = y0; y < y1; ++y) {
     const float* raw = result_.raw_disparity.row(y);
     const uint8_t* occ = result_.occluded.row(y);
@@ -248,6 +249,10 @@ void TraditionalStereo::fill_holes(int y0, int y1) {
       }
       if (next >= 0.0f && (out[x] < 0.0f || next < out[x])) out[x] = next;
     }
+    if (x0 > 0)
+      for (int x = x0; x < x1 && occ[x]; ++x) out[x] = kInvalid;
+    if (x1 < W)
+      for (int x = x1 - 1; x >= x0 && occ[x]; --x) out[x] = kInvalid;
   }
 }
 
