@@ -54,7 +54,8 @@ void BM_SegmentationStage(benchmark::State& state) {
 BENCHMARK(BM_SegmentationStage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The run loop's frame as the app configures it (hands 280 mm - 1 m: 96 + 256
-// disparities): skin, constrained stereo, hand mask, depth and one ICPPSO tracking step.
+// disparities): skin, constrained stereo on the hand's region, hand mask, depth and one
+// ICPPSO tracking step.
 void BM_WholeFrame(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
   sh::StereoConfig c = config(static_cast<int>(state.range(0)));
@@ -64,8 +65,11 @@ void BM_WholeFrame(benchmark::State& state) {
   sh::track::Pose pose;
   std::copy(f.pose.begin(), f.pose.end(), pose.begin());
   pipeline.tracker().start_from(pose, f.hand_scale);
+  pipeline.process(f.left, f.right);  // the first frame matches the whole image, the rest the hand's region
   for (auto _ : state) benchmark::DoNotOptimize(pipeline.process(f.left, f.right).cost);
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+  const sh::Rect& region = pipeline.stereo_region();
+  state.counters["region%"] = 100.0 * region.width() * region.height() / (640.0 * 480);
 }
 BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
