@@ -39,8 +39,9 @@ class HandPipeline {
   int min_disparity() const;
   const Rect& stereo_region() const;
 
-  // The hand moves less than this between frames (px at 30 frames/s); the guided filter's
-  // reach (2r + the census half-width, 17 px at the live r = 11) is inside it too.
+  // The hand's motion between frames (up to 14 px at 30 frames/s on the synthetic
+  // Random motion) plus the reach of the costs into the filter (about 30 px at the live
+  // r = 11 and 9x7 census): the hand's disparities are then those of the whole image.
   static constexpr int region_margin = 48;
 
   track::Tracker& tracker() { return tracker_; }

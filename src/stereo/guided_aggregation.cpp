@@ -38,6 +38,13 @@ std::vector<T*> pointers(std::vector<std::vector<T>>& planes) {
 
 }  // namespace
 
+void check_region(const Rect& region, int width, int height, const char* who) {
+  if (region.empty() || region.x0 < 0 || region.y0 < 0 || region.x1 > width || region.y1 > height)
+    throw Error(std::string(who) + ": region [" + std::to_string(region.x0) + ", " + std::to_string(region.x1) +
+                ") x [" + std::to_string(region.y0) + ", " + std::to_string(region.y1) + ") is empty or leaves the " +
+                std::to_string(width) + "x" + std::to_string(height) + " image");
+}
+
 GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
     : config_(config), pool_(std::max(1, config.threads)) {
   const int r = config.radius, num = config.num_disparities, C = config.guide_channels;
@@ -89,10 +96,7 @@ void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guid
 void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink,
                             const Rect& region) {
   const AggregationConfig& c = config_;
-  if (region.empty() || region.x0 < 0 || region.y0 < 0 || region.x1 > c.width || region.y1 > c.height)
-    throw Error("aggregation: region [" + std::to_string(region.x0) + ", " + std::to_string(region.x1) + ") x [" +
-                std::to_string(region.y0) + ", " + std::to_string(region.y1) + ") is empty or leaves the " +
-                std::to_string(c.width) + "x" + std::to_string(c.height) + " image");
+  check_region(region, c.width, c.height, "aggregation");
   if (costs.width() != c.width || costs.height() != c.height ||
       costs.num_disparities() != c.num_disparities)
     throw Error("aggregation: cost volume does not match the configuration");

@@ -10,6 +10,9 @@
 
 namespace sh {
 
+// Throws sh::Error, naming `who`, unless `region` is a non-empty part of a width x height image.
+void check_region(const Rect& region, int width, int height, const char* who);
+
 // Receives the aggregated costs of `n` columns of row y starting at column x0, layout
 // i * num + k, scaled by N^2 (N = (2r + 1)^2). Called concurrently for different rows.
 class AggregatedRowSink {

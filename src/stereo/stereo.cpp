@@ -143,11 +143,7 @@ void TraditionalStereo::set_min_disparity(int d) {
 }
 
 void TraditionalStereo::set_region(const Rect& region) {
-  const StereoConfig& c = config_;
-  if (region.empty() || region.x0 < 0 || region.y0 < 0 || region.x1 > c.width || region.y1 > c.height)
-    throw Error("stereo: region [" + std::to_string(region.x0) + ", " + std::to_string(region.x1) + ") x [" +
-                std::to_string(region.y0) + ", " + std::to_string(region.y1) + ") is empty or leaves the " +
-                std::to_string(c.width) + "x" + std::to_string(c.height) + " image");
+  check_region(region, config_.width, config_.height, "stereo");
   region_ = region;
 }
 
