@@ -233,82 +233,132 @@ long differing(const sh::ImageF32& a, const sh::ImageF32& b, const sh::Rect& inn
 
 bool inside(const sh::Rect& r, int x, int y) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; }
 
-// A region matches as the whole image does, away from its edges (the filter's reach:
-// there it sees fewer costs); outside it every output is invalid, also when the last
-// frame matched there.
-TEST(TraditionalStereo, ARegionMatchesAsTheWholeImageInsideIt) {
+// `region` without `margin` px along each side that lies inside the image.
+sh::Rect away_from_edges(const sh::Rect& region, int margin, int width, int height) {
+  return {region.x0 > 0 ? region.x0 + margin : 0, region.y0 > 0 ? region.y0 + margin : 0,
+          region.x1 < width ? region.x1 - margin : width, region.y1 < height ? region.y1 - margin : height};
+}
+
+// A region matches as the whole image does, away from its edges: the filter's reach,
+// where it sees fewer costs, and the window's width, where the right view's winners
+// miss their candidates outside the region (and the left-right check may differ). Every
+// pixel of it that has a match gets a disparity; outside it every output is invalid,
+// also when the last frame matched there.
+void expect_region_matches_whole_image(int threads) {
   const auto scene = sh::make_layered_scene(192, 144, 4);
   sh::ImageU8 skin(scene.left.width, scene.left.height, 1);
   for (std::size_t i = 0; i < skin.pixels.size(); ++i) skin.pixels[i] = scene.left.pixels[3 * i];
-  const sh::Rect region{37, 29, 151, 110};
-  for (const int subsample : {1, 2}) {
-    auto c = small_config(scene);
-    c.subsample = subsample;
-    c.cache_budget = 50000;  // several tiles
-    const int reach = 2 * c.radius + c.census.width / 2 + 1;
-    const sh::Rect inner{region.x0 + reach, region.y0 + reach, region.x1 - reach, region.y1 - reach};
-    sh::TraditionalStereo whole(c), part(c);
-    ASSERT_LT(part.aggregation().tile_width(), 192 / subsample);
-    const auto& a = whole.compute(scene.left, scene.right);
-    part.compute(scene.left, scene.right);
-    part.set_region(region);
-    const auto& b = part.compute(scene.left, scene.right);
-    EXPECT_LT(differing(a.raw_disparity, b.raw_disparity, inner), 10) << "subsample " << subsample;
-    EXPECT_LT(differing(a.disparity, b.disparity, inner), 10) << "subsample " << subsample;
-    long valid_inside = 0, valid_outside = 0;
-    for (int y = 0; y < 144; ++y)
-      for (int x = 0; x < 192; ++x) {
-        const bool valid = b.disparity.at(x, y) >= 0 || b.raw_disparity.at(x, y) >= 0 || !b.occluded.at(x, y) ||
+  for (const sh::Rect region : {sh::Rect{37, 29, 151, 110}, sh::Rect{0, 0, 97, 144}, sh::Rect{60, 71, 192, 144}})
+    for (const int subsample : {1, 2}) {
+      auto c = small_config(scene);
+      c.subsample = subsample;
+      c.threads = threads;
+      c.cache_budget = 50000;  // several tiles
+      const int reach = 2 * c.radius + c.census.width / 2 + 1;
+      const sh::Rect inner = away_from_edges(region, reach + c.num_disparities, 192, 144);
+      sh::TraditionalStereo whole(c), part(c);
+      ASSERT_LT(part.aggregation().tile_width(), 192 / subsample);
+      const auto& a = whole.compute(scene.left, scene.right);
+      part.compute(scene.left, scene.right);
+      part.set_region(region);
+      const auto& b = part.compute(scene.left, scene.right);
+      const std::string where = "subsample " + std::to_string(subsample) + " region x0 " + std::to_string(region.x0);
+      EXPECT_LT(differing(a.raw_disparity, b.raw_disparity, inner), 10) << where;
+      EXPECT_LT(differing(a.disparity, b.disparity, inner), 10) << where;
+      long unmatched_inside = 0, valid_outside = 0;
+      for (int y = 0; y < 144; ++y)
+        for (int x = 0; x < 192; ++x) {
+          if (inside(region, x, y)) {
+            unmatched_inside += x >= c.min_disparity && b.raw_disparity.at(x, y) < 0;
+            continue;
+          }
+          valid_outside += b.disparity.at(x, y) >= 0 || b.raw_disparity.at(x, y) >= 0 || !b.occluded.at(x, y) ||
                            !b.unstable.at(x, y) || b.confidence.at(x, y) != 0;
-        (inside(region, x, y) ? valid_inside : valid_outside) += valid;
-      }
-    EXPECT_EQ(valid_outside, 0);
-    EXPECT_GT(valid_inside, region.width() * region.height() / 2);
+        }
+      EXPECT_EQ(unmatched_inside, 0) << where;
+      EXPECT_EQ(valid_outside, 0) << where;
 
-    sh::ConstrainedStereo constrained_whole(c), constrained_part(c);
-    constrained_whole.compute(scene.left, scene.right, skin);
-    constrained_part.compute(scene.left, scene.right, skin);
-    constrained_part.set_region(region);
-    constrained_part.compute(scene.left, scene.right, skin);
-    EXPECT_LT(differing(constrained_whole.disparity(), constrained_part.disparity(), inner), 10);
-    EXPECT_LT(differing(constrained_whole.skin_disparity(), constrained_part.skin_disparity(), inner), 10);
-    long outside = 0;
-    for (int y = 0; y < 144; ++y)
-      for (int x = 0; x < 192; ++x)
-        if (!inside(region, x, y))
-          outside += constrained_part.disparity().at(x, y) != -1 || constrained_part.skin_disparity().at(x, y) != -1;
-    EXPECT_EQ(outside, 0);
+      sh::ConstrainedStereo constrained_whole(c), constrained_part(c);
+      constrained_whole.compute(scene.left, scene.right, skin);
+      constrained_part.compute(scene.left, scene.right, skin);
+      constrained_part.set_region(region);
+      constrained_part.compute(scene.left, scene.right, skin);
+      EXPECT_LT(differing(constrained_whole.disparity(), constrained_part.disparity(), inner), 10) << where;
+      EXPECT_LT(differing(constrained_whole.skin_disparity(), constrained_part.skin_disparity(), inner), 10) << where;
+      long wrong = 0;
+      for (int y = 0; y < 144; ++y)
+        for (int x = 0; x < 192; ++x) {
+          const float d = constrained_part.disparity().at(x, y), dn = constrained_part.skin_disparity().at(x, y);
+          if (inside(region, x, y))
+            wrong += x >= c.min_disparity && (d < 0 || dn < 0);
+          else
+            wrong += d != -1 || dn != -1;
+        }
+      EXPECT_EQ(wrong, 0) << where;
 
-    // Back to the whole image: the same bytes as a stereo that never had a region.
-    part.set_region(sh::Rect::whole(192, 144));
-    EXPECT_EQ(part.compute(scene.left, scene.right).disparity.pixels, a.disparity.pixels);
+      // Back to the whole image: the same bytes as a stereo that never had a region.
+      part.set_region(sh::Rect::whole(192, 144));
+      EXPECT_EQ(part.compute(scene.left, scene.right).disparity.pixels, a.disparity.pixels) << where;
+    }
+}
+
+TEST(TraditionalStereo, ARegionMatchesAsTheWholeImageInsideIt) { expect_region_matches_whole_image(1); }
+TEST(TraditionalStereo, ThreadedRegionMatchesAsTheWholeImageInsideIt) { expect_region_matches_whole_image(3); }
+
+// Rows of `r` whose occluded run at the region's left or right edge (inside the image)
+// starts there; `filled` counts that runs' pixels with a disparity.
+int runs_at_cut_edges(const sh::StereoResult& r, const sh::Rect& region, int* filled) {
+  const int width = r.occluded.width;
+  int runs = 0;
+  *filled = 0;
+  for (int y = region.y0; y < region.y1; ++y) {
+    if (region.x0 > 0)
+      for (int x = region.x0; x < region.x1 && r.occluded.at(x, y); ++x)
+        runs += x == region.x0, *filled += r.disparity.at(x, y) >= 0;
+    if (region.x1 < width)
+      for (int x = region.x1 - 1; x >= region.x0 && r.occluded.at(x, y); --x)
+        runs += x == region.x1 - 1, *filled += r.disparity.at(x, y) >= 0;
   }
+  return runs;
 }
 
 // Hole filling gives an occlusion the farther of its two sides; where the region cuts
-// one side off, the run stays invalid instead of taking the nearer side.
+// one side off, the run stays invalid instead of taking the nearer side. Runs that it
+// does not cut are filled as on the whole image, and a region that starts left of the
+// minimum disparity (where every pixel is occluded) cuts nothing off.
 TEST(TraditionalStereo, AnOcclusionCutByTheRegionStaysInvalid) {
   const auto scene = sh::make_layered_scene(192, 144, 5);
-  const auto c = small_config(scene);
+  auto c = small_config(scene);
+  c.min_disparity = 2;  // the scene's farthest layer lies at 3 px
   sh::TraditionalStereo whole(c), part(c);
   const auto& a = whole.compute(scene.left, scene.right);
-  int cut_at = 0, most = 0;  // the column with the most occluded pixels
-  for (int x = 40; x < 150; ++x) {
-    int n = 0;
-    for (int y = 0; y < 144; ++y) n += a.occluded.at(x, y) != 0 && a.occluded.at(x - 1, y) != 0;
-    if (n > most) most = n, cut_at = x;
-  }
-  ASSERT_GT(most, 10);
-  part.set_region({cut_at, 0, 192, 144});
-  const auto& b = part.compute(scene.left, scene.right);
-  int runs = 0, filled = 0;
-  for (int y = 0; y < 144; ++y)
-    for (int x = cut_at; x < 192 && b.occluded.at(x, y); ++x) {
-      runs += x == cut_at;
-      filled += b.disparity.at(x, y) >= 0;
+  const int margin = 2 * c.radius + c.census.width / 2 + 1 + c.num_disparities;
+  for (const bool left : {true, false}) {
+    // The cut with the most occluded runs at it.
+    sh::Rect region, best;
+    int most = 0, filled = 0;
+    for (int cut = 60; cut < 180; cut += 3) {
+      region = left ? sh::Rect{cut, 0, 192, 144} : sh::Rect{0, 0, cut, 144};
+      part.set_region(region);
+      const int runs = runs_at_cut_edges(part.compute(scene.left, scene.right), region, &filled);
+      EXPECT_EQ(filled, 0) << "cut at " << cut;
+      if (runs > most) most = runs, best = region;
     }
-  EXPECT_GT(runs, 5);
-  EXPECT_EQ(filled, 0);
+    // Occlusions lie left of nearer things, so a cut on the right finds few.
+    EXPECT_GT(most, left ? 5 : 1) << (left ? "left" : "right");
+    // Occluded pixels well inside are filled, as on the whole image.
+    part.set_region(best);
+    const auto& b = part.compute(scene.left, scene.right);
+    const sh::Rect inner = away_from_edges(best, margin, 192, 144);
+    long occluded_inside = 0;
+    for (int y = 0; y < 144; ++y)
+      for (int x = std::max(inner.x0, c.min_disparity); x < inner.x1; ++x) occluded_inside += b.occluded.at(x, y) != 0;
+    EXPECT_GT(occluded_inside, 10) << (left ? "left" : "right");
+    EXPECT_LT(differing(a.disparity, b.disparity, inner), 10) << (left ? "left" : "right");
+  }
+  const sh::Rect from_min{c.min_disparity - 1, 0, 192, 144};
+  part.set_region(from_min);
+  EXPECT_LT(differing(a.disparity, part.compute(scene.left, scene.right).disparity, from_min), 10);
 }
 
 TEST(TraditionalStereo, ABadRegionIsAnError) {

@@ -51,21 +51,22 @@ Rect mask_box(const ImageU8& mask) {
   return box;
 }
 
-Rect next_region(const Rect& hand, const Rect& region, int width, int height, int margin) {
+Rect next_region(const Rect& hand, const Rect& region, int width, int height) {
   const Rect whole = Rect::whole(width, height);
   if (hand.empty()) return whole;
-  const bool cut = (hand.x0 <= region.x0 && region.x0 > 0) || (hand.y0 <= region.y0 && region.y0 > 0) ||
-                   (hand.x1 >= region.x1 && region.x1 < width) || (hand.y1 >= region.y1 && region.y1 < height);
+  const int e = HandPipeline::region_edge;
+  const bool cut = (hand.x0 < region.x0 + e && region.x0 > 0) || (hand.y0 < region.y0 + e && region.y0 > 0) ||
+                   (hand.x1 > region.x1 - e && region.x1 < width) || (hand.y1 > region.y1 - e && region.y1 < height);
   if (cut) return whole;
-  return {std::max(0, hand.x0 - margin), std::max(0, hand.y0 - margin), std::min(width, hand.x1 + margin),
-          std::min(height, hand.y1 + margin)};
+  const int m = HandPipeline::region_margin;
+  return {std::max(0, hand.x0 - m), std::max(0, hand.y0 - m), std::min(width, hand.x1 + m), std::min(height, hand.y1 + m)};
 }
 
 }  // namespace
 
 void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
   const int d = window_.follow(mask, disparity);
-  const Rect region = next_region(mask_box(mask), stereo_region(), rig_.width, rig_.height, region_margin);
+  const Rect region = next_region(mask_box(mask), stereo_region(), rig_.width, rig_.height);
   if (constrained_) {
     constrained_->set_min_disparity(d);
     constrained_->set_region(region);

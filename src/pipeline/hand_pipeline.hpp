@@ -14,9 +14,9 @@ namespace sh {
 // constrained matching, or the traditional pass alone) -> skin x depth hand mask ->
 // depth in mm on the hand -> tracking. The stereo then follows the hand: its search
 // window (DisparityWindow), and the region it matches, the hand's box grown by
-// region_margin px on each side. With no hand, or a hand that reaches the region's edge
-// (it may go on beyond it), the next frame matches the whole image. All buffers are
-// sized here; process() does not allocate.
+// region_margin px on each side. With no hand, or a hand that comes within region_edge
+// px of the region's edge (it may go on beyond it, where the disparities fade), the next
+// frame matches the whole image. All buffers are sized here; process() does not allocate.
 enum class StereoKind { traditional, constrained };
 
 class HandPipeline {
@@ -41,8 +41,9 @@ class HandPipeline {
 
   // The hand's motion between frames (up to 14 px at 30 frames/s on the synthetic
   // Random motion) plus the reach of the costs into the filter (about 30 px at the live
-  // r = 11 and 9x7 census): the hand's disparities are then those of the whole image.
+  // r = 11 and 9x7 census), so that the hand's disparities are those of the whole image.
   static constexpr int region_margin = 48;
+  static constexpr int region_edge = 16;
 
   track::Tracker& tracker() { return tracker_; }
   const ImageU8& skin_probability() const { return skin_probability_; }

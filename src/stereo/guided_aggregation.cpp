@@ -118,7 +118,9 @@ void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guid
 }
 
 void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
-  for (int tx = x0; tx < x1; tx += tile_width_) run_tile(pass, y0, y1, tx, std::min(x1, tx + tile_width_), w);
+  // Equal tiles, none wider than the buffers' (as in the constructor).
+  const int tiles = (x1 - x0 + tile_width_ - 1) / tile_width_, width = (x1 - x0 + tiles - 1) / tiles;
+  for (int tx = x0; tx < x1; tx += width) run_tile(pass, y0, y1, tx, std::min(x1, tx + width), w);
 }
 
 // Grid rows [y0, y1) of grid columns [x0, x1). Coefficient rows (a, b) are made for rows

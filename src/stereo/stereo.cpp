@@ -226,6 +226,8 @@ void TraditionalStereo::check_consistency(int y0, int y1) {
 // Occluded pixels take the farther (smaller) of the nearest consistent disparities to
 // their left and right on the same row: occlusions belong to the background. A run that
 // reaches a region's edge inside the image stays invalid: its farther side is unknown.
+// (Left of the minimum disparity every pixel is occluded, so a region starting there cuts
+// nothing off.)
 void TraditionalStereo::fill_holes(int y0, int y1) {
   const int x0 = region_.x0, x1 = region_.x1, W = config_.width;
   for (int y = y0; y < y1; ++y) {
@@ -245,7 +247,7 @@ void TraditionalStereo::fill_holes(int y0, int y1) {
       }
       if (next >= 0.0f && (out[x] < 0.0f || next < out[x])) out[x] = next;
     }
-    if (x0 > 0)
+    if (x0 > config_.min_disparity)
       for (int x = x0; x < x1 && occ[x]; ++x) out[x] = kInvalid;
     if (x1 < W)
       for (int x = x1 - 1; x >= x0 && occ[x]; --x) out[x] = kInvalid;
@@ -268,7 +270,7 @@ void TraditionalStereo::weighted_median(const ImageU8& left) {
     for (int y = region_.y0 + rows * b / pool.size(); y < region_.y0 + rows * (b + 1) / pool.size(); ++y) {
       const uint8_t* occ = result_.occluded.row(y);
       for (int x = std::max(c.min_disparity, region_.x0); x < region_.x1; ++x) {
-        if (!occ[x]) continue;
+        if (!occ[x] || filled_.at(x, y) < 0) continue;  // a hole that filling left stays one
         std::fill_n(hist, bins, 0.0f);
         const uint8_t* centre = left.row(y) + x * C;
         float total = 0;

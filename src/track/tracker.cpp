@@ -519,7 +519,7 @@ Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
       for (int c = 0; c < d.count; ++c) row.col(d.dof[c]) = jac.d[k].col(c);
       row.col(26) = jac.d_scale[k];
       const Eigen::Vector3f e(j[k][0] - joints[k][0], j[k][1] - joints[k][1], j[k][2] - joints[k][2]);
-      // Coefficient-wise products: Eigen's blocked product for 27 x 27 triggers a false
+      // Lazy (coefficient-based) products: Eigen's blocked product for 27 x 27 triggers a false
       // -Wmaybe-uninitialized in GCC 12.2's AVX-512 headers (their self-initialised __Y).
       h.noalias() += row.transpose().lazyProduct(row);
       g.noalias() += row.transpose().lazyProduct(e);
