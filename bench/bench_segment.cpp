@@ -66,10 +66,16 @@ void BM_WholeFrame(benchmark::State& state) {
   std::copy(f.pose.begin(), f.pose.end(), pose.begin());
   pipeline.tracker().start_from(pose, f.hand_scale);
   pipeline.process(f.left, f.right);  // the first frame matches the whole image, the rest the hand's region
-  for (auto _ : state) benchmark::DoNotOptimize(pipeline.process(f.left, f.right).cost);
+  double matched = 0;
+  for (auto _ : state) {
+    const sh::Rect& region = pipeline.stereo_region();
+    matched += static_cast<double>(region.width()) * region.height() / (640.0 * 480);
+    benchmark::DoNotOptimize(pipeline.process(f.left, f.right).cost);
+  }
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
-  const sh::Rect& region = pipeline.stereo_region();
-  state.counters["region%"] = 100.0 * region.width() * region.height() / (640.0 * 480);
+  // The mean share of the image matched (B1's generic-model mask takes in background at
+  // times, and a hand that reaches the region's edge gives the whole image).
+  state.counters["region%"] = benchmark::Counter(100.0 * matched, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
