@@ -87,16 +87,16 @@ class TraditionalStereo {
   const StereoResult& result() const { return result_; }
   const CensusCost& matching_cost() const { return census_; }
   const GuidedAggregation& aggregation() const { return aggregation_; }
-  // Aggregates another cost volume with the last frame's guide (the constrained stereo's
-  // second pass), on the same workers.
+  // Aggregates another cost volume with the last frame's guide over the region (the
+  // constrained stereo's second pass), on the same workers.
   void aggregate(const CostSource& costs, AggregatedRowSink& sink) { aggregation_.run(costs, guide_, sink, region_); }
   ThreadPool& pool() { return aggregation_.pool(); }
 
  private:
   class WinnerSink;
 
-  // Rows [y0, y1); rows are independent, so workers take bands.
   void invalidate_outputs();
+  // Rows [y0, y1); rows are independent, so workers take bands.
   void check_consistency(int y0, int y1);
   void fill_holes(int y0, int y1);
   void weighted_median(const ImageU8& left);
