@@ -68,8 +68,7 @@ void BM_WholeFrame(benchmark::State& state) {
   pipeline.process(f.left, f.right);  // the first frame matches the whole image, the rest the hand's region
   double matched = 0;
   for (auto _ : state) {
-    const sh::Rect& region = pipeline.stereo_region();
-    matched += static_cast<double>(region.width()) * region.height() / (640.0 * 480);
+    matched += pipeline.stereo_region().area() / sh::Rect::whole(640, 480).area();
     benchmark::DoNotOptimize(pipeline.process(f.left, f.right).cost);
   }
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);

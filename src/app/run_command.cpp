@@ -198,8 +198,7 @@ void add_run(CLI::App& app) {
     for (int n = 0; n < frames; ++n) {
       const StereoFrame* f = source->next();
       if (!f) break;
-      const Rect& region = pipeline.stereo_region();
-      matched += static_cast<double>(region.width()) * region.height() / (static_cast<double>(rig.width) * rig.height);
+      matched += pipeline.stereo_region().area() / Rect::whole(rig.width, rig.height).area();
       const auto t0 = std::chrono::steady_clock::now();
       const track::TrackResult& r = pipeline.process(f->left, f->right);
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

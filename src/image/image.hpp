@@ -32,6 +32,7 @@ struct Rect {
   static Rect whole(int width, int height) { return {0, 0, width, height}; }
   int width() const { return x1 - x0; }
   int height() const { return y1 - y0; }
+  double area() const { return static_cast<double>(width()) * height(); }
   bool empty() const { return x1 <= x0 || y1 <= y0; }
   bool operator==(const Rect&) const = default;
 };
