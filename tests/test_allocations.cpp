@@ -188,15 +188,15 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   o.frames = 4;
   sh::synth::SynthSource source(o);
   sh::StereoConfig c;
-  // A window too low for the hand, so that it moves.
-  c.width = 160, c.height = 120, c.min_disparity = 0, c.num_disparities = 32, c.max_disparity = 144;
+  // A window that the hand narrows.
+  c.width = 160, c.height = 120, c.min_disparity = 0, c.num_disparities = 144, c.max_disparity = 160;
   sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   const sh::StereoFrame* f = nullptr;
   for (int i = 0; i < 3; ++i) {
     f = source.next();
     pipeline.process(f->left, f->right);
   }
-  EXPECT_GT(pipeline.min_disparity(), 0);
+  EXPECT_LT(pipeline.search_window().num_disparities, c.num_disparities);
   EXPECT_NE(pipeline.stereo_region(), sh::Rect::whole(160, 120));  // the hand's region
   f = source.next();
   ASSERT_NE(f, nullptr);

@@ -146,9 +146,11 @@ TEST(StereoConfig, BadValuesNameTheProblem) {
   expect_error([](auto& c) { c.max_disparity = 321; }, "max-disp");
 }
 
-// A window moved at run time gives the bytes a window configured there gives, for the
-// traditional and the constrained stereo, up to the highest window the buffers allow and
-// for both census word sizes; a window outside the buffers is an error.
+// A window moved and narrowed by set_window() gives what a stereo built for that window
+// gives, for the traditional and the constrained stereo, up to the highest window the
+// buffers allow and for both census word sizes; going back to the built window gives its
+// result again. A window outside the buffers, wider than built or not a multiple of 16
+// wide is an error that names the window.
 TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   const auto scene = sh::make_layered_scene(192, 144, 4);
   sh::ImageU8 skin(scene.left.width, scene.left.height, 1);
@@ -156,32 +158,45 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   for (const sh::CensusWindow census : {sh::CensusWindow{7, 7}, sh::CensusWindow{5, 5}}) {
     auto moving = small_config(scene);
     moving.census = census;
+    moving.num_disparities += 16;  // so that it can narrow
     moving.max_disparity = moving.min_disparity + moving.num_disparities + 32;
-    auto fixed = small_config(scene);
-    fixed.census = census;
-    fixed.min_disparity = moving.max_disparity - moving.num_disparities;
+    sh::TraditionalStereo traditional(moving);
+    sh::ConstrainedStereo constrained(moving);
+    const sh::ImageF32 built = traditional.compute(scene.left, scene.right).disparity;
+    const sh::ImageF32 built_constrained = constrained.compute(scene.left, scene.right, skin);
+    for (const int num : {moving.num_disparities, moving.num_disparities - 16}) {
+      SCOPED_TRACE(num);
+      auto fixed = small_config(scene);
+      fixed.census = census;
+      fixed.num_disparities = num;
+      fixed.min_disparity = moving.max_disparity - num;
+      sh::TraditionalStereo traditional_fixed(fixed);
+      traditional.set_window(fixed.min_disparity, num);
+      const auto& a = traditional.compute(scene.left, scene.right);
+      const auto& b = traditional_fixed.compute(scene.left, scene.right);
+      EXPECT_EQ(a.disparity.pixels, b.disparity.pixels);
+      EXPECT_EQ(a.occluded.pixels, b.occluded.pixels);
+      EXPECT_EQ(a.confidence.pixels, b.confidence.pixels);
 
-    sh::TraditionalStereo traditional(moving), traditional_fixed(fixed);
-    traditional.compute(scene.left, scene.right);
-    traditional.set_min_disparity(fixed.min_disparity);
-    const auto& a = traditional.compute(scene.left, scene.right);
-    const auto& b = traditional_fixed.compute(scene.left, scene.right);
-    EXPECT_EQ(a.disparity.pixels, b.disparity.pixels);
-    EXPECT_EQ(a.occluded.pixels, b.occluded.pixels);
-    EXPECT_EQ(a.confidence.pixels, b.confidence.pixels);
+      sh::ConstrainedStereo constrained_fixed(fixed);
+      constrained.set_window(fixed.min_disparity, num);
+      EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels,
+                constrained_fixed.compute(scene.left, scene.right, skin).pixels);
+    }
+    traditional.set_window(moving.min_disparity, moving.num_disparities);
+    EXPECT_EQ(traditional.compute(scene.left, scene.right).disparity.pixels, built.pixels);
+    constrained.set_window(moving.min_disparity, moving.num_disparities);
+    EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels, built_constrained.pixels);
 
-    sh::ConstrainedStereo constrained(moving), constrained_fixed(fixed);
-    constrained.compute(scene.left, scene.right, skin);
-    constrained.set_min_disparity(fixed.min_disparity);
-    EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels,
-              constrained_fixed.compute(scene.left, scene.right, skin).pixels);
-
-    for (const int bad : {-1, fixed.min_disparity + 1}) {
+    const int top = moving.max_disparity;
+    const std::pair<int, int> bad[] = {{-1, 32}, {top - 31, 32}, {0, moving.num_disparities + 16}, {0, 24}, {0, 0}};
+    for (const auto& [d, num] : bad) {
       try {
-        traditional.set_min_disparity(bad);
-        ADD_FAILURE() << "accepted window at " << bad;
+        traditional.set_window(d, num);
+        ADD_FAILURE() << "accepted window [" << d << ", " << d + num << ")";
       } catch (const sh::Error& e) {
-        EXPECT_NE(std::string(e.what()).find("disparity window"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("disparity window [" + std::to_string(d)), std::string::npos)
+            << e.what();
       }
     }
   }
@@ -190,19 +205,18 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   auto c = small_config(scene);
   c.min_disparity = 16;
   sh::TraditionalStereo stereo(c);
-  stereo.set_min_disparity(0);
-  EXPECT_NO_THROW(stereo.set_min_disparity(16));
-  EXPECT_THROW(stereo.set_min_disparity(17), sh::Error);
+  stereo.set_window(0, c.num_disparities);
+  EXPECT_NO_THROW(stereo.set_window(16, c.num_disparities));
+  EXPECT_THROW(stereo.set_window(17, c.num_disparities), sh::Error);
 }
 
-TEST(DisparityWindow, RisesWithANearHandAndFallsBackWithAFarOne) {
+TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
   sh::StereoConfig c;
   c.width = 640, c.height = 480;
   c.min_disparity = 96, c.num_disparities = 256, c.max_disparity = 548;
-  sh::DisparityWindow window(c);
   sh::ImageU8 mask(200, 100, 1);
   sh::ImageF32 disparity(200, 100, 1);
-  auto hand = [&](float near, float far, int pixels) {
+  auto hand = [&](sh::DisparityWindow& window, float near, float far, int pixels) {
     std::fill(mask.pixels.begin(), mask.pixels.end(), 0);
     for (int i = 0; i < pixels; ++i) {
       mask.pixels[i] = 255;
@@ -210,17 +224,38 @@ TEST(DisparityWindow, RisesWithANearHandAndFallsBackWithAFarOne) {
     }
     return window.follow(mask, disparity);
   };
-  EXPECT_EQ(hand(250, 150, 5000), 96);              // well inside: the configured window
-  const int near = hand(340, 200, 5000);            // near the top: the window ends 64 above
-  EXPECT_GE(near, 340 + 64 - 256 - 4);
-  EXPECT_LE(near, 340 + 64 - 256);
-  EXPECT_EQ(hand(700, 400, 5000), 548 - 256);       // nearer than the buffers allow
-  EXPECT_EQ(hand(340, 200, 10), 96);                // too few pixels to be a hand
-  EXPECT_EQ(hand(250, 150, 5000), 96);
+  const sh::SearchWindow configured{96, 256};
+  // The nearest 2 % of a hand spread evenly over [far, near] start this far below near.
+  auto top_of = [](float near, float far) { return static_cast<int>(near - 0.02f * (near - far)) + 32; };
+
+  sh::DisparityWindow narrow(c, sh::WindowFit::narrow);
+  EXPECT_EQ(narrow.configured(), configured);
+  const int far_top = top_of(150, 100);
+  EXPECT_EQ(hand(narrow, 150, 100, 5000), (sh::SearchWindow{96, (far_top - 96 + 15) / 16 * 16}));
+  const int top = top_of(300, 200);  // wider than 16 steps: rounded up
+  EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, (top - 96 + 15) / 16 * 16}));
+  const sh::SearchWindow near = hand(narrow, 380, 250, 5000);  // more than the configured width: slides
+  EXPECT_EQ(near, (sh::SearchWindow{top_of(380, 250) - 256, 256}));
+  EXPECT_EQ(hand(narrow, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));  // nearer than the buffers allow
+  EXPECT_EQ(hand(narrow, 340, 200, 10), configured);  // too few pixels to be a hand
+  EXPECT_EQ(hand(narrow, 90, 60, 5000), (sh::SearchWindow{96, 32}));  // behind the window: its bottom
+
+  sh::DisparityWindow slide(c, sh::WindowFit::slide, 64);
+  EXPECT_EQ(hand(slide, 250, 150, 5000), configured);  // well inside
+  EXPECT_EQ(hand(slide, 340, 200, 5000), (sh::SearchWindow{top_of(340, 200) + 32 - 256, 256}));
+  EXPECT_EQ(hand(slide, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));
+  EXPECT_EQ(hand(slide, 340, 200, 10), configured);
+
   sh::ImageU8 other(100, 100, 1);
-  EXPECT_THROW(window.follow(other, disparity), sh::Error);
+  EXPECT_THROW(narrow.follow(other, disparity), sh::Error);
+  try {
+    sh::DisparityWindow{c, sh::WindowFit::narrow, -1};
+    ADD_FAILURE() << "accepted a negative guard";
+  } catch (const sh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("guard"), std::string::npos) << e.what();
+  }
   c.max_disparity = 300;  // below the configured window's top
-  EXPECT_THROW(sh::DisparityWindow{c}, sh::Error);
+  EXPECT_THROW((sh::DisparityWindow{c, sh::WindowFit::slide}), sh::Error);
 }
 
 // Counts the pixels of `a` and `b` inside `inner` that differ by more than 0.01 px.

@@ -58,6 +58,7 @@ void add_eval_seg(CLI::App& app) {
   auto step = std::make_shared<int>(1);
   auto threads = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto save = std::make_shared<std::string>();
+  auto fit = std::make_shared<std::string>("slide");
   auto pulls = std::make_shared<ConstrainedConfig>();
   add_pull_options(*cmd, *pulls);
   cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
@@ -70,8 +71,16 @@ void add_eval_seg(CLI::App& app) {
       ->check(CLI::IsMember({"trained", "generic", "gt"}))
       ->capture_default_str();
   cmd->add_option("--frames", *frames, "Frames to evaluate (0 = all)");
-  cmd->add_option("--step", *step, "Evaluate every step-th frame")->capture_default_str();
+  cmd->add_option("--step", *step,
+                  "Score every step-th frame (every frame is segmented: the search window and the hand's depth "
+                  "follow the hand as in the live path)")
+      ->capture_default_str();
   cmd->add_option("--threads", *threads, "Stereo worker threads")->capture_default_str();
+  cmd->add_option("--window", *fit,
+                  "slide: the search window keeps its width (the paper's); narrow: as narrow as the hand needs, "
+                  "as in the live path")
+      ->check(CLI::IsMember({"slide", "narrow"}))
+      ->capture_default_str();
   cmd->callback([=] {
     if (*step < 1) throw Error("--step must be at least 1");
     StbReplay replay(*dir);
@@ -94,7 +103,7 @@ void add_eval_seg(CLI::App& app) {
     else
       traditional = std::make_unique<TraditionalStereo>(config);
     HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
-    DisparityWindow window(config);
+    DisparityWindow window(config, *fit == "narrow" ? WindowFit::narrow : WindowFit::slide);
     ImageU8 p_skin(config.width, config.height);
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double iou_sum = 0, mae_sum = 0;
@@ -104,7 +113,6 @@ void add_eval_seg(CLI::App& app) {
     for (int n = 0; n < limit; ++n) {
       const StereoFrame* f = replay.next();
       if (!f) break;
-      if (n % *step) continue;
       if (!f->has_mask || !f->has_disparity)
         throw Error("frame " + std::to_string(n) + " of '" + *dir + "' has no GT mask or disparity");
       if (*skin_kind == "gt")
@@ -114,11 +122,12 @@ void add_eval_seg(CLI::App& app) {
       const ImageF32& disparity = constrained ? constrained_stereo->compute(f->left, f->right, p_skin)
                                               : traditional->compute(f->left, f->right).disparity;
       const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
-      const int next_min = window.follow(mask, disparity);
+      const SearchWindow next = window.follow(mask, disparity);
       if (constrained)
-        constrained_stereo->set_min_disparity(next_min);
+        constrained_stereo->set_window(next.min_disparity, next.num_disparities);
       else
-        traditional->set_min_disparity(next_min);
+        traditional->set_window(next.min_disparity, next.num_disparities);
+      if (n % *step) continue;
       MaskAgreement a;
       a.add(mask, f->mask);
       total.add(mask, f->mask);

@@ -15,7 +15,7 @@ HandPipeline::HandPipeline(const StereoRig& rig, const StereoConfig& stereo, Ste
       skin_(skin),
       traditional_(kind == StereoKind::traditional ? std::make_unique<TraditionalStereo>(stereo) : nullptr),
       constrained_(kind == StereoKind::constrained ? std::make_unique<ConstrainedStereo>(stereo, pulls) : nullptr),
-      window_(stereo),
+      window_(stereo, WindowFit::narrow),
       segmenter_(rig.width, rig.height, rig.fx * rig.baseline_mm),
       tracker_(camera(rig), tracker, side),
       skin_probability_(rig.width, rig.height),
@@ -65,19 +65,20 @@ Rect next_region(const Rect& hand, const Rect& region, int width, int height) {
 }  // namespace
 
 void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
-  const int d = window_.follow(mask, disparity);
+  const SearchWindow w = window_.follow(mask, disparity);
   const Rect region = next_region(mask_box(mask), stereo_region(), rig_.width, rig_.height);
   if (constrained_) {
-    constrained_->set_min_disparity(d);
+    constrained_->set_window(w.min_disparity, w.num_disparities);
     constrained_->set_region(region);
   } else {
-    traditional_->set_min_disparity(d);
+    traditional_->set_window(w.min_disparity, w.num_disparities);
     traditional_->set_region(region);
   }
 }
 
-int HandPipeline::min_disparity() const {
-  return (constrained_ ? constrained_->config() : traditional_->config()).min_disparity;
+SearchWindow HandPipeline::search_window() const {
+  const StereoConfig& c = constrained_ ? constrained_->config() : traditional_->config();
+  return {c.min_disparity, c.num_disparities};
 }
 
 const Rect& HandPipeline::stereo_region() const {

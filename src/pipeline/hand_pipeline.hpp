@@ -13,10 +13,11 @@ namespace sh {
 // One frame of the whole path after capture: skin lookup -> stereo (the paper's
 // constrained matching, or the traditional pass alone) -> skin x depth hand mask ->
 // depth in mm on the hand -> tracking. The stereo then follows the hand: its search
-// window (DisparityWindow), and the region it matches, the hand's box grown by
-// region_margin px on each side. With no hand, or a hand that comes within region_edge
-// px of the region's edge (it may go on beyond it, where the disparities fade), the next
-// frame matches the whole image. All buffers are sized here; process() does not allocate.
+// window (DisparityWindow, narrowed to the hand), and the region it matches, the hand's
+// box grown by region_margin px on each side. With no hand the next frame searches the
+// configured window over the whole image; with a hand that comes within region_edge px
+// of the region's edge (it may go on beyond it, where the disparities fade), the whole
+// image. All buffers are sized here; process() does not allocate.
 enum class StereoKind { traditional, constrained };
 
 class HandPipeline {
@@ -36,7 +37,7 @@ class HandPipeline {
   const ImageF32& depth_from_disparity(const ImageF32& disparity);
   // Moves the next frame's disparity window and stereo region after this frame's hand mask.
   void follow_hand(const ImageU8& mask, const ImageF32& disparity);
-  int min_disparity() const;
+  SearchWindow search_window() const;
   const Rect& stereo_region() const;
 
   // The hand's motion between frames (up to 14 px at 30 frames/s on the synthetic

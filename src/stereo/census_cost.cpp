@@ -16,6 +16,7 @@ CensusCost::CensusCost(int width, int height, CensusWindow window, int min_dispa
       window_(window),
       min_disparity_(min_disparity),
       num_(num_disparities),
+      capacity_(num_disparities),
       max_disparity_(std::max(max_disparity, min_disparity + num_disparities)),
       row_step_(row_step),
       wide_(window.bits() > 32),
@@ -80,11 +81,13 @@ void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey, Th
   transform(right_grey, true, pool);
 }
 
-void CensusCost::set_min_disparity(int d) {
-  if (d < -right_front_ || d + num_ > max_disparity_)
-    throw Error("census: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num_) +
-                ") leaves the padded range");
+void CensusCost::set_window(int d, int num) {
+  if (num < 16 || num > capacity_ || num % 16 != 0 || d < -right_front_ || d + num > max_disparity_)
+    throw Error("census: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) +
+                ") is not a multiple of 16 wide, wider than " + std::to_string(capacity_) + " or leaves [" +
+                std::to_string(-right_front_) + ", " + std::to_string(max_disparity_) + ")");
   min_disparity_ = d;
+  num_ = num;
 }
 
 void CensusCost::row(int y, int x0, int step, int n, std::uint16_t* out) const {

@@ -35,15 +35,16 @@ class CensusCost final : public CostSource {
   // reaching past the border neither attracts nor repels a disparity.
   std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits() / 2); }
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override;
-  // Within [min(0, initial min_disparity), max_disparity - num_disparities].
-  void set_min_disparity(int d);
+  // Searches [d, d + num) from now on: num a multiple of 16, at most the constructor's
+  // num_disparities, and the window within [min(0, initial min_disparity), max_disparity).
+  void set_window(int d, int num);
 
  private:
   void transform(const ImageU8& grey, bool reversed, ThreadPool& pool);
 
   int width_, height_;
   CensusWindow window_;
-  int min_disparity_, num_, max_disparity_, row_step_;
+  int min_disparity_, num_, capacity_, max_disparity_, row_step_;
   bool wide_;
   int pad_x_, pad_y_;
   ImageU8 padded_;

@@ -28,7 +28,7 @@ class ConstrainedStereo {
 
   // P_skin in 1/255 steps, the size of the images.
   const ImageF32& compute(const ImageU8& left, const ImageU8& right, const ImageU8& skin);
-  void set_min_disparity(int d) { traditional_.set_min_disparity(d); }
+  void set_window(int d, int num) { traditional_.set_window(d, num); }
   // As TraditionalStereo::set_region, for every pass.
   void set_region(const Rect& region) { traditional_.set_region(region); }
   const Rect& region() const { return traditional_.region(); }

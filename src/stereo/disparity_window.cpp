@@ -7,16 +7,18 @@
 
 namespace sh {
 
-DisparityWindow::DisparityWindow(const StereoConfig& config, int guard)
-    : base_min_(config.min_disparity),
-      num_(config.num_disparities),
-      reach_(config.reach()),
-      guard_(guard > 0 ? guard : config.num_disparities / 4) {
+DisparityWindow::DisparityWindow(const StereoConfig& config, WindowFit fit, int guard)
+    : fit_(fit),
+      base_min_(config.min_disparity),
+      base_num_(config.num_disparities),
+      guard_(guard),
+      reach_(config.reach()) {
   config.validate();  // before sizing anything from it
+  if (guard < 0) throw Error("disparity window: the guard above the hand must not be negative, got " + std::to_string(guard));
   histogram_.assign(static_cast<std::size_t>(reach_), 0);
 }
 
-int DisparityWindow::follow(const ImageU8& mask, const ImageF32& disparity) {
+SearchWindow DisparityWindow::follow(const ImageU8& mask, const ImageF32& disparity) {
   if (mask.width != disparity.width || mask.height != disparity.height || mask.channels != 1)
     throw Error("disparity window: the hand mask (" + std::to_string(mask.width) + "x" + std::to_string(mask.height) +
                 ") and the disparity (" + std::to_string(disparity.width) + "x" + std::to_string(disparity.height) +
@@ -31,11 +33,13 @@ int DisparityWindow::follow(const ImageU8& mask, const ImageF32& disparity) {
     ++histogram_[std::min(static_cast<int>(d), reach_ - 1)];
     ++pixels;
   }
-  if (pixels < kMinPixels) return base_min_;
+  if (pixels < kMinPixels) return configured();
   int near = reach_ - 1;
   for (int above = 0; near > 0; --near)
     if ((above += histogram_[near]) >= kNearShare * pixels) break;
-  return std::clamp(near + guard_ - num_, base_min_, reach_ - num_);
+  const int top = near + guard_;
+  const int num = fit_ == WindowFit::slide ? base_num_ : std::clamp((top - base_min_ + 15) / 16 * 16, 16, base_num_);
+  return {std::clamp(top - num, base_min_, reach_ - num), num};
 }
 
 }  // namespace sh

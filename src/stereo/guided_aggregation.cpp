@@ -97,8 +97,9 @@ void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guid
                             const Rect& region) {
   const AggregationConfig& c = config_;
   check_region(region, c.width, c.height, "aggregation");
-  if (costs.width() != c.width || costs.height() != c.height ||
-      costs.num_disparities() != c.num_disparities)
+  const int num = costs.num_disparities();
+  if (costs.width() != c.width || costs.height() != c.height || num <= 0 || num % 16 != 0 ||
+      num > c.num_disparities)
     throw Error("aggregation: cost volume does not match the configuration");
   if (guide.width() != c.width || guide.height() != c.height ||
       guide.channels() != c.guide_channels || guide.radius() != c.radius ||
@@ -130,7 +131,7 @@ void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, int x0, int x
 // row (and column) is filtered.
 void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
   const int s = config_.subsample, W = grid_width_, H = grid_height_, r = config_.radius;
-  const int num = config_.num_disparities, C = config_.guide_channels;
+  const int num = pass.costs->num_disparities(), C = config_.guide_channels;
   const int tw = x1 - x0 + (s > 1 ? 1 : 0);  // grid columns filtered
   const int n1 = tw + 4 * r, n2 = tw + 2 * r;
   const int c1_first = x0 - 2 * r;  // image column of sums column 0

@@ -24,7 +24,7 @@ class AggregatedRowSink {
 struct AggregationConfig {
   int width = 0;
   int height = 0;
-  int num_disparities = 64;
+  int num_disparities = 64;  // the most a cost volume may have (buffers are sized for it)
   int radius = 4;
   int guide_channels = 1;
   int threads = 1;

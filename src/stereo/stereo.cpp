@@ -96,6 +96,7 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
 
 TraditionalStereo::TraditionalStereo(const StereoConfig& config)
     : config_(validated(config)),
+      capacity_(config.num_disparities),
       region_(Rect::whole(config.width, config.height)),
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
@@ -134,12 +135,14 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
 
 TraditionalStereo::~TraditionalStereo() = default;
 
-void TraditionalStereo::set_min_disparity(int d) {
-  if (d < 0 || d + config_.num_disparities > config_.reach())
-    throw Error("stereo: disparity window [" + std::to_string(d) + ", " + std::to_string(d + config_.num_disparities) +
-                ") leaves [0, " + std::to_string(config_.reach()) + ")");
+void TraditionalStereo::set_window(int d, int num) {
+  if (num < 16 || num > capacity_ || num % 16 != 0 || d < 0 || d + num > config_.reach())
+    throw Error("stereo: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) +
+                ") is not a multiple of 16 wide, wider than " + std::to_string(capacity_) + " or leaves [0, " +
+                std::to_string(config_.reach()) + ")");
   config_.min_disparity = d;
-  census_.set_min_disparity(d);
+  config_.num_disparities = num;
+  census_.set_window(d, num);
 }
 
 void TraditionalStereo::set_region(const Rect& region) {

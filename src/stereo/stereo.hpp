@@ -17,9 +17,9 @@ struct StereoConfig {
   int width = 0;
   int height = 0;
   int min_disparity = 0;
-  int num_disparities = 64;  // multiple of 16, at most 256
-  // A window moved by set_min_disparity() stays below this disparity; buffers are sized
-  // for it. 0: the window does not move (min_disparity + num_disparities).
+  int num_disparities = 64;  // multiple of 16, at most 256; also the widest window
+  // A window moved by set_window() stays below this disparity; buffers are sized for it.
+  // 0: the window does not move (min_disparity + num_disparities).
   int max_disparity = 0;
   CensusWindow census{9, 7};
   int radius = 11;           // guided filter box radius (full-resolution pixels)
@@ -73,9 +73,10 @@ class TraditionalStereo {
   // Rectified RGB (3 channels) or grey (1 channel) images of the configured size.
   const StereoResult& compute(const ImageU8& left, const ImageU8& right);
 
-  // Moves the search window to [d, d + num_disparities) from the next frame on; it must
-  // stay within [0, reach()) of the configuration it was built with.
-  void set_min_disparity(int d);
+  // Searches [d, d + num) from the next frame on: num a multiple of 16 and at most the
+  // num_disparities built with, the window within [0, reach()). config() tells the
+  // current window.
+  void set_window(int d, int num);
   // Matches only the left image's pixels in `region` from the next frame on (the whole
   // image by default); outside it every output is invalid (disparities -1, occluded,
   // unstable, confidence 0), and the right view's disparity is kept only where pixels of
@@ -102,6 +103,7 @@ class TraditionalStereo {
   void weighted_median(const ImageU8& left);
 
   StereoConfig config_;
+  int capacity_;  // the most disparities a window may have
   Rect region_;
   ImageU8 left_grey_, right_grey_;
   CensusCost census_;
