@@ -54,8 +54,8 @@ void BM_SegmentationStage(benchmark::State& state) {
 BENCHMARK(BM_SegmentationStage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The run loop's frame as the app configures it (hands 280 mm - 1 m: 96 + 256
-// disparities): skin, constrained stereo on the hand's region, hand mask, depth and one
-// ICPPSO tracking step.
+// disparities): skin, constrained stereo on the hand's region and disparity window, hand
+// mask, depth and one ICPPSO tracking step.
 void BM_WholeFrame(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
   sh::StereoConfig c = config(static_cast<int>(state.range(0)));
@@ -66,15 +66,17 @@ void BM_WholeFrame(benchmark::State& state) {
   std::copy(f.pose.begin(), f.pose.end(), pose.begin());
   pipeline.tracker().start_from(pose, f.hand_scale);
   pipeline.process(f.left, f.right);  // the first frame matches the whole image, the rest the hand's region
-  double matched = 0;
+  double matched = 0, searched = 0;
   for (auto _ : state) {
     matched += pipeline.stereo_region().area() / sh::Rect::whole(640, 480).area();
+    searched += pipeline.search_window().num_disparities;
     benchmark::DoNotOptimize(pipeline.process(f.left, f.right).cost);
   }
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
   // The mean share of the image matched (B1's generic-model mask takes in background at
   // times, and a hand that reaches the region's edge gives the whole image).
   state.counters["region%"] = benchmark::Counter(100.0 * matched, benchmark::Counter::kAvgIterations);
+  state.counters["disparities"] = benchmark::Counter(searched, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

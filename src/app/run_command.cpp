@@ -193,12 +193,13 @@ void add_run(CLI::App& app) {
                           config, side, a->pulls);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;
     const bool tty = isatty(STDOUT_FILENO);
-    double seconds = 0, error_sum = 0, matched = 0;
+    double seconds = 0, error_sum = 0, matched = 0, searched = 0;
     int done = 0, with_truth = 0, below20 = 0, below50 = 0, tracking = 0;
     for (int n = 0; n < frames; ++n) {
       const StereoFrame* f = source->next();
       if (!f) break;
       matched += pipeline.stereo_region().area() / Rect::whole(rig.width, rig.height).area();
+      searched += pipeline.search_window().num_disparities;
       const auto t0 = std::chrono::steady_clock::now();
       const track::TrackResult& r = pipeline.process(f->left, f->right);
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -224,7 +225,8 @@ void add_run(CLI::App& app) {
     if (tty) std::printf("\n");
     std::printf("%d frames, %.1f frames/s (%.0f ms per frame), tracking in %.0f %% of them\n", done, done / seconds,
                 1000 * seconds / done, 100.0 * tracking / done);
-    std::printf("the stereo matched %.0f %% of the image on average (the hand's region)\n", 100.0 * matched / done);
+    std::printf("the stereo matched %.0f %% of the image (the hand's region) and %.0f disparities on average\n",
+                100.0 * matched / done, searched / done);
     if (with_truth)
       std::printf("against the ground truth: mean joint error %.1f mm; max joint error < 20 mm in %.0f %%, < 50 mm in "
                   "%.0f %% of the frames\n",
