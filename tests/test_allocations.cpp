@@ -196,6 +196,7 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
     f = source.next();
     pipeline.process(f->left, f->right);
   }
+  EXPECT_EQ(pipeline.search_window().min_disparity, c.min_disparity);  // the far end stays
   EXPECT_LT(pipeline.search_window().num_disparities, c.num_disparities);
   EXPECT_NE(pipeline.stereo_region(), sh::Rect::whole(160, 120));  // the hand's region
   f = source.next();

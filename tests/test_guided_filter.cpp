@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "stereo/guide.hpp"
 #include "stereo/guided_aggregation.hpp"
 
@@ -171,7 +172,10 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
   RandomCosts costs(w, h, num, 3);
   sh::GuideStatistics stats(w, h, C, r, eps, sub);
   stats.compute(guide);
-  sh::AggregationConfig config{w, h, num, r, C, threads, budget, sub};
+  // Built for the volume's width, and wider (a narrowed search window).
+  for (const int built : {num, num + 16}) {
+  SCOPED_TRACE(built);
+  sh::AggregationConfig config{w, h, built, r, C, threads, budget, sub};
   sh::GuidedAggregation aggregation(config);
   const double N = (2.0 * r + 1) * (2.0 * r + 1);
   VolumeSink sink(w, h, num, N * N);
@@ -196,6 +200,22 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
       for (int x = 0; x < w; ++x) worst = std::max(worst, std::abs(sink.at(x, y, k) - q[y * w + x]));
   }
   EXPECT_LT(worst, kTolerance) << "tile width " << aggregation.tile_width();
+  }
+}
+
+TEST(GuidedAggregation, RejectsAVolumeWiderThanBuilt) {
+  RandomCosts costs(40, 12, 48, 3);
+  sh::GuideStatistics stats(40, 12, 1, 2, 0.001f, 1);
+  sh::ImageU8 guide(40, 12, 1, 100);
+  stats.compute(guide);
+  sh::GuidedAggregation aggregation(sh::AggregationConfig{40, 12, 32, 2, 1, 1, 1 << 20, 1});
+  VolumeSink sink(40, 12, 48, 1);
+  try {
+    aggregation.run(costs, stats, sink);
+    ADD_FAILURE() << "accepted 48 disparities in an aggregation built for 32";
+  } catch (const sh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cost volume"), std::string::npos) << e.what();
+  }
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case>& p) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "core/error.hpp"
 #include "eval/scene.hpp"
@@ -156,22 +158,28 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   sh::ImageU8 skin(scene.left.width, scene.left.height, 1);
   for (std::size_t i = 0; i < skin.pixels.size(); ++i) skin.pixels[i] = scene.left.pixels[3 * i];
   for (const sh::CensusWindow census : {sh::CensusWindow{7, 7}, sh::CensusWindow{5, 5}}) {
-    auto moving = small_config(scene);
-    moving.census = census;
-    moving.num_disparities += 16;  // so that it can narrow
-    moving.max_disparity = moving.min_disparity + moving.num_disparities + 32;
+    // Several column tiles, all at their minimum width whatever the window, so that the
+    // moving and the fixed stereo sum alike; and the weighted median's bins.
+    auto with = [&](int min, int num, int max) {
+      auto c = small_config(scene);
+      c.census = census;
+      c.min_disparity = min, c.num_disparities = num, c.max_disparity = max;
+      c.cache_budget = 1;
+      c.median_radius = 2;
+      return c;
+    };
+    const int num = scene.num_disparities + 16, top = num + 32;  // room to narrow and to move
+    const auto moving = with(0, num, top);
     sh::TraditionalStereo traditional(moving);
     sh::ConstrainedStereo constrained(moving);
     const sh::ImageF32 built = traditional.compute(scene.left, scene.right).disparity;
     const sh::ImageF32 built_constrained = constrained.compute(scene.left, scene.right, skin);
-    for (const int num : {moving.num_disparities, moving.num_disparities - 16}) {
-      SCOPED_TRACE(num);
-      auto fixed = small_config(scene);
-      fixed.census = census;
-      fixed.num_disparities = num;
-      fixed.min_disparity = moving.max_disparity - num;
+    for (const sh::SearchWindow w : {sh::SearchWindow{top - num, num}, sh::SearchWindow{top - num + 16, num - 16},
+                                     sh::SearchWindow{0, num - 16}}) {
+      SCOPED_TRACE(std::to_string(w.min_disparity) + " " + std::to_string(w.num_disparities));
+      const auto fixed = with(w.min_disparity, w.num_disparities, 0);
       sh::TraditionalStereo traditional_fixed(fixed);
-      traditional.set_window(fixed.min_disparity, num);
+      traditional.set_window(w.min_disparity, w.num_disparities);
       const auto& a = traditional.compute(scene.left, scene.right);
       const auto& b = traditional_fixed.compute(scene.left, scene.right);
       EXPECT_EQ(a.disparity.pixels, b.disparity.pixels);
@@ -179,21 +187,20 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
       EXPECT_EQ(a.confidence.pixels, b.confidence.pixels);
 
       sh::ConstrainedStereo constrained_fixed(fixed);
-      constrained.set_window(fixed.min_disparity, num);
+      constrained.set_window(w.min_disparity, w.num_disparities);
       EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels,
                 constrained_fixed.compute(scene.left, scene.right, skin).pixels);
     }
-    traditional.set_window(moving.min_disparity, moving.num_disparities);
+    traditional.set_window(0, num);
     EXPECT_EQ(traditional.compute(scene.left, scene.right).disparity.pixels, built.pixels);
-    constrained.set_window(moving.min_disparity, moving.num_disparities);
+    constrained.set_window(0, num);
     EXPECT_EQ(constrained.compute(scene.left, scene.right, skin).pixels, built_constrained.pixels);
 
-    const int top = moving.max_disparity;
-    const std::pair<int, int> bad[] = {{-1, 32}, {top - 31, 32}, {0, moving.num_disparities + 16}, {0, 24}, {0, 0}};
-    for (const auto& [d, num] : bad) {
+    const std::pair<int, int> bad[] = {{-1, 32}, {top - 31, 32}, {0, num + 16}, {0, 24}, {0, 0}};
+    for (const auto& [d, width] : bad) {
       try {
-        traditional.set_window(d, num);
-        ADD_FAILURE() << "accepted window [" << d << ", " << d + num << ")";
+        traditional.set_window(d, width);
+        ADD_FAILURE() << "accepted window [" << d << ", " << d + width << ")";
       } catch (const sh::Error& e) {
         EXPECT_NE(std::string(e.what()).find("disparity window [" + std::to_string(d)), std::string::npos)
             << e.what();
@@ -225,24 +232,24 @@ TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
     return window.follow(mask, disparity);
   };
   const sh::SearchWindow configured{96, 256};
-  // The nearest 2 % of a hand spread evenly over [far, near] start this far below near.
-  auto top_of = [](float near, float far) { return static_cast<int>(near - 0.02f * (near - far)) + 32; };
-
+  // The hands spread evenly from far to near: their 98th percentile lies 2 % of the
+  // spread below near, and the window ends 32 (the default guard) above it.
   sh::DisparityWindow narrow(c, sh::WindowFit::narrow);
   EXPECT_EQ(narrow.configured(), configured);
-  const int far_top = top_of(150, 100);
-  EXPECT_EQ(hand(narrow, 150, 100, 5000), (sh::SearchWindow{96, (far_top - 96 + 15) / 16 * 16}));
-  const int top = top_of(300, 200);  // wider than 16 steps: rounded up
-  EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, (top - 96 + 15) / 16 * 16}));
-  const sh::SearchWindow near = hand(narrow, 380, 250, 5000);  // more than the configured width: slides
-  EXPECT_EQ(near, (sh::SearchWindow{top_of(380, 250) - 256, 256}));
+  EXPECT_EQ(hand(narrow, 150, 100, 5000), (sh::SearchWindow{96, 96}));   // 149 + 32 - 96 = 85: six steps
+  EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, 240}));  // 298 + 32 - 96 = 234
+  EXPECT_EQ(hand(narrow, 380, 250, 5000), (sh::SearchWindow{153, 256}));  // 377 + 32: wider than 256, slides
   EXPECT_EQ(hand(narrow, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));  // nearer than the buffers allow
   EXPECT_EQ(hand(narrow, 340, 200, 10), configured);  // too few pixels to be a hand
   EXPECT_EQ(hand(narrow, 90, 60, 5000), (sh::SearchWindow{96, 32}));  // behind the window: its bottom
+  EXPECT_EQ(hand(narrow, 60, 40, 5000), (sh::SearchWindow{96, 16}));  // at least one step
+  sh::DisparityWindow unguarded(c, sh::WindowFit::narrow, 0);
+  EXPECT_EQ(hand(unguarded, 300, 200, 5000), (sh::SearchWindow{96, 208}));  // 298 - 96 = 202
 
-  sh::DisparityWindow slide(c, sh::WindowFit::slide, 64);
+  sh::DisparityWindow slide(c, sh::WindowFit::slide), slide64(c, sh::WindowFit::slide, 64);
   EXPECT_EQ(hand(slide, 250, 150, 5000), configured);  // well inside
-  EXPECT_EQ(hand(slide, 340, 200, 5000), (sh::SearchWindow{top_of(340, 200) + 32 - 256, 256}));
+  EXPECT_EQ(hand(slide, 340, 200, 5000), (sh::SearchWindow{337 + 32 - 256, 256}));
+  EXPECT_EQ(hand(slide64, 340, 200, 5000), (sh::SearchWindow{337 + 64 - 256, 256}));
   EXPECT_EQ(hand(slide, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));
   EXPECT_EQ(hand(slide, 340, 200, 10), configured);
 

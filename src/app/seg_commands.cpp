@@ -58,7 +58,7 @@ void add_eval_seg(CLI::App& app) {
   auto step = std::make_shared<int>(1);
   auto threads = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto save = std::make_shared<std::string>();
-  auto fit = std::make_shared<std::string>("slide");
+  auto window_fit = std::make_shared<std::string>("slide");
   auto pulls = std::make_shared<ConstrainedConfig>();
   add_pull_options(*cmd, *pulls);
   cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
@@ -70,13 +70,13 @@ void add_eval_seg(CLI::App& app) {
   cmd->add_option("--skin", *skin_kind, "trained, generic (Jones & Rehg) or gt (the GT mask: manual segmentation)")
       ->check(CLI::IsMember({"trained", "generic", "gt"}))
       ->capture_default_str();
-  cmd->add_option("--frames", *frames, "Frames to evaluate (0 = all)");
+  cmd->add_option("--frames", *frames, "Frames to run (0 = all)");
   cmd->add_option("--step", *step,
                   "Score every step-th frame (every frame is segmented: the search window and the hand's depth "
                   "follow the hand as in the live path)")
       ->capture_default_str();
   cmd->add_option("--threads", *threads, "Stereo worker threads")->capture_default_str();
-  cmd->add_option("--window", *fit,
+  cmd->add_option("--window", *window_fit,
                   "slide: the search window keeps its width (the paper's); narrow: as narrow as the hand needs, "
                   "as in the live path")
       ->check(CLI::IsMember({"slide", "narrow"}))
@@ -103,7 +103,7 @@ void add_eval_seg(CLI::App& app) {
     else
       traditional = std::make_unique<TraditionalStereo>(config);
     HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
-    DisparityWindow window(config, *fit == "narrow" ? WindowFit::narrow : WindowFit::slide);
+    DisparityWindow window(config, *window_fit == "narrow" ? WindowFit::narrow : WindowFit::slide);
     ImageU8 p_skin(config.width, config.height);
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double iou_sum = 0, mae_sum = 0;

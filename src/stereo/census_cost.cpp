@@ -1,6 +1,7 @@
 #include "stereo/census_cost.hpp"
 
 #include <algorithm>
+#include <string>
 #include <cstring>
 
 #include "core/error.hpp"
@@ -82,10 +83,13 @@ void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey, Th
 }
 
 void CensusCost::set_window(int d, int num) {
-  if (num < 16 || num > capacity_ || num % 16 != 0 || d < -right_front_ || d + num > max_disparity_)
-    throw Error("census: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) +
-                ") is not a multiple of 16 wide, wider than " + std::to_string(capacity_) + " or leaves [" +
-                std::to_string(-right_front_) + ", " + std::to_string(max_disparity_) + ")");
+  // Only on failure: the live path calls this every frame.
+  auto window = [&] { return "census: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) + ")"; };
+  if (num < 16 || num > capacity_ || num % 16 != 0)
+    throw Error(window() + " is not a multiple of 16 wide in [16, " + std::to_string(capacity_) + "]");
+  if (d < -right_front_ || d + num > max_disparity_)
+    throw Error(window() + " leaves the padded range [" + std::to_string(-right_front_) + ", " +
+                std::to_string(max_disparity_) + ")");
   min_disparity_ = d;
   num_ = num;
 }

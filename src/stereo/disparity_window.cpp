@@ -14,7 +14,8 @@ DisparityWindow::DisparityWindow(const StereoConfig& config, WindowFit fit, int 
       guard_(guard),
       reach_(config.reach()) {
   config.validate();  // before sizing anything from it
-  if (guard < 0) throw Error("disparity window: the guard above the hand must not be negative, got " + std::to_string(guard));
+  if (guard < 0)
+    throw Error("disparity window: the guard above the hand must not be negative, got " + std::to_string(guard));
   histogram_.assign(static_cast<std::size_t>(reach_), 0);
 }
 
@@ -38,7 +39,8 @@ SearchWindow DisparityWindow::follow(const ImageU8& mask, const ImageF32& dispar
   for (int above = 0; near > 0; --near)
     if ((above += histogram_[near]) >= kNearShare * pixels) break;
   const int top = near + guard_;
-  const int num = fit_ == WindowFit::slide ? base_num_ : std::clamp((top - base_min_ + 15) / 16 * 16, 16, base_num_);
+  const int needed = (top - base_min_ + 15) / 16 * 16;
+  const int num = fit_ == WindowFit::slide ? base_num_ : std::clamp(needed, 16, base_num_);
   return {std::clamp(top - num, base_min_, reach_ - num), num};
 }
 

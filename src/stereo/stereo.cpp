@@ -136,13 +136,15 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
 TraditionalStereo::~TraditionalStereo() = default;
 
 void TraditionalStereo::set_window(int d, int num) {
-  if (num < 16 || num > capacity_ || num % 16 != 0 || d < 0 || d + num > config_.reach())
-    throw Error("stereo: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) +
-                ") is not a multiple of 16 wide, wider than " + std::to_string(capacity_) + " or leaves [0, " +
-                std::to_string(config_.reach()) + ")");
+  // Only on failure: the live path calls this every frame.
+  auto window = [&] { return "stereo: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) + ")"; };
+  if (num < 16 || num > capacity_ || num % 16 != 0)
+    throw Error(window() + " is not a multiple of 16 wide in [16, " + std::to_string(capacity_) + "]");
+  if (d < 0 || d + num > config_.reach())
+    throw Error(window() + " leaves [0, " + std::to_string(config_.reach()) + ")");
+  census_.set_window(d, num);
   config_.min_disparity = d;
   config_.num_disparities = num;
-  census_.set_window(d, num);
 }
 
 void TraditionalStereo::set_region(const Rect& region) {

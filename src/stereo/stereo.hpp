@@ -17,7 +17,7 @@ struct StereoConfig {
   int width = 0;
   int height = 0;
   int min_disparity = 0;
-  int num_disparities = 64;  // multiple of 16, at most 256; also the widest window
+  int num_disparities = 64;  // multiple of 16, at most 256; as built, also the widest window
   // A window moved by set_window() stays below this disparity; buffers are sized for it.
   // 0: the window does not move (min_disparity + num_disparities).
   int max_disparity = 0;
