@@ -1,8 +1,8 @@
 #include "stereo/census_cost.hpp"
 
 #include <algorithm>
-#include <string>
 #include <cstring>
+#include <string>
 
 #include "core/error.hpp"
 #include "simd/census.hpp"

@@ -96,7 +96,6 @@ class TraditionalStereo::WinnerSink final : public AggregatedRowSink {
 
 TraditionalStereo::TraditionalStereo(const StereoConfig& config)
     : config_(validated(config)),
-      capacity_(config.num_disparities),
       region_(Rect::whole(config.width, config.height)),
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
@@ -136,13 +135,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
 TraditionalStereo::~TraditionalStereo() = default;
 
 void TraditionalStereo::set_window(int d, int num) {
-  // Only on failure: the live path calls this every frame.
-  auto window = [&] { return "stereo: disparity window [" + std::to_string(d) + ", " + std::to_string(d + num) + ")"; };
-  if (num < 16 || num > capacity_ || num % 16 != 0)
-    throw Error(window() + " is not a multiple of 16 wide in [16, " + std::to_string(capacity_) + "]");
-  if (d < 0 || d + num > config_.reach())
-    throw Error(window() + " leaves [0, " + std::to_string(config_.reach()) + ")");
-  census_.set_window(d, num);
+  census_.set_window(d, num);  // checks it: its limits are this configuration's
   config_.min_disparity = d;
   config_.num_disparities = num;
 }

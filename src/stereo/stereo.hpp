@@ -103,7 +103,6 @@ class TraditionalStereo {
   void weighted_median(const ImageU8& left);
 
   StereoConfig config_;
-  int capacity_;  // the most disparities a window may have
   Rect region_;
   ImageU8 left_grey_, right_grey_;
   CensusCost census_;
