@@ -172,15 +172,6 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
   RandomCosts costs(w, h, num, 3);
   sh::GuideStatistics stats(w, h, C, r, eps, sub);
   stats.compute(guide);
-  // Built for the volume's width, and wider (a narrowed search window).
-  for (const int built : {num, num + 16}) {
-  SCOPED_TRACE(built);
-  sh::AggregationConfig config{w, h, built, r, C, threads, budget, sub};
-  sh::GuidedAggregation aggregation(config);
-  const double N = (2.0 * r + 1) * (2.0 * r + 1);
-  VolumeSink sink(w, h, num, N * N);
-  aggregation.run(costs, stats, sink);
-
   std::vector<Plane> I(C, Plane(static_cast<std::size_t>(w) * h));
   for (int c = 0; c < C; ++c)
     for (int i = 0; i < w * h; ++i) I[c][i] = guide.pixels[i * C + c];
@@ -190,16 +181,25 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
   for (int c = 0; c < C; ++c)
     for (int y = 0; y < gh; ++y)
       for (int x = 0; x < gw; ++x) Ig[c][y * gw + x] = I[c][sub * y * w + sub * x];
-  double worst = 0;
+  std::vector<Plane> reference;  // every seventh slice
   for (int k = 0; k < num; k += 7) {
     Plane p(static_cast<std::size_t>(gw) * gh);
     for (int y = 0; y < gh; ++y)
       for (int x = 0; x < gw; ++x) p[y * gw + x] = costs.at(sub * x, sub * y, k);
-    const Plane q = naive_output(I, naive_mean_coefficients(Ig, p, gw, gh, r, eps * 255.0 * 255.0), w, h, sub);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) worst = std::max(worst, std::abs(sink.at(x, y, k) - q[y * w + x]));
+    reference.push_back(naive_output(I, naive_mean_coefficients(Ig, p, gw, gh, r, eps * 255.0 * 255.0), w, h, sub));
   }
-  EXPECT_LT(worst, kTolerance) << "tile width " << aggregation.tile_width();
+  // Built for the volume's width, and wider (a narrowed search window).
+  for (const int built : {num, num + 16}) {
+    SCOPED_TRACE(built);
+    sh::GuidedAggregation aggregation(sh::AggregationConfig{w, h, built, r, C, threads, budget, sub});
+    const double N = (2.0 * r + 1) * (2.0 * r + 1);
+    VolumeSink sink(w, h, num, N * N);
+    aggregation.run(costs, stats, sink);
+    double worst = 0;
+    for (int k = 0; k < num; k += 7)
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) worst = std::max(worst, std::abs(sink.at(x, y, k) - reference[k / 7][y * w + x]));
+    EXPECT_LT(worst, kTolerance) << "tile width " << aggregation.tile_width();
   }
 }
 
