@@ -91,7 +91,7 @@ target_link_libraries(sh_hand PUBLIC sh_track)
 
 # Files and evaluation.
 add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp
-                         src/eval/colormap.cpp src/eval/hand_error.cpp)
+                         src/eval/colormap.cpp src/eval/hand_error.cpp src/eval/texture.cpp)
 target_link_libraries(sh_io PUBLIC sh_pipeline PNG::PNG)
 
 # STB replay needs libmatio (host builds; the cross builds leave it out).

@@ -132,6 +132,37 @@ TEST(SynthHand, BothCamerasSeeTheHand) {
       }
 }
 
+// The skin's texture is a function of these coordinates: they must stay on the bone
+// whatever the hand does, and be mm of the unscaled hand.
+TEST(SynthHand, SurfaceCoordinatesMoveWithTheBones) {
+  const PoseSequence poses(Motion::random, 5, Handedness::left);
+  for (const Handedness side : {Handedness::left, Handedness::right}) {
+    HandPose a = poses.at(10), moved = a, bent = poses.at(90);
+    moved[rx] += 0.4f, moved[ry] -= 0.7f, moved[rz] += 1.1f, moved[tx] += 30, moved[tz] += 120;
+    const HandGeometry ga = pose_hand(a, {1.1f, side}), gm = pose_hand(moved, {1.1f, side}),
+                       gb = pose_hand(bent, {0.9f, side});
+    // The rigid motion from a to moved, known from the palm's frame.
+    const Eigen::Matrix3f turn = gm.palm_rotation * ga.palm_rotation.transpose();
+    auto move = [&](const Vector3f& p) -> Vector3f { return turn * (p - ga.palm_centre) + gm.palm_centre; };
+    Random rng(7);
+    for (int k = 0; k < HandGeometry::kCapsules; ++k) {
+      const Capsule& ca = ga.capsules[k];
+      const Capsule& cb = gb.capsules[k];
+      const SurfaceFrame &sa = ga.surfaces[k], &sm = gm.surfaces[k], &sb = gb.surfaces[k];
+      for (int i = 0; i < 4; ++i) {
+        const Vector3f p = ca.a + Vector3f(rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-10, 10));
+        EXPECT_LT((sm.local(move(p)) - sa.local(p)).norm(), 1e-3f) << "capsule " << k;
+      }
+      // Articulated and scaled otherwise: the bone's ends keep their coordinates.
+      EXPECT_LT((sb.local(cb.a) - sa.local(ca.a)).norm(), 2e-3f) << "capsule " << k;
+      EXPECT_LT((sb.local(cb.b) - sa.local(ca.b)).norm(), 2e-3f) << "capsule " << k;
+      EXPECT_NEAR((sa.local(ca.b) - sa.local(ca.a)).norm(), (ca.b - ca.a).norm() / 1.1f, 1e-3f);
+    }
+    const Vector3f p = ga.palm_centre + Vector3f(5, -8, 3);
+    EXPECT_LT((gm.palm_surface.local(move(p)) - ga.palm_surface.local(p)).norm(), 1e-3f);
+  }
+}
+
 TEST(SynthHand, RightHandIsTheMirrorImage) {
   HandPose p{};
   p[tz] = 500;
@@ -158,6 +189,9 @@ TEST(SynthOptions, BadOptionsNameTheProblem) {
   o = {};
   o.frames = 0;
   expect_error([&] { o.validate(); }, "--frames");
+  o = {};
+  o.skin_texture = -0.1f;
+  expect_error([&] { o.validate(); }, "--skin-texture must lie in 0 .. 0.5");
   o = {};
   o.rig.fx = 0;
   expect_error([&] { SynthSequence s(o); }, "focal lengths");

@@ -31,6 +31,7 @@ struct SynthArgs {
   float hand_scale = 0;
   bool bare_arm = false;
   float misalign = 0;
+  float skin_texture = synth::SynthOptions{}.skin_texture;
   bool no_noise = false;
 
   void add(CLI::App& cmd) {
@@ -50,6 +51,9 @@ struct SynthArgs {
     cmd.add_option("--hand-scale", hand_scale, "Hand size (1 = STB subject; default: 0.9-1.1 per session)");
     cmd.add_flag("--bare-arm", bare_arm, "Bare forearm instead of a dark sleeve");
     cmd.add_option("--misalign", misalign, "Vertical misalignment of the right camera (px)")->capture_default_str();
+    cmd.add_option("--skin-texture", skin_texture,
+                   "The skin's texture, relative albedo variation (0: plain skin; the default matches real STB skin)")
+        ->capture_default_str();
     cmd.add_flag("--no-noise", no_noise, "No sensor noise");
   }
 
@@ -74,6 +78,7 @@ struct SynthArgs {
     o.sleeve = !bare_arm;
     o.render.misalign_px = misalign;
     o.render.noise = !no_noise;
+    o.skin_texture = skin_texture;
     o.validate();
     return o;
   }

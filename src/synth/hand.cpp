@@ -97,10 +97,16 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
   auto to_camera = [&](const Vector3f& p) -> Vector3f { return rotation * (s * p.cwiseProduct(mirror)) + origin; };
   auto dir_to_camera = [&](const Vector3f& d) -> Vector3f { return rotation * d.cwiseProduct(mirror); };
 
+  // The inverse of p -> to_camera(p) restricted to a frame: an orthogonal matrix (a
+  // reflection for the right hand), so its inverse is its transpose.
+  const Matrix3f to_hand = (rotation * Matrix3f(mirror.asDiagonal())).transpose() / s;
+  const SurfaceFrame hand_surface{to_hand, origin};
+
   HandGeometry g;
   int c = 0;
-  auto add = [&](const Vector3f& a, const Vector3f& b, float ra, float rb, HandPart part) {
+  auto add = [&](const Vector3f& a, const Vector3f& b, float ra, float rb, HandPart part, const SurfaceFrame& surface) {
     g.capsules[c] = {to_camera(a), to_camera(b), s * ra, s * rb};
+    g.surfaces[c] = surface;
     g.parts[c++] = part;
   };
   g.joints[0] = {origin.x(), origin.y(), origin.z()};
@@ -111,8 +117,10 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
     Matrix3f frame = AngleAxisf(pose[finger_dof(f, 1)], spec.curl).toRotationMatrix();
     Vector3f joint = spec.base;
     std::array<Vector3f, 4> chain{joint};
+    std::array<SurfaceFrame, 3> bones;
     for (int bone = 0; bone < 3; ++bone) {
       frame = frame * AngleAxisf(pose[finger_dof(f, bone == 0 ? 0 : bone + 1)], axis).toRotationMatrix();
+      bones[bone] = {frame.transpose() * to_hand, to_camera(joint)};
       joint += spec.length[bone] * (frame * spec.direction);
       chain[bone + 1] = joint;
     }
@@ -124,19 +132,20 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
     }
     // The tip label sits just inside the finger's end, as on a labelled fingertip.
     const Vector3f tip_centre = chain[3] - 0.8f * spec.radius[3] * (frame * spec.direction);
-    add(chain[0], chain[1], spec.radius[0], spec.radius[1], HandPart::finger);
-    add(chain[1], chain[2], spec.radius[1], spec.radius[2], HandPart::finger);
-    add(chain[2], tip_centre, spec.radius[2], spec.radius[3], HandPart::finger);
+    add(chain[0], chain[1], spec.radius[0], spec.radius[1], HandPart::finger, bones[0]);
+    add(chain[1], chain[2], spec.radius[1], spec.radius[2], HandPart::finger, bones[1]);
+    add(chain[2], tip_centre, spec.radius[2], spec.radius[3], HandPart::finger, bones[2]);
     if (f < 4)
-      add(Vector3f(0.45f * spec.base.x(), -26, 0), spec.base, 11.0f, spec.radius[0] + 0.5f, HandPart::palm);
+      add(Vector3f(0.45f * spec.base.x(), -26, 0), spec.base, 11.0f, spec.radius[0] + 0.5f, HandPart::palm, hand_surface);
     else
-      add(Vector3f(-8, -28, 2), spec.base, 15.0f, spec.radius[0], HandPart::palm);
+      add(Vector3f(-8, -28, 2), spec.base, 15.0f, spec.radius[0], HandPart::palm, hand_surface);
   }
-  add(finger_specs()[3].base, finger_specs()[0].base, 10.0f, 8.5f, HandPart::palm);  // knuckles
-  add(kWrist, kWrist + kForearmLength * kForearm, kWristRadius, kElbowRadius, HandPart::forearm);
+  add(finger_specs()[3].base, finger_specs()[0].base, 10.0f, 8.5f, HandPart::palm, hand_surface);  // knuckles
+  add(kWrist, kWrist + kForearmLength * kForearm, kWristRadius, kElbowRadius, HandPart::forearm, hand_surface);
   g.palm_centre = to_camera(kPalmCentre);
   g.palm_axes = s * kPalmAxes;
   g.palm_rotation = rotation * Eigen::Matrix3f(mirror.asDiagonal());
+  g.palm_surface = hand_surface;
   g.wrist = to_camera(kWrist);
   g.forearm_direction = dir_to_camera(kForearm);
   return g;

@@ -39,14 +39,24 @@ struct Capsule {
 
 enum class HandPart { palm, finger, forearm };
 
+// Where a surface point lies on its part (mm of the unscaled hand): the skin's texture
+// is a function of this, so it moves with the bone.
+struct SurfaceFrame {
+  Eigen::Matrix3f to_local = Eigen::Matrix3f::Identity();
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  Eigen::Vector3f local(const Eigen::Vector3f& p) const { return to_local * (p - origin); }
+};
+
 struct HandGeometry {
   HandJoints joints{};                 // STB order, mm
   std::array<float, 21> joint_radius;  // the hand's radius around each joint
   static constexpr int kCapsules = 22;
   std::array<Capsule, kCapsules> capsules;
   std::array<HandPart, kCapsules> parts;
+  std::array<SurfaceFrame, kCapsules> surfaces;  // finger bones: the bone's frame; others: the hand's
   Eigen::Vector3f palm_centre, palm_axes;  // ellipsoid half-axes (mm)
   Eigen::Matrix3f palm_rotation;           // hand frame -> camera
+  SurfaceFrame palm_surface;
   Eigen::Vector3f wrist, forearm_direction;
 };
 

@@ -29,6 +29,34 @@ float small_gaussian(std::uint32_t bits) {
   return (static_cast<float>(s) - 62.0f) * (1.0f / 18.47f);  // mean 4 * 15.5, sd sqrt(4 * 1023 / 12)
 }
 
+float lattice(std::uint64_t seed, int x, int y, int z) {
+  const std::uint64_t h = key(seed, (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
+                                        static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z));
+  return static_cast<float>(h >> 40) * (2.0f / 16777216.0f) - 1.0f;
+}
+
+// Value noise in [-1, 1] over a unit lattice, smooth between its points.
+float value_noise(std::uint64_t seed, const Vector3f& q) {
+  const float fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+  const int x = static_cast<int>(fx), y = static_cast<int>(fy), z = static_cast<int>(fz);
+  auto smooth = [](float t) { return t * t * (3 - 2 * t); };
+  const float tx = smooth(q.x() - fx), ty = smooth(q.y() - fy), tz = smooth(q.z() - fz);
+  float along_x[2][2];
+  for (int j = 0; j < 2; ++j)
+    for (int k = 0; k < 2; ++k) {
+      const float a = lattice(seed, x, y + j, z + k);
+      along_x[j][k] = a + tx * (lattice(seed, x + 1, y + j, z + k) - a);
+    }
+  const float near = along_x[0][0] + ty * (along_x[1][0] - along_x[0][0]);
+  const float far = along_x[0][1] + ty * (along_x[1][1] - along_x[0][1]);
+  return near + tz * (far - near);
+}
+
+// Skin's fine mottling (1.2 mm) over a coarser one (3 mm), at surface coordinates in mm.
+float skin_pattern(std::uint64_t seed, const Vector3f& q) {
+  return 0.6f * value_noise(seed, q * (1.0f / 1.2f)) + 0.4f * value_noise(seed + 1, q * (1.0f / 3.0f));
+}
+
 }  // namespace
 
 float CameraResponse::encode(float linear) const {
@@ -119,8 +147,10 @@ void Renderer::shade(const FrameScene& scene, int camera) {
         albedo = scene.backdrop->albedo(p.x(), p.y(), scene.backdrop_frame);
         specular = scene.plane_specular, shininess = scene.plane_shininess, part = Part::background;
       } else {
-        const Material& m = scene.materials[scene.shapes[view.shape[i] - 1].material];
+        const Shape& shape = scene.shapes[view.shape[i] - 1];
+        const Material& m = scene.materials[shape.material];
         albedo = m.albedo, specular = m.specular, shininess = m.shininess, part = m.part;
+        if (m.texture > 0) albedo *= 1.0f + m.texture * skin_pattern(scene.texture_seed, shape.surface.local(p));
         if (part == Part::forearm && (p - scene.wrist).dot(scene.forearm_direction) < 0) part = Part::hand;
       }
       const Vector3f to_light = unit(light.position - p);

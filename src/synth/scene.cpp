@@ -181,23 +181,25 @@ int FrameScene::add_material(const Material& m) {
   return material_count++;
 }
 
-void FrameScene::add_capsule(const Capsule& c, int material) {
+void FrameScene::add_capsule(const Capsule& c, int material, const SurfaceFrame& surface) {
   if (shape_count == kMaxShapes) throw Error("synthetic scene: too many shapes");
   Shape& s = shapes[shape_count++];
   s.kind = Shape::Kind::capsule;
   s.capsule = c;
   s.material = static_cast<std::uint8_t>(material);
+  s.surface = surface;
   s.box_min = (c.a.array() - c.ra).min(c.b.array() - c.rb);
   s.box_max = (c.a.array() + c.ra).max(c.b.array() + c.rb);
 }
 
 void FrameScene::add_ellipsoid(const Vector3f& centre, const Matrix3f& rotation, const Vector3f& half_axes,
-                               int material) {
+                               int material, const SurfaceFrame& surface) {
   if (shape_count == kMaxShapes) throw Error("synthetic scene: too many shapes");
   Shape& s = shapes[shape_count++];
   s.kind = Shape::Kind::ellipsoid;
   s.ellipsoid = {centre, half_axes.cwiseInverse().asDiagonal() * rotation.transpose()};
   s.material = static_cast<std::uint8_t>(material);
+  s.surface = surface;
   // Half extent along each axis of the rotated ellipsoid.
   const Vector3f extent = (rotation * half_axes.asDiagonal()).rowwise().norm();
   s.box_min = centre - extent;
@@ -374,6 +376,7 @@ void SceneModel::compose(const HandGeometry& hand, int frame, float skin_shift, 
   out.shape_count = 0;
   out.material_count = 0;
   out.frame = frame;
+  out.texture_seed = key(options_.seed, static_cast<std::uint64_t>(options_.background), 0x5417);
   out.light = light_;
   out.plane_z = plane_z_;
   out.plane_specular = options_.background == Background::b3 ? 0.9f : 0.0f;  // the others are matte
@@ -381,11 +384,11 @@ void SceneModel::compose(const HandGeometry& hand, int frame, float skin_shift, 
   out.backdrop = &backdrop_;
   backdrop_.animate(frame, out.backdrop_frame);
   const Vector3f skin = skin_ * (1.0f + skin_shift);
-  const int hand_m = out.add_material({skin, 0.12f, 18, Part::hand});
-  const int arm_m = out.add_material({skin, 0.12f, 18, Part::forearm});
+  const int hand_m = out.add_material({skin, 0.12f, 18, Part::hand, options_.skin_texture});
+  const int arm_m = out.add_material({skin, 0.12f, 18, Part::forearm, options_.skin_texture});
   for (int i = 0; i < HandGeometry::kCapsules; ++i)
-    out.add_capsule(hand.capsules[i], hand.parts[i] == HandPart::forearm ? arm_m : hand_m);
-  out.add_ellipsoid(hand.palm_centre, hand.palm_rotation, hand.palm_axes, hand_m);
+    out.add_capsule(hand.capsules[i], hand.parts[i] == HandPart::forearm ? arm_m : hand_m, hand.surfaces[i]);
+  out.add_ellipsoid(hand.palm_centre, hand.palm_rotation, hand.palm_axes, hand_m, hand.palm_surface);
   out.wrist = hand.wrist, out.forearm_direction = hand.forearm_direction;
   if (options_.sleeve) {
     const Capsule& arm = hand.capsules[HandGeometry::kCapsules - 1];

@@ -19,6 +19,7 @@ struct Material {
   float specular = 0;  // white Blinn-Phong lobe
   int shininess = 1;  // Blinn-Phong exponent
   Part part = Part::background;
+  float texture = 0;  // the skin's solid texture: relative albedo variation (0: plain)
 };
 
 struct Shape {
@@ -27,6 +28,7 @@ struct Shape {
   Ellipsoid ellipsoid;
   std::uint8_t material;
   Eigen::Vector3f box_min, box_max;  // axis-aligned bounds (mm)
+  SurfaceFrame surface;              // the texture's coordinates
 };
 
 struct Light {
@@ -73,15 +75,16 @@ struct FrameScene {
     int blob_count = 0;
   } backdrop_frame;
   int frame = 0;
+  std::uint64_t texture_seed = 0;  // the user's skin pattern
   // The hand begins at the wrist joint: forearm-capsule surface on the hand's side of the
   // plane through the wrist, normal to the forearm, is hand (the capsule's rounded end
   // stands out of the palm there). A zero direction labels by material alone.
   Eigen::Vector3f wrist = Eigen::Vector3f::Zero(), forearm_direction = Eigen::Vector3f::Zero();
 
   int add_material(const Material& m);
-  void add_capsule(const Capsule& c, int material);
+  void add_capsule(const Capsule& c, int material, const SurfaceFrame& surface = {});
   void add_ellipsoid(const Eigen::Vector3f& centre, const Eigen::Matrix3f& rotation, const Eigen::Vector3f& half_axes,
-                     int material);
+                     int material, const SurfaceFrame& surface = {});
 };
 
 // The background plane's albedo over time: textures made once per scene, animated by frame.
@@ -108,6 +111,7 @@ struct SceneOptions {
   Handedness side = Handedness::left;
   bool sleeve = true;
   bool is_static = false;
+  float skin_texture = 0;  // Material::texture of the hand's and forearm's skin
 };
 
 // compose() adds the hand first: its capsules keep their HandGeometry indices and the palm

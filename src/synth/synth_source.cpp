@@ -33,6 +33,8 @@ void SynthOptions::validate() const {
   if (training_frames < 1) throw Error("--training-frames must be at least 1; got " + std::to_string(training_frames));
   if (hand_scale != 0 && !(hand_scale >= 0.5f && hand_scale <= 1.5f))
     throw Error("hand scale must lie in 0.5 .. 1.5; got " + std::to_string(hand_scale));
+  if (!(skin_texture >= 0.0f && skin_texture <= 0.5f))
+    throw Error("--skin-texture must lie in 0 .. 0.5; got " + std::to_string(skin_texture));
   if (!(std::abs(render.misalign_px) <= 5.0f))
     throw Error("vertical misalignment must lie within +-5 px; got " + std::to_string(render.misalign_px));
 }
@@ -46,7 +48,8 @@ SynthOptions SynthOptions::training() const {
 
 SynthSequence::SynthSequence(const SynthOptions& options)
     : options_((options.validate(), options)),
-      scene_({options.background, options.seed, options.side, options.sleeve, options.motion == Motion::training},
+      scene_({options.background, options.seed, options.side, options.sleeve, options.motion == Motion::training,
+              options.skin_texture},
              options.rig),
       poses_(options.motion, key(session_key(options), static_cast<std::uint64_t>(options.motion)), options.side) {
   Random rng(key(session_key(options), 0x5E55));
