@@ -2,10 +2,11 @@
 // (../shared/data/stb, B1Counting frame 0): the generator's default is calibrated on it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "eval/texture.hpp"
 #include "image/png_io.hpp"
@@ -70,6 +71,7 @@ double synthetic_palm(float skin_texture) {
     }
   }
   EXPECT_GE(per_frame.size(), 6u);
+  if (per_frame.empty()) return -1;
   std::nth_element(per_frame.begin(), per_frame.begin() + per_frame.size() / 2, per_frame.end());
   return per_frame[per_frame.size() / 2];
 }

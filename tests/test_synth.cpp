@@ -160,6 +160,22 @@ TEST(SynthHand, SurfaceCoordinatesMoveWithTheBones) {
     }
     const Vector3f p = ga.palm_centre + Vector3f(5, -8, 3);
     EXPECT_LT((gm.palm_surface.local(move(p)) - ga.palm_surface.local(p)).norm(), 1e-3f);
+    // Roll: the middle bone swings about a hinge fixed to the proximal bone, so in the
+    // proximal bone's coordinates its far end stays in one plane, however the hand and
+    // the proximal bone itself turn.
+    for (int f = 0; f < 5; ++f) {
+      std::array<Vector3f, 3> swing;
+      for (int i = 0; i < 3; ++i) {
+        HandPose q = poses.at(10 + 40 * i);
+        q[finger_dof(f, 2)] = 0.3f + 0.4f * static_cast<float>(i);
+        q[finger_dof(f, 3)] = 0.2f;
+        const HandGeometry g = pose_hand(q, {1.0f, side});
+        auto joint = [&](int j) { return Vector3f(g.joints[j][0], g.joints[j][1], g.joints[j][2]); };
+        const SurfaceFrame& proximal = g.surfaces[4 * f];
+        swing[i] = (proximal.local(joint(3 + 4 * f)) - proximal.local(joint(2 + 4 * f))).normalized();
+      }
+      EXPECT_LT(std::abs(swing[0].dot(swing[1].cross(swing[2]))), 1e-3f) << "finger " << f;
+    }
   }
 }
 

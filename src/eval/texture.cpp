@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/error.hpp"
+
 namespace sh {
 namespace {
 
@@ -38,17 +40,24 @@ ImageF32 high_pass(const ImageU8& rgb) {
 
 double shared_texture(const ImageU8& left, const ImageU8& right, const ImageU8& region, const ImageF32& disparity,
                       float search, int step) {
-  const ImageF32 l = high_pass(left), r = high_pass(right);
   const int w = left.width, h = left.height;
+  const bool sizes = right.width == w && right.height == h && region.width == w && region.height == h &&
+                     disparity.width == w && disparity.height == h;
+  if (!sizes || left.channels != 3 || right.channels != 3 || region.channels != 1 || disparity.channels != 1)
+    throw Error("shared_texture: needs two RGB views, a one-channel region and a disparity, all of one size");
+  if (step < 1 || !(search >= 0)) throw Error("shared_texture: step must be >= 1 and search >= 0");
+  const ImageF32 l = high_pass(left), r = high_pass(right);
   constexpr int n = (2 * kRadius + 1) * (2 * kRadius + 1);
-  std::vector<double> best;
+  std::vector<double> per_pixel;
   float pl[n], pr[n];
   long index = 0;
   for (int y = kRadius; y < h - kRadius; ++y)
     for (int x = 0; x < w; ++x) {
       if (!region.at(x, y) || index++ % step) continue;
       const float d0 = disparity.at(x, y);
-      if (x + kRadius >= w || x - (d0 + search) - kRadius - 1 < 0 || x - (d0 - search) + kRadius + 1 >= w) continue;
+      if (!(d0 >= 0) || x - kRadius < 0 || x + kRadius >= w || x - (d0 + search) - kRadius - 1 < 0 ||
+          x - (d0 - search) + kRadius + 1 >= w)
+        continue;
       float mean_l = 0;
       for (int v = -kRadius, i = 0; v <= kRadius; ++v)
         for (int u = -kRadius; u <= kRadius; ++u) mean_l += pl[i++] = l.at(x + u, y + v);
@@ -58,7 +67,7 @@ double shared_texture(const ImageU8& left, const ImageU8& right, const ImageU8& 
         p -= mean_l;
         var_l += p * p;
       }
-      double top = -1;
+      double pixel_best = -1;
       for (float d = d0 - search; d <= d0 + search + 1e-3f; d += 0.25f) {
         const float xr = x - d, fx = std::floor(xr), f = xr - fx;
         const int x0 = static_cast<int>(fx);
@@ -72,13 +81,13 @@ double shared_texture(const ImageU8& left, const ImageU8& right, const ImageU8& 
           const double q = pr[i] - mean_r;
           var_r += q * q, cov += pl[i] * q;
         }
-        top = std::max(top, cov / std::sqrt(var_l * var_r + 1e-9));
+        pixel_best = std::max(pixel_best, cov / std::sqrt(var_l * var_r + 1e-9));
       }
-      best.push_back(top);
+      per_pixel.push_back(pixel_best);
     }
-  if (best.empty()) return -1;
-  std::nth_element(best.begin(), best.begin() + best.size() / 2, best.end());
-  return best[best.size() / 2];
+  if (per_pixel.empty()) return -1;
+  std::nth_element(per_pixel.begin(), per_pixel.begin() + per_pixel.size() / 2, per_pixel.end());
+  return per_pixel[per_pixel.size() / 2];
 }
 
 }  // namespace sh

@@ -97,8 +97,8 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
   auto to_camera = [&](const Vector3f& p) -> Vector3f { return rotation * (s * p.cwiseProduct(mirror)) + origin; };
   auto dir_to_camera = [&](const Vector3f& d) -> Vector3f { return rotation * d.cwiseProduct(mirror); };
 
-  // The inverse of p -> to_camera(p) restricted to a frame: an orthogonal matrix (a
-  // reflection for the right hand), so its inverse is its transpose.
+  // to_camera's linear part is s times an orthogonal matrix (a reflection for the right
+  // hand): its inverse is the transpose over s.
   const Matrix3f to_hand = (rotation * Matrix3f(mirror.asDiagonal())).transpose() / s;
   const SurfaceFrame hand_surface{to_hand, origin};
 
@@ -117,11 +117,15 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
     Matrix3f frame = AngleAxisf(pose[finger_dof(f, 1)], spec.curl).toRotationMatrix();
     Vector3f joint = spec.base;
     std::array<Vector3f, 4> chain{joint};
+    // A bone's point has the hand-frame coordinates it has in the rest pose, so that no
+    // two bones share a pattern and straight fingers show no seam at their joints.
+    Vector3f rest = spec.base;
     std::array<SurfaceFrame, 3> bones;
     for (int bone = 0; bone < 3; ++bone) {
       frame = frame * AngleAxisf(pose[finger_dof(f, bone == 0 ? 0 : bone + 1)], axis).toRotationMatrix();
-      bones[bone] = {frame.transpose() * to_hand, to_camera(joint)};
+      bones[bone] = {frame.transpose() * to_hand, to_camera(joint) - s * dir_to_camera(frame * rest)};
       joint += spec.length[bone] * (frame * spec.direction);
+      rest += spec.length[bone] * spec.direction;
       chain[bone + 1] = joint;
     }
     for (int k = 0; k < 4; ++k) {

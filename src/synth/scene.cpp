@@ -337,6 +337,7 @@ SceneModel::SceneModel(const SceneOptions& options, const StereoRig& rig)
       }()),
       backdrop_(options.background, rig, plane_z_, key(options.seed, static_cast<std::uint64_t>(options.background)),
                 options.is_static) {
+  texture_seed_ = key(options.seed, static_cast<std::uint64_t>(options.background), 0x5417);
   Random rng(key(options.seed, static_cast<std::uint64_t>(options.background), 0x5CE));
   // Indoor light: much of it diffuse, a lamp above and to the side. B2 is the dark scene,
   // B3's lamp puts its highlight on the glossy board in view.
@@ -376,7 +377,7 @@ void SceneModel::compose(const HandGeometry& hand, int frame, float skin_shift, 
   out.shape_count = 0;
   out.material_count = 0;
   out.frame = frame;
-  out.texture_seed = key(options_.seed, static_cast<std::uint64_t>(options_.background), 0x5417);
+  out.texture_seed = texture_seed_;
   out.light = light_;
   out.plane_z = plane_z_;
   out.plane_specular = options_.background == Background::b3 ? 0.9f : 0.0f;  // the others are matte

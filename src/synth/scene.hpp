@@ -130,6 +130,7 @@ class SceneModel {
   Backdrop backdrop_;
   Light light_;
   Eigen::Vector3f skin_, jacket_, hair_;
+  std::uint64_t texture_seed_;
   Eigen::Vector3f head_;  // the user's head centre
   struct Walker {
     float x0, z, speed, phase;
