@@ -89,7 +89,7 @@ void add_eval_track(CLI::App& app) {
     std::vector<std::string> dirs;
     std::string depth = "constrained", mask = "proposed", tracker = "icppso", start = "labels", hand = "left";
     std::string csv, prefix;
-    int runs = 5, frames = 0, threads = 2;
+    int runs = 5, frames = 0, threads = 2, restart_every = 0;
     std::uint64_t seed = 1;
     bool no_smoothing = false;
   };
@@ -110,11 +110,15 @@ void add_eval_track(CLI::App& app) {
   cmd->add_option("--runs", a->runs, "Runs with different seeds")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed of the first run")->capture_default_str();
   cmd->add_option("--frames", a->frames, "Frames to track (0 = all)");
+  cmd->add_option("--restart-every", a->restart_every,
+                  "With --start search: search afresh every N frames (0 = never), to measure the search at many starts");
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
   cmd->add_flag("--no-smoothing", a->no_smoothing, "Report the raw joints only (smoothing off)");
   cmd->add_option("--csv", a->csv, "Write the curves here (threshold_mm, frames_below, pck: mean and sd over runs)");
   cmd->callback([a] {
     if (a->runs < 1) throw Error("--runs must be at least 1");
+    if (a->restart_every < 0) throw Error("--restart-every must not be negative");
+    if (a->restart_every > 0 && a->start != "search") throw Error("--restart-every needs --start search");
     const track::Handedness side = a->hand == "left" ? track::Handedness::left : track::Handedness::right;
     // Active depth is clean: the thresholds that tell a right fit from a wrong one are
     // tighter there than on stereo depth.
@@ -169,6 +173,8 @@ void add_eval_track(CLI::App& app) {
           const track::Pose start = track::fit_to_joints(f->joints, &scale, side);
           for (auto& t : trackers) t->start_from(start, scale);
         }
+        if (a->restart_every > 0 && n > 0 && n % a->restart_every == 0)
+          for (auto& t : trackers) t->reset();
         const auto t1 = std::chrono::steady_clock::now();
         for (int r = 0; r < a->runs; ++r) {
           const track::TrackResult& result = trackers[r]->track(mask, *depth);
@@ -185,9 +191,11 @@ void add_eval_track(CLI::App& app) {
     const int frames = static_cast<int>(raw[0].max_mm.size());
     // fps of one run: the images' stages once, one tracker (file reading left out).
     const double per_frame = (shared_seconds + track_seconds / a->runs) / frames;
-    std::printf("%s%s: %d frames, depth %s, mask %s, %s, start %s, %d runs, %.0f cost evaluations per frame\n",
+    const std::string restarts = a->restart_every > 0 ? " every " + std::to_string(a->restart_every) + " frames" : "";
+    std::printf("%s%s: %d frames, depth %s, mask %s, %s, start %s%s, %d runs, %.0f cost evaluations per frame\n",
                 a->dirs[0].c_str(), a->dirs.size() > 1 ? " and others" : "", frames, a->depth.c_str(),
-                a->mask.c_str(), a->tracker.c_str(), a->start.c_str(), a->runs, static_cast<double>(evaluations) / frames / a->runs);
+                a->mask.c_str(), a->tracker.c_str(), a->start.c_str(), restarts.c_str(), a->runs,
+                static_cast<double>(evaluations) / frames / a->runs);
     auto report = [&](const char* name, const std::vector<RunErrors>& runs) {
       const Spread auc = spread(runs, [](const RunErrors& r) { return r.pck_auc(); });
       const Spread b20 = spread(runs, [](const RunErrors& r) { return r.frames_below(kLowMm); });

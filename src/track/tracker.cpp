@@ -73,6 +73,10 @@ constexpr std::int8_t kHandShape[kHandShapes][kFingers] = {{0, 0, 0, 0, 0}, {1, 
                                                            {2, 2, 2, 0, 2}, {2, 2, 0, 0, 2}, {2, 0, 0, 0, 2},
                                                            {0, 0, 0, 0, 2}, {2, 2, 2, 2, 0}, {2, 2, 2, 0, 0}};
 
+// Whole-hand finger states the search's orientations are tried with: open, fist and hooked.
+// With open and half bent only, an open hand at the right orientation could cost more than
+// a wrong orientation that hides its fingers (PERFORMANCE.md, search from nothing).
+constexpr int kSearchShapes[] = {0, 2, 4};
 // In-plane turns tried per palm normal while searching.
 constexpr int kSearchTurns = 16;
 // Hypotheses kept by the search differ in orientation by at least this (radians).
@@ -231,10 +235,10 @@ float Tracker::refine(Pose& p, int steps, bool rigid) {
 
 // From nothing (after Qian et al.'s initialisation, by testing rather than detecting):
 // the palm where the mask is thickest; its normal the view ray or the points' least
-// axis, each both ways (palm or back to the camera), turned in 45 degree steps about it;
-// fingers open or half bent. Each hypothesis gets a few rigid Gauss-Newton steps; the
-// best few then choose each finger's shape (extended, half bent, curled) by cost and
-// get full steps. They seed the swarm.
+// axis, each both ways (palm or back to the camera), turned in 22.5 degree steps about it;
+// fingers open, curled or hooked. Each hypothesis gets a few rigid Gauss-Newton steps; the
+// best few then try the whole-hand shapes and each finger's five shapes by cost and get
+// full steps. They seed the swarm.
 // A hand turned so that its fingers point away from the mask's fingers fits a flat
 // silhouette almost as well (the data term cannot tell), so the search does not try it.
 // Fingers pointing at the camera project too short to say.
@@ -266,7 +270,7 @@ void Tracker::search() {
       r.col(2) = normal;
       r.col(0) = u.cross(normal);
       const std::array<float, 3> angles = rotation_angles(r);
-      for (int shape = 0; shape < 2; ++shape) {
+      for (const int shape : kSearchShapes) {
         Pose p{};
         for (int d = 0; d < 3; ++d) p[tx + d] = palm[d], p[rx + d] = angles[d];
         for (int f = 0; f < kFingers; ++f) set_finger(p, f, shape);

@@ -11,8 +11,8 @@ namespace sh::track {
 
 constexpr int kMaxParticles = 64;
 constexpr int kMaxGenerations = 64;
-// The search's hand hypotheses: 4 palm normals x 8 turns x 2 finger shapes, and the last guess.
-constexpr int kMaxHypotheses = 4 * 16 * 2 + 1;
+// The search's hand hypotheses: 4 palm normals x 16 turns x 3 finger shapes, and the last guess.
+constexpr int kMaxHypotheses = 4 * 16 * 3 + 1;
 
 enum class TrackerKind { pso, icppso };
 
@@ -24,11 +24,12 @@ struct TrackerConfig {
   int particles = 16;
   int generations = 8;
   int icp_steps = 1;  // per particle and generation (ICPPSO)
-  // While searching (no pose to start from): the search's hypotheses seed a larger swarm.
-  int search_particles = 16, search_generations = 24;
+  // While searching (no pose to start from): the search's hypotheses seed a swarm.
+  int search_particles = 16, search_generations = 12;
   // Per search hypothesis: rigid Gauss-Newton steps; the best search_keep then pick finger
-  // shapes and get search_full_steps on all DOFs.
-  int search_rigid_steps = 2, search_keep = 6, search_full_steps = 3;
+  // shapes and get search_full_steps on all DOFs. Rigid steps and kept hypotheses both pay
+  // (PERFORMANCE.md, search from nothing); the swarm's generations beyond 12 did not.
+  int search_rigid_steps = 4, search_keep = 10, search_full_steps = 3;
   bool search_scales = true;  // the search also fits the hand's size
   std::uint64_t seed = 1;
   int max_points = 256;  // sub-sampled hand points per frame
