@@ -246,15 +246,18 @@ TEST(TrackConfig, PsoAtTheSameBudget) {
   const TrackerConfig icppso = TrackerConfig::for_active_depth();
   const TrackerConfig pso = icppso.as_pso();
   EXPECT_EQ(pso.kind, TrackerKind::pso);
-  long evaluations[2] = {0, 0};
+  long evaluations[2] = {0, 0}, searching[2] = {0, 0};
   int k = 0;
   for (const TrackerConfig& c : {icppso, pso}) {
-    Tracker tracker(camera_of(o.rig), c);
+    Tracker tracker(camera_of(o.rig), c), searcher(camera_of(o.rig), c);
     tracker.start_from(to_pose(t.pose), t.hand_scale);
-    evaluations[k++] = tracker.track(f.frame.mask, f.depth).cost_evaluations;
+    evaluations[k] = tracker.track(f.frame.mask, f.depth).cost_evaluations;
+    searching[k++] = searcher.track(f.frame.mask, f.depth).cost_evaluations;
   }
   EXPECT_EQ(evaluations[0], evaluations[1]);
   EXPECT_GT(evaluations[0], 0);
+  EXPECT_EQ(searching[0], searching[1]);  // the search's swarm too
+  EXPECT_GT(searching[0], evaluations[0]);
 }
 
 TEST(TrackCost, LowestAtTheTruth) {

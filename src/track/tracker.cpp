@@ -125,7 +125,10 @@ TrackerConfig TrackerConfig::for_active_depth() {
 TrackerConfig TrackerConfig::as_pso() const {
   TrackerConfig c = *this;
   c.kind = Kind::pso;
-  if (kind == Kind::icppso) c.generations = generations * (1 + icp_steps);
+  if (kind == Kind::icppso) {
+    c.generations = generations * (1 + icp_steps);
+    c.search_generations = std::min(kMaxGenerations, search_generations * (1 + icp_steps));
+  }
   return c;
 }
 

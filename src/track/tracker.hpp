@@ -57,7 +57,7 @@ struct TrackerConfig {
   // exact, so spheres may lie only 10 mm in front of it.
   static TrackerConfig for_active_depth();
   // The paper's PSO at this configuration's budget: each ICP step is one cost
-  // evaluation, so PSO gets that many more generations.
+  // evaluation, so PSO gets that many more generations, tracking and searching.
   TrackerConfig as_pso() const;
 };
 
