@@ -195,21 +195,29 @@ TEST(HandSegmenter, JoinsTouchingPartsAtTheHandsDepth) {
   rect(60, 70, 100, 90, 650);   // something behind, touching the palm
   rect(115, 45, 125, 55, 580);  // the thumb's tip, read a step farther: touches the thumb only
   rect(60, 50, 63, 53, 500);     // a speck at the thumb's depth: below the mask's resolution
+  rect(52, 40, 60, 50, 450);     // a finger towards the camera: 100 mm nearer, joins
   sh::HandSegmenter seg(w, h, fb);
   const sh::ImageU8& mask = seg.segment(skin, disparity);
   ASSERT_TRUE(seg.found());
   EXPECT_EQ(mask.at(80, 50), 255);
   EXPECT_EQ(mask.at(108, 50), 255);
-  EXPECT_EQ(mask.at(80, 82), 0);
+  EXPECT_EQ(mask.at(80, 82), 0);  // 100 mm behind: stays out
   EXPECT_EQ(mask.at(120, 50), 255);
   EXPECT_EQ(mask.at(61, 51), 0);
+  EXPECT_EQ(mask.at(56, 45), 255);
   sh::SegmenterConfig apart;
   apart.join_mm = 40;
+  sh::HandSegmenter strict_behind(w, h, fb, apart);
+  EXPECT_EQ(strict_behind.segment(skin, disparity).at(108, 50), 255);  // nearer parts follow join_front_mm
+  apart.join_front_mm = 40;
   sh::HandSegmenter strict(w, h, fb, apart);
   EXPECT_EQ(strict.segment(skin, disparity).at(108, 50), 0);
+  EXPECT_EQ(strict.mask().at(56, 45), 0);
   EXPECT_EQ(strict.mask().at(80, 50), 255);
   apart.join_mm = -1;
   expect_error([&] { sh::HandSegmenter bad(w, h, fb, apart); }, "join_mm");
+  apart.join_mm = 60, apart.join_front_mm = -1;
+  expect_error([&] { sh::HandSegmenter bad(w, h, fb, apart); }, "join_front_mm");
 }
 
 // A skin-coloured hand on a dark sleeve moves over a grey wall: the sleeve is foreground

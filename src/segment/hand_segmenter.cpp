@@ -38,7 +38,8 @@ HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const 
       scratch_(static_cast<std::size_t>(width) * height) {
   if (!(focal_baseline > 0)) throw Error("hand segmenter: focal length x baseline must be positive");
   if (!(config.sigma_mm > 0)) throw Error("hand segmenter: sigma_d must be positive");
-  if (!(config.join_mm >= 0)) throw Error("hand segmenter: join_mm must not be negative");
+  if (!(config.join_mm >= 0) || !(config.join_front_mm >= 0))
+    throw Error("hand segmenter: join_mm and join_front_mm must not be negative");
   if (!(config.finger_width > 0) || !(config.wrist_cut > 0))
     throw Error("hand segmenter: finger width and wrist cut must be positive");
 }
@@ -228,9 +229,8 @@ void HandSegmenter::join_touching(int label) {
                                     y + 1 < height_ ? i + width_ : i}) {
           const int other = labels_[j];
           if (other == 0 || join_[other]) continue;
-          const bool part = area_[other] >= smallest_part &&
-                            std::abs((area_median_[other] > 0 ? area_median_[other] : median_depth(other)) - depth) <=
-                                config_.join_mm;
+          const float behind = (area_median_[other] > 0 ? area_median_[other] : median_depth(other)) - depth;
+          const bool part = area_[other] >= smallest_part && behind <= config_.join_mm && -behind <= config_.join_front_mm;
           join_[other] = part ? 1 : -1;
           if (!part) continue;
           queue_[tail++] = other;

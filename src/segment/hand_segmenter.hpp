@@ -12,7 +12,9 @@ namespace sh {
 // colour over neighbouring histogram bins. The hand is the largest connected region of
 // hand pixels whose median depth lies within sigma_d of mu_d; neighbours connect only
 // where the disparity is continuous, so a hand in front of skin-coloured things stays
-// apart from them; parts touching it within join_mm of its median depth join it. With
+// apart from them; parts touching it within join_mm behind its median depth, or
+// join_front_mm in front of it, join it (in front of a hand, a touching skin part is its
+// own thumb or a finger towards the camera; behind it, as often the body). With
 // no previous frame (start, or the hand was lost) mu_d is the median depth of the largest
 // region of likely skin (P_skin >= start_skin) near the nearest hand-sized one.
 //
@@ -31,6 +33,7 @@ struct SegmenterConfig {
   float start_area = 0.005f;  // the same when there is no previous hand
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
   float join_mm = 60;        // touching parts this close in median depth are one hand
+  float join_front_mm = 150;  // the same for parts nearer the camera (sigma_d)
   int smooth_radius = 2;     // box over which P_hand is averaged
   float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
   float wrist_cut = 2.0f;      // palm centre to the wrist line, in palm radii
