@@ -233,13 +233,15 @@ TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
   // Searching afresh every 2 frames costs more evaluations than searching once.
   auto evaluations = [](const std::string& out) {
     const std::size_t end = out.find(" cost evaluations per frame");
-    return end == std::string::npos ? -1.0 : std::stod(out.substr(out.rfind(' ', end - 1) + 1));
+    EXPECT_NE(end, std::string::npos) << out;
+    return end == std::string::npos ? 0.0 : std::stod(out.substr(out.rfind(' ', end - 1) + 1));
   };
   const std::string search = "eval-track " + seq + " --depth gt --mask gt --runs 1 --start search";
   const Outcome once = run(search), restarted = run(search + " --restart-every 2");
   ASSERT_EQ(once.status, 0) << once.output;
   ASSERT_EQ(restarted.status, 0) << restarted.output;
   EXPECT_NE(restarted.output.find("start search every 2 frames"), std::string::npos) << restarted.output;
+  EXPECT_GT(evaluations(once.output), 0);
   EXPECT_GT(evaluations(restarted.output), 1.5 * evaluations(once.output)) << once.output << restarted.output;
   expect_failure(run("eval-track " + seq + " --restart-every 2"), "--restart-every");
   expect_failure(run(search + " --restart-every -1"), "--restart-every");

@@ -179,9 +179,9 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
 }
 
 // A thumb across the palm, read a step nearer than the disparity lets regions connect,
-// is still the hand; a skin-coloured thing touching it 100 mm behind is not, nor a speck
-// smaller than P_hand's smoothing box.
-TEST(HandSegmenter, JoinsTouchingPartsAtTheHandsDepth) {
+// is still the hand, and so is a finger towards the camera 100 mm nearer; a skin-coloured
+// thing touching it 100 mm behind is not, nor a speck smaller than P_hand's smoothing box.
+TEST(HandSegmenter, JoinsTouchingPartsNearItsDepthAndInFrontOfIt) {
   const int w = 160, h = 120;
   const float fb = 822.79f * 120.054f;
   sh::ImageU8 skin(w, h);

@@ -467,9 +467,10 @@ TEST(TrackTracker, FindsTheHandFromNothing) {
   const RunStats s = run(f, tracker, 30, nullptr, "scratch");
   std::printf("From nothing: mean %.1f mm, palm %.1f mm, %d of 30 frames tracking\n", s.mean_error, s.palm_error,
               s.tracking_frames);
-  // Measured: 3.1 mm (palm 2.7), tracking from the first frame. Before the model had the
-  // heel of the hand: a near miss (two fingers up found as the neighbouring pair, 28 mm)
-  // that honestly stayed `searching`.
+  // Measured: 4.5 mm (palm 3.3), tracking from the first frame (3.1 mm before the
+  // stronger search of 2026-12-14). Before the model had the heel of the hand: a near
+  // miss (two fingers up found as the neighbouring pair, 28 mm) that honestly stayed
+  // `searching`.
   EXPECT_LT(s.palm_error, 10.0f);
   EXPECT_LT(s.mean_error, 12.0f);
   EXPECT_EQ(tracker.result().state, TrackState::tracking);
@@ -483,10 +484,11 @@ TEST(TrackTracker, FromNothingOnSequences) {
     synth::Motion motion;
     float bar;
   };
-  // Measured: 8.3, 8.2, 19.9 (a wrong fit the search never leaves), 8.1 mm.
+  // Measured: 2.1, 8.9, 3.9, 8.4 mm; before the stronger search of 2026-12-14 8.3, 8.2,
+  // 19.9 (a wrong fit the search never left) and 8.1.
   const Case cases[] = {{synth::Background::b2, synth::Motion::counting, 12.0f},
                         {synth::Background::b2, synth::Motion::random, 12.0f},
-                        {synth::Background::b5, synth::Motion::counting, 28.0f},
+                        {synth::Background::b5, synth::Motion::counting, 12.0f},
                         {synth::Background::b5, synth::Motion::random, 15.0f}};
   constexpr int kFrames = 40;
   for (const Case& c : cases) {

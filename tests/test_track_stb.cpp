@@ -114,13 +114,11 @@ TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
   EXPECT_GE(good, 16);
 }
 
-// From nothing on the real frame: the search must not settle on a hand turned upside
-// down (its fingers where the mask's wrist is), which fits the flat silhouette about as
-// well.
-// On this frame the cost's minimum is not the labelled hand: the mask holds background
-// beside the hand, and a mirrored hand at the largest size the search allows covers it
-// better (rms 4.2 mm, 51 mm off the labels) than the labelled hand does (4.7 mm). So the
-// search is held to the cost it minimises; its joint error is printed and is a known gap.
+// From nothing on the real frame. Here the cost favours a wrong hand: the mask holds
+// background beside the hand, and a mirrored hand at the largest size the search allows
+// covers it (rms 4.2 mm, 51 mm off the labels) better than the labels' fit does after
+// the same 3 frames of tracking (4.7 mm, 14 mm off). So the search is held to the cost
+// it minimises; its joint error is printed and is a known gap.
 TEST(TrackStb, SearchFromNothingFitsAtLeastAsWellAsTheLabels) {
   const RealFrame& real = real_frame();
   ASSERT_TRUE(real.found);

@@ -111,7 +111,8 @@ void add_eval_track(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Seed of the first run")->capture_default_str();
   cmd->add_option("--frames", a->frames, "Frames to track (0 = all)");
   cmd->add_option("--restart-every", a->restart_every,
-                  "With --start search: search afresh every N frames (0 = never), to measure the search at many starts");
+                  "With --start search: the tracker searches afresh every N frames (0 = never), to measure the search at "
+                  "many starts; the segmentation and stereo window keep following the hand");
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
   cmd->add_flag("--no-smoothing", a->no_smoothing, "Report the raw joints only (smoothing off)");
   cmd->add_option("--csv", a->csv, "Write the curves here (threshold_mm, frames_below, pck: mean and sd over runs)");

@@ -33,7 +33,7 @@ struct SegmenterConfig {
   float start_area = 0.005f;  // the same when there is no previous hand
   float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
   float join_mm = 60;        // touching parts this close in median depth are one hand
-  float join_front_mm = 150;  // the same for parts nearer the camera (sigma_d)
+  float join_front_mm = 150;  // the same for parts nearer the camera
   int smooth_radius = 2;     // box over which P_hand is averaged
   float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
   float wrist_cut = 2.0f;      // palm centre to the wrist line, in palm radii

@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 #include <string>
 
@@ -74,11 +75,13 @@ constexpr std::int8_t kHandShape[kHandShapes][kFingers] = {{0, 0, 0, 0, 0}, {1, 
                                                            {0, 0, 0, 0, 2}, {2, 2, 2, 2, 0}, {2, 2, 2, 0, 0}};
 
 // Whole-hand finger states the search's orientations are tried with: open, fist and hooked.
-// With open and half bent only, an open hand at the right orientation could cost more than
-// a wrong orientation that hides its fingers (PERFORMANCE.md, search from nothing).
+// With open and half bent only, a hand showing two fingers cost more at its own
+// orientation (the open fingers off the mask) than at wrong ones that hid them; hooked
+// measured better than half bent as the third (PERFORMANCE.md, search from nothing).
 constexpr int kSearchShapes[] = {0, 2, 4};
 // In-plane turns tried per palm normal while searching.
 constexpr int kSearchTurns = 16;
+static_assert(4 * kSearchTurns * static_cast<int>(std::size(kSearchShapes)) + 1 <= kMaxHypotheses);
 // Hypotheses kept by the search differ in orientation by at least this (radians).
 constexpr float kDistinctTurn = 0.6f;
 constexpr float kTwoPi = 2.0f * std::numbers::pi_v<float>;
@@ -127,7 +130,7 @@ TrackerConfig TrackerConfig::as_pso() const {
   c.kind = Kind::pso;
   if (kind == Kind::icppso) {
     c.generations = generations * (1 + icp_steps);
-    c.search_generations = std::min(kMaxGenerations, search_generations * (1 + icp_steps));
+    c.search_generations = search_generations * (1 + icp_steps);
   }
   return c;
 }
