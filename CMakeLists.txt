@@ -60,6 +60,7 @@ add_library(sh_pipeline STATIC
   src/core/thread_pool.cpp
   src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp
   src/stereo/stereo.cpp src/stereo/constrained_stereo.cpp src/stereo/disparity_window.cpp
+  src/stereo/semi_global.cpp
   src/skin/background_gmm.cpp src/skin/skin_model.cpp
   src/segment/hand_segmenter.cpp src/segment/region_holes.cpp)
 find_package(ZLIB REQUIRED)  # CRC-32 of model files

@@ -1,7 +1,8 @@
 // The segmentation stage at 640x480, 128 disparities: skin lookup, constrained stereo
 // (traditional pass + skin-guided pass + colour-guided pass) and the hand mask, on a
 // synthetic B1 frame; and each part alone, to show where the time goes. Also the
-// background model that gives the skin training its foreground, both kernel twins.
+// background model that gives the skin training its foreground, both kernel twins; and
+// the semi-global alternative to the traditional pass.
 #include <benchmark/benchmark.h>
 
 #include "background_bench.hpp"
@@ -87,6 +88,22 @@ void BM_TraditionalPassOnly(benchmark::State& state) {
   report(state);
 }
 BENCHMARK(BM_TraditionalPassOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The traditional pass with semi-global aggregation in place of the guided filter (not
+// the paper's; scalar, one thread for the aggregation): the whole image (0) or a near
+// hand's 240x240 region (1).
+void BM_SemiGlobalPassOnly(benchmark::State& state) {
+  const sh::StereoFrame& f = *frame().f;
+  sh::StereoConfig c = config(1);
+  c.aggregation = sh::Aggregation::semiglobal;
+  sh::TraditionalStereo stereo(c);
+  const sh::Rect region = state.range(0) ? sh::Rect{200, 120, 440, 360} : sh::Rect::whole(640, 480);
+  stereo.set_region(region);
+  for (auto _ : state) benchmark::DoNotOptimize(stereo.compute(f.left, f.right).disparity.pixels.data());
+  state.counters["Mde/s"] =
+      benchmark::Counter(region.area() * 128, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SemiGlobalPassOnly)->ArgName("region")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SkinLookup(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;

@@ -113,6 +113,17 @@ void expect_no_frame_allocation(int threads) {
       EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0)
           << "region, threads " << threads << " subsample " << subsample;
     }
+  sh::StereoConfig c;
+  c.width = 160;
+  c.height = 120;
+  c.num_disparities = scene.num_disparities;
+  c.threads = threads;
+  c.aggregation = sh::Aggregation::semiglobal;
+  sh::TraditionalStereo stereo(c);
+  stereo.compute(scene.left, scene.right);
+  EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0) << "semi-global";
+  stereo.set_region({21, 13, 130, 97});
+  EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0) << "semi-global region";
 }
 
 TEST(Allocations, StereoFrameDoesNotAllocate) { expect_no_frame_allocation(1); }

@@ -53,6 +53,15 @@ TEST(TraditionalStereo, RecoversTheSyntheticLayers) {
   }
 }
 
+TEST(SemiGlobalStereo, RecoversTheSyntheticLayers) {
+  const auto scene = sh::make_layered_scene(192, 144, 4);
+  auto c = small_config(scene);
+  c.aggregation = sh::Aggregation::semiglobal;
+  sh::TraditionalStereo stereo(c);
+  const auto& r = stereo.compute(scene.left, scene.right);
+  EXPECT_LT(bad_rate(r.disparity, scene), 3.0);
+}
+
 TEST(TraditionalStereo, LeftRightCheckFindsTheOcclusions) {
   const auto scene = sh::make_layered_scene(192, 144, 5);
   sh::TraditionalStereo stereo(small_config(scene));

@@ -53,6 +53,7 @@ void add_eval_seg(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval-seg", "Hand segmentation of an STB-layout sequence against its GT masks");
   auto dir = std::make_shared<std::string>();
   auto stereo_kind = std::make_shared<std::string>("constrained");
+  auto aggregation = std::make_shared<std::string>("guided");
   auto skin_kind = std::make_shared<std::string>("trained");
   auto frames = std::make_shared<int>(0);
   auto step = std::make_shared<int>(1);
@@ -69,6 +70,11 @@ void add_eval_seg(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--skin", *skin_kind, "trained, generic (Jones & Rehg) or gt (the GT mask: manual segmentation)")
       ->check(CLI::IsMember({"trained", "generic", "gt"}))
+      ->capture_default_str();
+  cmd->add_option("--aggregation", *aggregation,
+                  "guided (the paper's) or semiglobal (in place of the guided filter in the traditional pass and "
+                  "the constrained stereo's last pass; not the paper's, scalar, for evaluation)")
+      ->check(CLI::IsMember({"guided", "semiglobal"}))
       ->capture_default_str();
   cmd->add_option("--frames", *frames, "Frames to run (0 = all)");
   cmd->add_option("--step", *step,
@@ -94,7 +100,8 @@ void add_eval_seg(CLI::App& app) {
     } else if (*skin_kind == "generic") {
       skin = SkinModel::generic();
     }
-    const StereoConfig config = hand_stereo_config(rig, -1, 0, *threads);
+    StereoConfig config = hand_stereo_config(rig, -1, 0, *threads);
+    if (*aggregation == "semiglobal") config.aggregation = Aggregation::semiglobal;
     const bool constrained = *stereo_kind == "constrained";
     std::unique_ptr<TraditionalStereo> traditional;
     std::unique_ptr<ConstrainedStereo> constrained_stereo;

@@ -35,6 +35,15 @@ void StereoConfig::validate() const {
   if (subsample != 1 && subsample != 2) fail("subsample must be 1 or 2, got " + std::to_string(subsample));
   if (median_radius < 0 || median_radius > 32) fail("median radius must be in [0, 32]");
   if (!(median_sigma_space > 0) || !(median_sigma_colour > 0)) fail("median sigmas must be positive");
+  if (aggregation == Aggregation::semiglobal) semi_global_config().validate();
+}
+
+SemiGlobalConfig StereoConfig::semi_global_config() const {
+  SemiGlobalConfig s = semi_global;
+  s.width = width;
+  s.height = height;
+  s.num_disparities = num_disparities;
+  return s;
 }
 
 int grid_radius(const StereoConfig& c) { return std::max(1, (c.radius + c.subsample / 2) / c.subsample); }
@@ -100,7 +109,8 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
       census_(config.width, config.height, config.census, config.min_disparity,
-              config.num_disparities, config.reach(), config.subsample),
+              config.num_disparities, config.reach(),
+              config.aggregation == Aggregation::semiglobal ? 1 : config.subsample),
       guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config),
              config.eps, config.subsample),
       aggregation_(aggregation_config(config, config.guide == GuideKind::rgb ? 3 : 1)),
@@ -111,6 +121,8 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       filled_(config.width, config.height, 1),
       sink_(std::make_unique<WinnerSink>(*this)) {
   config_.max_disparity = config.reach();  // the buffers' limit, whatever the window does
+  if (config.aggregation == Aggregation::semiglobal)
+    semi_global_ = std::make_unique<SemiGlobalAggregation>(config.semi_global_config());
   const int w = config.width, h = config.height;
   // Quarter-pixel bins over the search range; weight tables for the median.
   median_bins_.assign((static_cast<std::size_t>(config.num_disparities) * 4 + 1) * config.threads, 0.0f);
@@ -169,10 +181,10 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   to_grey(left, left_grey_);
   to_grey(right, right_grey_);
   census_.compute(left_grey_, right_grey_, aggregation_.pool());
-  guide_.compute(c.guide == GuideKind::rgb ? left : left_grey_);
   std::fill(right_keys_.pixels.begin(), right_keys_.pixels.end(), simd::kNoRightMatch);
   if (region_ != Rect::whole(c.width, c.height)) invalidate_outputs();
-  aggregation_.run(census_, guide_, *sink_, region_);
+  if (!semi_global_) guide_.compute(c.guide == GuideKind::rgb ? left : left_grey_);
+  aggregate(census_, *sink_);
   ThreadPool& pool = aggregation_.pool();
   auto finish = [&](int b, int) {
     const int rows = region_.height();
@@ -186,6 +198,13 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   else if (c.median_radius > 0)
     weighted_median(left);
   return result_;
+}
+
+void TraditionalStereo::aggregate(const CostSource& costs, AggregatedRowSink& sink) {
+  if (semi_global_)
+    semi_global_->run(costs, sink, region_);
+  else
+    aggregation_.run(costs, guide_, sink, region_);
 }
 
 void TraditionalStereo::check_consistency(int y0, int y1) {

@@ -8,10 +8,16 @@
 #include "stereo/census_cost.hpp"
 #include "stereo/guide.hpp"
 #include "stereo/guided_aggregation.hpp"
+#include "stereo/semi_global.hpp"
 
 namespace sh {
 
 enum class GuideKind { grey, rgb };
+// guided: the paper's guided-filter aggregation. semiglobal: SemiGlobalAggregation in
+// place of it, in the traditional pass and in the constrained stereo's last pass (its
+// skin-guided pass stays guided); not the paper's, scalar and whole-volume, so for
+// evaluation only so far.
+enum class Aggregation { guided, semiglobal };
 
 struct StereoConfig {
   int width = 0;
@@ -27,6 +33,8 @@ struct StereoConfig {
   // that grid); 1: the exact filter at every pixel.
   int subsample = 2;
   float eps = 0.001f;        // guided filter regulariser, intensity in [0, 1]
+  Aggregation aggregation = Aggregation::guided;
+  SemiGlobalConfig semi_global;  // its size and disparities are this configuration's
   GuideKind guide = GuideKind::rgb;
   int lr_tolerance = 1;      // left-right check, pixels
   float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
@@ -41,6 +49,8 @@ struct StereoConfig {
   std::size_t cache_budget = STEREOHAND_CACHE_BUDGET;  // from the board file
 
   int reach() const { return max_disparity > 0 ? max_disparity : min_disparity + num_disparities; }
+  // The semi-global configuration with this one's image size and disparities.
+  SemiGlobalConfig semi_global_config() const;
 
   // Throws sh::Error naming the first bad field.
   void validate() const;
@@ -88,9 +98,9 @@ class TraditionalStereo {
   const StereoResult& result() const { return result_; }
   const CensusCost& matching_cost() const { return census_; }
   const GuidedAggregation& aggregation() const { return aggregation_; }
-  // Aggregates another cost volume with the last frame's guide over the region (the
-  // constrained stereo's second pass), on the same workers.
-  void aggregate(const CostSource& costs, AggregatedRowSink& sink) { aggregation_.run(costs, guide_, sink, region_); }
+  // Aggregates another cost volume over the region as the frame's own (the constrained
+  // stereo's last pass): with the last frame's guide on the same workers, or semi-globally.
+  void aggregate(const CostSource& costs, AggregatedRowSink& sink);
   ThreadPool& pool() { return aggregation_.pool(); }
 
  private:
@@ -113,6 +123,7 @@ class TraditionalStereo {
   ImageF32 best_cost_, second_cost_;
   Image<std::uint32_t> right_keys_;  // see simd::wta_right_update_neon
   ImageF32 filled_;
+  std::unique_ptr<SemiGlobalAggregation> semi_global_;  // only with Aggregation::semiglobal
   std::vector<float> median_bins_, space_weight_, colour_weight_;
   std::unique_ptr<WinnerSink> sink_;
 };
