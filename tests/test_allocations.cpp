@@ -135,18 +135,21 @@ TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
   sh::BackgroundGmm gmm(160, 120);
   sh::HandSegmenter segmenter(160, 120, 1000.0f);
   sh::ImageU8 p_skin(160, 120), fg(160, 120);
-  sh::StereoConfig c;
-  c.width = 160;
-  c.height = 120;
-  c.num_disparities = scene.num_disparities;
-  sh::ConstrainedStereo stereo(c);
-  auto frame = [&] {
-    gmm.apply(scene.left, fg);
-    skin.lookup(scene.left, p_skin);
-    segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin));
-  };
-  frame();
-  EXPECT_EQ(allocations_during(frame), 0);
+  for (const auto aggregation : {sh::Aggregation::guided, sh::Aggregation::semiglobal}) {
+    sh::StereoConfig c;
+    c.width = 160;
+    c.height = 120;
+    c.num_disparities = scene.num_disparities;
+    c.aggregation = aggregation;
+    sh::ConstrainedStereo stereo(c);
+    auto frame = [&] {
+      gmm.apply(scene.left, fg);
+      skin.lookup(scene.left, p_skin);
+      segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin));
+    };
+    frame();
+    EXPECT_EQ(allocations_during(frame), 0) << (aggregation == sh::Aggregation::guided ? "guided" : "semi-global");
+  }
 }
 
 TEST(Allocations, SyntheticFrameDoesNotAllocate) {

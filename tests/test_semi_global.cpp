@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "expect_error.hpp"
@@ -12,12 +13,13 @@
 
 namespace {
 
-// Random costs below a census's 64 bits, held whole.
+// Random costs below `limit`, held whole.
 class RandomCost final : public sh::CostSource {
  public:
-  RandomCost(int w, int h, int num, unsigned seed) : w_(w), h_(h), num_(num), costs_(std::size_t(w) * h * num) {
+  RandomCost(int w, int h, int num, unsigned seed, int limit = 64)
+      : w_(w), h_(h), num_(num), costs_(std::size_t(w) * h * num) {
     std::mt19937 rng(seed);
-    for (auto& c : costs_) c = static_cast<std::uint16_t>(rng() % 64);
+    for (auto& c : costs_) c = static_cast<std::uint16_t>(rng() % static_cast<unsigned>(limit));
   }
   int width() const override { return w_; }
   int height() const override { return h_; }
@@ -45,7 +47,8 @@ struct Capture final : sh::AggregatedRowSink {
 };
 
 // The recurrence written out directly over the region: each path walks from the
-// region's border; the box replicates the image's border.
+// region's border; the box replicates the image's border; a pixel's cost counts at most
+// 128.
 std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, const sh::Rect& r) {
   const int W = c.width(), H = c.height(), D = c.num_disparities(), b = s.box_radius;
   const int area = (2 * b + 1) * (2 * b + 1), P1 = s.p1 * area, P2 = s.p2 * area;
@@ -57,8 +60,8 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
       for (int k = 0; k < D; ++k)
         for (int dy = -b; dy <= b; ++dy)
           for (int dx = -b; dx <= b; ++dx)
-            box[index(x, y, k)] +=
-                c.at(std::clamp(r.x0 + x + dx, 0, W - 1), std::clamp(r.y0 + y + dy, 0, H - 1), k);
+            box[index(x, y, k)] += std::min<int>(
+                128, c.at(std::clamp(r.x0 + x + dx, 0, W - 1), std::clamp(r.y0 + y + dy, 0, H - 1), k));
   const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   for (const auto& step : steps) {
     std::vector<int> L(box.size());
@@ -88,35 +91,41 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
   return total;
 }
 
+// Bit-exact on regions inside and at the image's border, for a box and none, with
+// costs above the clamp and the largest p2 the 16 bits allow, for a volume narrower than
+// the one configured (a moved window), one object reused throughout.
 TEST(SemiGlobalAggregation, FollowsTheRecurrenceOnARegion) {
-  const int W = 37, H = 23, D = 16;
-  const RandomCost costs(W, H, D, 7);
-  for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23}})
-    for (int box : {0, 2}) {
-      sh::SemiGlobalConfig s;
-      s.width = W, s.height = H, s.num_disparities = D, s.box_radius = box, s.p1 = 3, s.p2 = 20;
-      sh::SemiGlobalAggregation sgm(s);
-      Capture out(W, H, D);
-      sgm.run(costs, out, region);
-      const std::vector<int> want = reference(costs, s, region);
-      long wrong = 0, untouched_outside = 0, outside = 0;
-      for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-          const bool inside = x >= region.x0 && x < region.x1 && y >= region.y0 && y < region.y1;
-          for (int k = 0; k < D; ++k) {
-            const float got = out.costs[(std::size_t(y) * W + x) * D + k];
-            if (!inside) {
-              ++outside;
-              untouched_outside += got == -1.0f;
-              continue;
+  const int W = 37, H = 23;
+  for (const auto& [box, p2] : {std::pair{0, 20}, std::pair{2, 20}, std::pair{2, 16383 / 25 - 128}}) {
+    sh::SemiGlobalConfig s;
+    s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = box, s.p1 = 3, s.p2 = p2;
+    sh::SemiGlobalAggregation sgm(s);
+    for (const int D : {16, 8})
+      for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23}}) {
+        const RandomCost costs(W, H, D, 7, 200);
+        Capture out(W, H, D);
+        sgm.run(costs, out, region);
+        const std::vector<int> want = reference(costs, s, region);
+        long wrong = 0, untouched_outside = 0, outside = 0;
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            const bool inside = x >= region.x0 && x < region.x1 && y >= region.y0 && y < region.y1;
+            for (int k = 0; k < D; ++k) {
+              const float got = out.costs[(std::size_t(y) * W + x) * D + k];
+              if (!inside) {
+                ++outside;
+                untouched_outside += got == -1.0f;
+                continue;
+              }
+              const std::size_t i = ((std::size_t(y) - region.y0) * region.width() + (x - region.x0)) * D + k;
+              wrong += got != static_cast<float>(want[i]);
             }
-            const std::size_t i = ((std::size_t(y) - region.y0) * region.width() + (x - region.x0)) * D + k;
-            wrong += got != static_cast<float>(want[i]);
           }
-        }
-      EXPECT_EQ(wrong, 0) << "box " << box << " region " << region.x0 << "," << region.y0;
-      EXPECT_EQ(untouched_outside, outside);
-    }
+        EXPECT_EQ(wrong, 0) << "box " << box << " p2 " << p2 << " disparities " << D << " region " << region.x0
+                            << "," << region.y0;
+        EXPECT_EQ(untouched_outside, outside);
+      }
+  }
 }
 
 TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
@@ -132,6 +141,7 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
   expect_error(make([](auto& s) { s.p1 = -1; }), "p1");
   expect_error(make([](auto& s) { s.box_radius = 5; }), "box radius");
   expect_error(make([](auto& s) { s.p2 = 1000; }), "overflows");
+  expect_error(make([](auto& s) { s.p2 = 1 << 30; }), "overflows");
   expect_error(make([](auto& s) { s.num_disparities = 300; }), "num-disp");
   const RandomCost too_big(65, 48, 16, 1);
   expect_error(

@@ -14,7 +14,8 @@ namespace sh {
 void check_region(const Rect& region, int width, int height, const char* who);
 
 // Receives the aggregated costs of `n` columns of row y starting at column x0, layout
-// i * num + k, scaled by N^2 (N = (2r + 1)^2). Called concurrently for different rows.
+// i * num + k; from the guided filter scaled by N^2 (N = (2r + 1)^2). May be called
+// concurrently for different rows.
 class AggregatedRowSink {
  public:
   virtual ~AggregatedRowSink() = default;

@@ -8,8 +8,10 @@
 namespace sh {
 namespace {
 
-// A single census cost is at most its 64 bits; four path values must fit 16 bits.
-constexpr int kMaxPixelCost = 64;
+// A census cost is at most its 64 bits, and the constrained stereo's pulls add at most
+// half of that at their default truncation; anything above is clamped. Four path values
+// must fit 16 bits.
+constexpr int kMaxPixelCost = 128;
 constexpr int kMaxPathValue = 16383;
 
 }  // namespace
@@ -23,9 +25,9 @@ void SemiGlobalConfig::validate() const {
   if (p1 < 0) fail("p1 must be >= 0, got " + std::to_string(p1));
   if (p2 < p1) fail("p2 must be >= p1 (" + std::to_string(p1) + "), got " + std::to_string(p2));
   const int area = (2 * box_radius + 1) * (2 * box_radius + 1);
-  if (area * (kMaxPixelCost + p2) > kMaxPathValue)
+  if (p2 > kMaxPathValue || area * (kMaxPixelCost + p2) > kMaxPathValue)
     fail("p2 " + std::to_string(p2) + " with box radius " + std::to_string(box_radius) +
-         " overflows the 16-bit path sums (box area x (64 + p2) must stay <= " + std::to_string(kMaxPathValue) +
+         " overflows the 16-bit path sums (box area x (128 + p2) must stay <= " + std::to_string(kMaxPathValue) +
          ")");
 }
 

@@ -28,15 +28,18 @@ struct SemiGlobalConfig {
 // of a region: S(p, d) = sum over the paths r of L_r(p, d), with
 //   L_r(p, d) = C(p, d) + min(L_r(p - r, d), L_r(p - r, d +- 1) + P1, min_k L_r(p - r, k) + P2)
 //               - min_k L_r(p - r, k),
-// C the box-summed cost, P1 and P2 the penalties times the box's area. Paths start at the region's border. The region's box-summed
-// cost and path sums are held whole (16 bits each, sized for the whole image at
+// C the box-summed cost (each pixel's cost clamped at 128), P1 and P2 the penalties
+// times the box's area. Paths start at the region's border, so unlike the guided
+// filter's a pixel's result depends on the whole region. The region's box-summed cost
+// and path sums are held whole (16 bits each, sized for the whole image at
 // construction), so memory is 4 W H D bytes. Scalar; one thread.
 class SemiGlobalAggregation {
  public:
   explicit SemiGlobalAggregation(const SemiGlobalConfig& config);
 
   const SemiGlobalConfig& config() const { return config_; }
-  // The sink receives each row of the region, costs as float, layout i * num + k.
+  // The sink receives each row of the region in turn: the path sums as float (not
+  // scaled as the guided filter's are), layout i * num + k.
   void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region);
 
  private:

@@ -72,9 +72,10 @@ struct StereoResult {
   ImageF32 right_disparity;  // integer winner of the right view (from the left volume)
 };
 
-// The paper's traditional local stereo: census cost, guided-filter aggregation,
-// winner-take-all with sub-pixel refinement, left-right check, cost confidence and
-// hole filling. All memory is allocated by the constructor.
+// The paper's traditional local stereo: census cost, guided-filter aggregation (or the
+// semi-global one, see Aggregation), winner-take-all with sub-pixel refinement,
+// left-right check, cost confidence and hole filling. All memory is allocated by the
+// constructor.
 class TraditionalStereo {
  public:
   explicit TraditionalStereo(const StereoConfig& config);
