@@ -51,7 +51,7 @@ struct Capture final : sh::AggregatedRowSink {
 // 128.
 std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, const sh::Rect& r) {
   const int W = c.width(), H = c.height(), D = c.num_disparities(), b = s.box_radius;
-  const int area = (2 * b + 1) * (2 * b + 1), P1 = s.p1 * area, P2 = s.p2 * area;
+  const int P1 = s.p1 * s.box_area(), P2 = s.p2 * s.box_area();
   const int rw = r.width(), rh = r.height();
   auto index = [&](int x, int y, int k) { return (std::size_t(y) * rw + x) * D + k; };
   std::vector<int> box(std::size_t(rw) * rh * D, 0), total(box.size(), 0);

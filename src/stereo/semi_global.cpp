@@ -24,8 +24,7 @@ void SemiGlobalConfig::validate() const {
   if (box_radius < 0 || box_radius > 4) fail("box radius must be in [0, 4], got " + std::to_string(box_radius));
   if (p1 < 0) fail("p1 must be >= 0, got " + std::to_string(p1));
   if (p2 < p1) fail("p2 must be >= p1 (" + std::to_string(p1) + "), got " + std::to_string(p2));
-  const int area = (2 * box_radius + 1) * (2 * box_radius + 1);
-  if (p2 > kMaxPathValue || area * (kMaxPixelCost + p2) > kMaxPathValue)
+  if (p2 > kMaxPathValue || box_area() * (kMaxPixelCost + p2) > kMaxPathValue)
     fail("p2 " + std::to_string(p2) + " with box radius " + std::to_string(box_radius) +
          " overflows the 16-bit path sums (box area x (128 + p2) must stay <= " + std::to_string(kMaxPathValue) +
          ")");
@@ -33,9 +32,8 @@ void SemiGlobalConfig::validate() const {
 
 SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : config_(config) {
   config.validate();
-  const int area = (2 * config.box_radius + 1) * (2 * config.box_radius + 1);
-  p1_ = config.p1 * area;
-  p2_ = config.p2 * area;
+  p1_ = config.p1 * config.box_area();
+  p2_ = config.p2 * config.box_area();
   const std::size_t w = static_cast<std::size_t>(config.width), h = static_cast<std::size_t>(config.height);
   const std::size_t num = static_cast<std::size_t>(config.num_disparities);
   const std::size_t side = 2 * static_cast<std::size_t>(config.box_radius) + 1;

@@ -20,6 +20,8 @@ struct SemiGlobalConfig {
   int p1 = 8;
   int p2 = 128;
 
+  int box_area() const { return (2 * box_radius + 1) * (2 * box_radius + 1); }
+
   // Throws sh::Error naming the first bad field.
   void validate() const;
 };
@@ -37,7 +39,6 @@ class SemiGlobalAggregation {
  public:
   explicit SemiGlobalAggregation(const SemiGlobalConfig& config);
 
-  const SemiGlobalConfig& config() const { return config_; }
   // The sink receives each row of the region in turn: the path sums as float (not
   // scaled as the guided filter's are), layout i * num + k.
   void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region);
