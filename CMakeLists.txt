@@ -47,7 +47,7 @@ find_package(PNG REQUIRED)
 
 # Kernels: NEON intrinsics, through SIMDe where the target is not ARM.
 add_library(sh_simd STATIC
-  simd/background_gmm.cpp simd/colour.cpp simd/census.cpp simd/hamming_cost.cpp simd/guided_kernels.cpp simd/wta.cpp
+  simd/background_gmm.cpp simd/colour.cpp simd/census.cpp simd/hamming_cost.cpp simd/guided_kernels.cpp simd/wta.cpp simd/semi_global.cpp
   simd/constrained_pull.cpp)
 target_include_directories(sh_simd PUBLIC ${CMAKE_SOURCE_DIR})
 if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm)")

@@ -90,11 +90,10 @@ void BM_TraditionalPassOnly(benchmark::State& state) {
 BENCHMARK(BM_TraditionalPassOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The traditional pass with semi-global aggregation in place of the guided filter (not
-// the paper's; scalar, one thread for the aggregation): the whole image (0) or a near
-// hand's 240x240 region (1).
+// the paper's): the whole image (0) or a near hand's 240x240 region (1), on 1 or 2 threads.
 void BM_SemiGlobalPassOnly(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
-  sh::StereoConfig c = config(1);
+  sh::StereoConfig c = config(static_cast<int>(state.range(1)));
   c.aggregation = sh::Aggregation::semiglobal;
   sh::TraditionalStereo stereo(c);
   const sh::Rect region = state.range(0) ? sh::Rect{200, 120, 440, 360} : sh::Rect::whole(640, 480);
@@ -103,7 +102,11 @@ void BM_SemiGlobalPassOnly(benchmark::State& state) {
   state.counters["Mde/s"] =
       benchmark::Counter(region.area() * 128, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_SemiGlobalPassOnly)->ArgName("region")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SemiGlobalPassOnly)
+    ->ArgNames({"region", "threads"})
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_SkinLookup(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;

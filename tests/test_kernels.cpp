@@ -16,6 +16,7 @@
 #include "simd/constrained_pull.hpp"
 #include "simd/guided_kernels.hpp"
 #include "simd/hamming_cost.hpp"
+#include "simd/semi_global.hpp"
 #include "simd/wta.hpp"
 
 namespace {
@@ -345,6 +346,58 @@ TEST(ConstrainedPullKernel, NeonMatchesScalar) {
   EXPECT_EQ(one[4], 11);   // 10 + 0.5
   EXPECT_EQ(one[2], 15);   // 10 + min(5, 4.5), rounded
   EXPECT_EQ(one[0], 15);   // the cap
+}
+
+// Path steps from previous values near their minimum (the P1 and P2 choices both win)
+// and far from it, penalties from none to the largest the stage allows, sums that carry
+// over, widths with and without a scalar tail (num 5 has no vector body).
+TEST(SemiGlobalKernels, StepAndStartNeonMatchScalar) {
+  for (const int num : {8, 16, 128, 13, 5}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const int spread = trial % 2 ? 40 : 3000;
+      const auto cost = random_vector<uint16_t>(num, 0, trial % 3 ? 3200 : 64);
+      const auto prev = random_vector<uint16_t>(num, 1000, 1000 + spread);
+      const uint16_t lowest = *std::min_element(prev.begin(), prev.end());
+      const uint16_t p1 = static_cast<uint16_t>(trial % 5 == 0 ? 0 : 8 * (trial % 7));
+      const uint16_t p2 = static_cast<uint16_t>(std::max<int>(p1, trial % 4 == 0 ? 13183 : 25 * (trial % 9)));
+      auto sums1 = random_vector<uint16_t>(num, 0, 30000), sums2 = sums1;
+      std::vector<uint16_t> out1(num), out2(num);
+      const uint16_t low1 = sh::simd::sgm_step_neon(cost.data(), prev.data(), num, lowest, p1, p2, out1.data(), sums1.data());
+      const uint16_t low2 = sh::simd::sgm_step_scalar(cost.data(), prev.data(), num, lowest, p1, p2, out2.data(), sums2.data());
+      ASSERT_EQ(out1, out2) << "num " << num << " trial " << trial;
+      ASSERT_EQ(sums1, sums2) << "num " << num << " trial " << trial;
+      ASSERT_EQ(low1, low2) << "num " << num << " trial " << trial;
+      ASSERT_EQ(low1, *std::min_element(out1.begin(), out1.end()));
+      ASSERT_EQ(sh::simd::sgm_start_neon(cost.data(), num, out1.data(), sums1.data()),
+                sh::simd::sgm_start_scalar(cost.data(), num, out2.data(), sums2.data()));
+      ASSERT_EQ(out1, cost);
+      ASSERT_EQ(sums1, sums2);
+    }
+  }
+  // The recurrence by hand: one step down from a valley at k = 2.
+  const std::vector<uint16_t> prev = {50, 20, 10, 20, 90, 90, 90, 90, 90};
+  const std::vector<uint16_t> cost(9, 1);
+  std::vector<uint16_t> out(9), sums(9, 0);
+  EXPECT_EQ(sh::simd::sgm_step_neon(cost.data(), prev.data(), 9, 10, 4, 30, out.data(), sums.data()), 1);
+  EXPECT_EQ(out, (std::vector<uint16_t>{1 + 14, 1 + 4, 1, 1 + 4, 1 + 14, 1 + 30, 1 + 30, 1 + 30, 1 + 30}));
+  EXPECT_EQ(sums, out);
+}
+
+TEST(SemiGlobalKernels, CappedAddAndWidenNeonMatchScalar) {
+  for (const std::size_t n : {std::size_t{8}, std::size_t{1000}, std::size_t{1003}, std::size_t{3}}) {
+    const auto costs = random_vector<uint16_t>(n, 0, 400);
+    auto sums1 = random_vector<uint16_t>(n, 0, 65535), sums2 = sums1;
+    for (const uint16_t cap : {uint16_t{128}, uint16_t{0xffff}}) {
+      sh::simd::add_capped_neon(costs.data(), n, cap, sums1.data());
+      sh::simd::add_capped_scalar(costs.data(), n, cap, sums2.data());
+      ASSERT_EQ(sums1, sums2) << n;
+    }
+    std::vector<float> f1(n), f2(n);
+    sh::simd::widen_to_float_neon(sums1.data(), n, f1.data());
+    sh::simd::widen_to_float_scalar(sums1.data(), n, f2.data());
+    ASSERT_EQ(f1, f2);
+    EXPECT_EQ(f1[n - 1], static_cast<float>(sums1[n - 1]));
+  }
 }
 
 // Both twins from an empty model over frames whose pixels are steady, flip between two

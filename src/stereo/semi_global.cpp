@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "simd/semi_global.hpp"
 
 namespace sh {
 namespace {
@@ -22,6 +23,7 @@ void SemiGlobalConfig::validate() const {
   if (num_disparities < 1 || num_disparities > 256)
     fail("num-disp must be in [1, 256], got " + std::to_string(num_disparities));
   if (box_radius < 0 || box_radius > 4) fail("box radius must be in [0, 4], got " + std::to_string(box_radius));
+  if (threads < 1 || threads > 64) fail("threads must be in [1, 64], got " + std::to_string(threads));
   if (p1 < 0) fail("p1 must be >= 0, got " + std::to_string(p1));
   if (p2 < p1) fail("p2 must be >= p1 (" + std::to_string(p1) + "), got " + std::to_string(p2));
   if (p2 > kMaxPathValue || box_area() * (kMaxPixelCost + p2) > kMaxPathValue)
@@ -30,129 +32,131 @@ void SemiGlobalConfig::validate() const {
          ")");
 }
 
+struct SemiGlobalAggregation::Worker {
+  std::vector<std::uint16_t> read, ring;       // cost rows as read, and summed along them
+  std::vector<std::uint16_t> previous, current;  // path values of the last and this pixel (or row)
+  std::vector<std::uint16_t> previous_lowest, current_lowest;  // their minima, per column
+  std::vector<float> output;
+};
+
 SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : config_(config) {
   config.validate();
-  p1_ = config.p1 * config.box_area();
-  p2_ = config.p2 * config.box_area();
+  p1_ = static_cast<std::uint16_t>(config.p1 * config.box_area());
+  p2_ = static_cast<std::uint16_t>(config.p2 * config.box_area());
   const std::size_t w = static_cast<std::size_t>(config.width), h = static_cast<std::size_t>(config.height);
   const std::size_t num = static_cast<std::size_t>(config.num_disparities);
   const std::size_t side = 2 * static_cast<std::size_t>(config.box_radius) + 1;
   cost_.resize(w * h * num);
   sums_.resize(w * h * num);
-  read_.resize(w * num);
-  horizontal_.resize(side * w * num);
-  previous_.resize(w * num);
-  current_.resize(w * num);
-  output_.resize(w * num);
+  for (int t = 0; t < config.threads; ++t) {
+    auto worker = std::make_unique<Worker>();
+    worker->read.resize(w * num);
+    worker->ring.resize(side * w * num);
+    worker->previous.resize(w * num);
+    worker->current.resize(w * num);
+    worker->previous_lowest.resize(w);
+    worker->current_lowest.resize(w);
+    worker->output.resize(w * num);
+    workers_.push_back(std::move(worker));
+  }
 }
 
-// Box sums with the image's border replicated: rows summed along, then a ring of the
-// last 2 box_radius + 1 such rows summed down.
-void SemiGlobalAggregation::box_costs(const CostSource& costs, const Rect& region) {
+SemiGlobalAggregation::~SemiGlobalAggregation() = default;
+
+// Box sums with the image's border replicated: each row summed along, then a ring of
+// the last 2 box_radius + 1 such rows summed down. Then the paths left to right and back.
+void SemiGlobalAggregation::rows(const CostSource& costs, const Rect& region, int y0, int y1, Worker& w) {
   const int b = config_.box_radius, side = 2 * b + 1, W = costs.width(), H = costs.height();
   const int cx0 = std::max(0, region.x0 - b), cx1 = std::min(W, region.x1 + b);
-  const std::size_t row_size = static_cast<std::size_t>(width_) * num_;
-  auto summed_row = [&](int v) {  // virtual row v (may lie outside the image)
-    const int y = std::clamp(v, 0, H - 1);
-    costs.row(y, cx0, 1, cx1 - cx0, read_.data());
-    std::uint16_t* out = horizontal_.data() + static_cast<std::size_t>((v - (region.y0 - b)) % side) * row_size;
-    for (int x = region.x0; x < region.x1; ++x) {
-      std::uint16_t* o = out + static_cast<std::size_t>(x - region.x0) * num_;
-      std::fill_n(o, num_, std::uint16_t{0});
-      for (int dx = -b; dx <= b; ++dx) {
-        const std::uint16_t* c = read_.data() + static_cast<std::size_t>(std::clamp(x + dx, 0, W - 1) - cx0) * num_;
-        for (int k = 0; k < num_; ++k)
-          o[k] = static_cast<std::uint16_t>(o[k] + std::min<int>(c[k], kMaxPixelCost));
-      }
+  const std::size_t num = static_cast<std::size_t>(num_), row_size = static_cast<std::size_t>(width_) * num;
+  auto summed_row = [&](int v) {  // region row v (may lie outside the image)
+    costs.row(std::clamp(region.y0 + v, 0, H - 1), cx0, 1, cx1 - cx0, w.read.data());
+    std::uint16_t* out = w.ring.data() + static_cast<std::size_t>((v + b) % side) * row_size;
+    std::fill_n(out, row_size, std::uint16_t{0});
+    for (int dx = -b; dx <= b; ++dx) {
+      // Columns whose neighbour lies in the image take one run; the rest its border column.
+      const int inside0 = std::clamp(-dx, region.x0, region.x1), inside1 = std::clamp(W - dx, inside0, region.x1);
+      auto column = [&](int x) { return w.read.data() + static_cast<std::size_t>(x - cx0) * num; };
+      auto target = [&](int x) { return out + static_cast<std::size_t>(x - region.x0) * num; };
+      for (int x = region.x0; x < inside0; ++x) simd::add_capped_neon(column(0), num, kMaxPixelCost, target(x));
+      simd::add_capped_neon(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num, kMaxPixelCost,
+                            target(inside0));
+      for (int x = inside1; x < region.x1; ++x) simd::add_capped_neon(column(W - 1), num, kMaxPixelCost, target(x));
     }
   };
-  for (int v = region.y0 - b; v < region.y0 + b; ++v) summed_row(v);
-  for (int y = region.y0; y < region.y1; ++y) {
+  for (int v = y0 - b; v < y0 + b; ++v) summed_row(v);
+  for (int y = y0; y < y1; ++y) {
     summed_row(y + b);
-    std::uint16_t* out = cost_.data() + static_cast<std::size_t>(y - region.y0) * row_size;
-    std::fill_n(out, row_size, std::uint16_t{0});
-    for (int s = 0; s < side; ++s) {
-      const std::uint16_t* in = horizontal_.data() + static_cast<std::size_t>(s) * row_size;
-      for (std::size_t i = 0; i < row_size; ++i) out[i] = static_cast<std::uint16_t>(out[i] + in[i]);
+    std::uint16_t* cost = cost_.data() + static_cast<std::size_t>(y) * row_size;
+    std::fill_n(cost, row_size, std::uint16_t{0});
+    for (int s = 0; s < side; ++s)
+      simd::add_capped_neon(w.ring.data() + static_cast<std::size_t>(s) * row_size, row_size, 0xffff, cost);
+    std::uint16_t* sums = sums_.data() + static_cast<std::size_t>(y) * row_size;
+    std::fill_n(sums, row_size, std::uint16_t{0});
+    for (const int dx : {+1, -1}) {
+      std::uint16_t* prev = w.previous.data();
+      std::uint16_t* cur = w.current.data();
+      std::uint16_t lowest = 0;
+      for (int i = 0; i < width_; ++i) {
+        const std::size_t at = static_cast<std::size_t>(dx > 0 ? i : width_ - 1 - i) * num;
+        lowest = i == 0 ? simd::sgm_start_neon(cost + at, num_, cur, sums + at)
+                        : simd::sgm_step_neon(cost + at, prev, num_, lowest, p1_, p2_, cur, sums + at);
+        std::swap(prev, cur);
+      }
     }
   }
 }
 
-namespace {
-
-// One step of a path: from the previous pixel's values `prev` to this pixel's `out`.
-void path_step(const std::uint16_t* cost, const std::uint16_t* prev, int num, int p1, int p2, std::uint16_t* out) {
-  const int lowest = *std::min_element(prev, prev + num);
-  for (int k = 0; k < num; ++k) {
-    int best = std::min<int>(prev[k], lowest + p2);
-    if (k > 0) best = std::min(best, prev[k - 1] + p1);
-    if (k + 1 < num) best = std::min(best, prev[k + 1] + p1);
-    out[k] = static_cast<std::uint16_t>(cost[k] + best - lowest);
-  }
-}
-
-void add_into(const std::uint16_t* values, int num, std::uint16_t* sums) {
-  for (int k = 0; k < num; ++k) sums[k] = static_cast<std::uint16_t>(sums[k] + values[k]);
-}
-
-}  // namespace
-
-void SemiGlobalAggregation::add_row_path(int y, int dx) {
-  const std::size_t row = static_cast<std::size_t>(y) * width_;
-  std::uint16_t* prev = previous_.data();
-  std::uint16_t* cur = current_.data();
-  for (int i = 0; i < width_; ++i) {
-    const int x = dx > 0 ? i : width_ - 1 - i;
-    const std::uint16_t* cost = cost_.data() + (row + x) * num_;
-    if (i == 0)
-      std::copy_n(cost, num_, cur);
-    else
-      path_step(cost, prev, num_, p1_, p2_, cur);
-    add_into(cur, num_, sums_.data() + (row + x) * num_);
-    std::swap(prev, cur);
-  }
-}
-
-void SemiGlobalAggregation::add_column_paths(int dy) {
-  const std::size_t row_size = static_cast<std::size_t>(width_) * num_;
-  for (int i = 0; i < height_; ++i) {
-    const int y = dy > 0 ? i : height_ - 1 - i;
-    const std::uint16_t* cost = cost_.data() + static_cast<std::size_t>(y) * row_size;
-    if (i == 0) {
-      std::copy_n(cost, row_size, current_.data());
-    } else {
-      for (int x = 0; x < width_; ++x)
-        path_step(cost + static_cast<std::size_t>(x) * num_, previous_.data() + static_cast<std::size_t>(x) * num_,
-                  num_, p1_, p2_, current_.data() + static_cast<std::size_t>(x) * num_);
+void SemiGlobalAggregation::columns(int x0, int x1, Worker& w) {
+  const std::size_t num = static_cast<std::size_t>(num_), row_size = static_cast<std::size_t>(width_) * num;
+  for (const int dy : {+1, -1}) {
+    for (int i = 0; i < height_; ++i) {
+      const std::size_t row = static_cast<std::size_t>(dy > 0 ? i : height_ - 1 - i) * row_size;
+      for (int x = x0; x < x1; ++x) {
+        const std::size_t at = static_cast<std::size_t>(x) * num, band = static_cast<std::size_t>(x - x0) * num;
+        const std::uint16_t* cost = cost_.data() + row + at;
+        std::uint16_t* sums = sums_.data() + row + at;
+        w.current_lowest[x - x0] =
+            i == 0 ? simd::sgm_start_neon(cost, num_, w.current.data() + band, sums)
+                   : simd::sgm_step_neon(cost, w.previous.data() + band, num_, w.previous_lowest[x - x0], p1_, p2_,
+                                         w.current.data() + band, sums);
+      }
+      std::swap(w.previous, w.current);
+      std::swap(w.previous_lowest, w.current_lowest);
     }
-    add_into(current_.data(), static_cast<int>(row_size), sums_.data() + static_cast<std::size_t>(y) * row_size);
-    std::swap(previous_, current_);
   }
 }
 
-void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region) {
+void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region,
+                                ThreadPool& pool) {
   check_region(region, config_.width, config_.height, "semi-global aggregation");
   if (costs.width() != config_.width || costs.height() != config_.height ||
       costs.num_disparities() > config_.num_disparities)
     throw Error("semi-global aggregation: the cost volume (" + std::to_string(costs.width()) + "x" +
                 std::to_string(costs.height()) + ", " + std::to_string(costs.num_disparities()) +
                 " disparities) does not fit the one configured");
+  if (pool.size() > static_cast<int>(workers_.size()))
+    throw Error("semi-global aggregation: a pool of " + std::to_string(pool.size()) + " threads, configured for " +
+                std::to_string(workers_.size()));
   width_ = region.width(), height_ = region.height(), num_ = costs.num_disparities();
-  box_costs(costs, region);
-  const std::size_t volume = static_cast<std::size_t>(width_) * height_ * num_;
-  std::fill_n(sums_.begin(), volume, std::uint16_t{0});
-  for (int y = 0; y < height_; ++y) {
-    add_row_path(y, +1);
-    add_row_path(y, -1);
-  }
-  add_column_paths(+1);
-  add_column_paths(-1);
+  const int bands = pool.size();
+  auto row_bands = [&](int t, int worker) {
+    rows(costs, region, height_ * t / bands, height_ * (t + 1) / bands, *workers_[worker]);
+  };
+  pool.run(bands, row_bands);
+  auto column_bands = [&](int t, int worker) {
+    columns(width_ * t / bands, width_ * (t + 1) / bands, *workers_[worker]);
+  };
+  pool.run(bands, column_bands);
   const std::size_t row_size = static_cast<std::size_t>(width_) * num_;
-  for (int y = 0; y < height_; ++y) {
-    const std::uint16_t* s = sums_.data() + static_cast<std::size_t>(y) * row_size;
-    std::copy_n(s, row_size, output_.begin());
-    sink.consume(region.y0 + y, region.x0, width_, output_.data());
-  }
+  auto output = [&](int t, int worker) {
+    float* out = workers_[worker]->output.data();
+    for (int y = height_ * t / bands; y < height_ * (t + 1) / bands; ++y) {
+      simd::widen_to_float_neon(sums_.data() + static_cast<std::size_t>(y) * row_size, row_size, out);
+      sink.consume(region.y0 + y, region.x0, width_, out);
+    }
+  };
+  pool.run(bands, output);
 }
 
 }  // namespace sh

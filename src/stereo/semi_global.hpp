@@ -1,7 +1,9 @@
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "core/thread_pool.hpp"
 #include "image/image.hpp"
 #include "stereo/cost_source.hpp"
 #include "stereo/guided_aggregation.hpp"
@@ -19,6 +21,7 @@ struct SemiGlobalConfig {
   // pixel of the box (they are scaled by its area, so they do not change with it).
   int p1 = 8;
   int p2 = 128;
+  int threads = 1;  // the most workers a run may be given
 
   int box_area() const { return (2 * box_radius + 1) * (2 * box_radius + 1); }
 
@@ -34,28 +37,32 @@ struct SemiGlobalConfig {
 // times the box's area. Paths start at the region's border, so unlike the guided
 // filter's a pixel's result depends on the whole region. The region's box-summed cost
 // and path sums are held whole (16 bits each, sized for the whole image at
-// construction), so memory is 4 W H D bytes. Scalar; one thread.
+// construction), so memory is 4 W H D bytes. Workers take bands of rows for the box
+// sums and the paths along rows, and bands of columns for the paths along columns, so
+// the result does not depend on their number.
 class SemiGlobalAggregation {
  public:
   explicit SemiGlobalAggregation(const SemiGlobalConfig& config);
+  ~SemiGlobalAggregation();
 
-  // The sink receives each row of the region in turn: the path sums as float (not
-  // scaled as the guided filter's are), layout i * num + k.
-  void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region);
+  // The sink receives each row of the region once, from the pool's workers (rows in
+  // any order): the path sums as float (not scaled as the guided filter's are), layout
+  // i * num + k. The pool may have at most config.threads workers.
+  void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region, ThreadPool& pool);
 
  private:
-  void box_costs(const CostSource& costs, const Rect& region);
-  // One path along a row (dx = +-1) or down / up the columns (dy = +-1), added into sums_.
-  void add_row_path(int y, int dx);
-  void add_column_paths(int dy);
+  struct Worker;
+
+  // Region rows [y0, y1): their box-summed costs, then the two paths along each.
+  void rows(const CostSource& costs, const Rect& region, int y0, int y1, Worker& w);
+  // The paths down and up region columns [x0, x1).
+  void columns(int x0, int x1, Worker& w);
 
   SemiGlobalConfig config_;
-  int p1_, p2_;  // scaled by the box's area
+  std::uint16_t p1_, p2_;  // scaled by the box's area
   int width_ = 0, height_ = 0, num_ = 0;  // this run's region and disparities
-  std::vector<std::uint16_t> cost_, sums_;        // region volume, (y * width_ + x) * num_ + k
-  std::vector<std::uint16_t> read_, horizontal_;  // cost rows as read, and summed along them
-  std::vector<std::uint16_t> previous_, current_;  // path values of the last and this pixel (row)
-  std::vector<float> output_;
+  std::vector<std::uint16_t> cost_, sums_;  // region volume, (y * width_ + x) * num_ + k
+  std::vector<std::unique_ptr<Worker>> workers_;
 };
 
 }  // namespace sh

@@ -43,6 +43,7 @@ SemiGlobalConfig StereoConfig::semi_global_config() const {
   s.width = width;
   s.height = height;
   s.num_disparities = num_disparities;
+  s.threads = threads;
   return s;
 }
 
@@ -202,7 +203,7 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
 
 void TraditionalStereo::aggregate(const CostSource& costs, AggregatedRowSink& sink) {
   if (semi_global_)
-    semi_global_->run(costs, sink, region_);
+    semi_global_->run(costs, sink, region_, pool());
   else
     aggregation_.run(costs, guide_, sink, region_);
 }
