@@ -28,8 +28,10 @@ const Frame& frame() {
   return instance;
 }
 
-sh::StereoConfig config(int threads) {
+// aggregation 1: the semi-global aggregation where it can replace the guided filter.
+sh::StereoConfig config(int threads, int aggregation = 0) {
   sh::StereoConfig c;
+  c.aggregation = aggregation ? sh::Aggregation::semiglobal : sh::Aggregation::guided;
   c.width = 640, c.height = 480;
   c.min_disparity = 112, c.num_disparities = 128;  // hands at about 410-880 mm
   c.threads = threads;
@@ -43,7 +45,7 @@ void report(benchmark::State& state) {
 void BM_SegmentationStage(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
   const sh::SkinModel skin = sh::SkinModel::generic();
-  sh::ConstrainedStereo stereo(config(static_cast<int>(state.range(0))));
+  sh::ConstrainedStereo stereo(config(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
   sh::HandSegmenter segmenter(640, 480, 822.79f * 120.054f);
   sh::ImageU8 p_skin(640, 480);
   for (auto _ : state) {
@@ -52,14 +54,18 @@ void BM_SegmentationStage(benchmark::State& state) {
   }
   report(state);
 }
-BENCHMARK(BM_SegmentationStage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SegmentationStage)
+    ->ArgNames({"threads", "semiglobal"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The run loop's frame as the app configures it (hands 280 mm - 1 m: 96 + 256
 // disparities): skin, constrained stereo on the hand's region and disparity window, hand
 // mask, depth and one ICPPSO tracking step.
 void BM_WholeFrame(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
-  sh::StereoConfig c = config(static_cast<int>(state.range(0)));
+  sh::StereoConfig c = config(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   c.min_disparity = 96, c.num_disparities = 256;
   const sh::synth::SynthOptions o;
   sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
@@ -79,7 +85,11 @@ void BM_WholeFrame(benchmark::State& state) {
   state.counters["region%"] = benchmark::Counter(100.0 * matched, benchmark::Counter::kAvgIterations);
   state.counters["disparities"] = benchmark::Counter(searched, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_WholeFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WholeFrame)
+    ->ArgNames({"threads", "semiglobal"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_TraditionalPassOnly(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;

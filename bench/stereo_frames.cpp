@@ -1,6 +1,7 @@
 // Runs the traditional stereo (or, with "seg", the whole segmentation stage: skin lookup,
 // constrained stereo, hand mask) on N frames of a generated 640x480 scene, single-threaded,
-// for instruction counts under qemu-insn: count N and N + K frames, divide by K.
+// for instruction counts under qemu-insn: count N and N + K frames, divide by K. With
+// "semiglobal" the semi-global aggregation replaces the guided filter where it can.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -12,7 +13,7 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: stereo_frames FRAMES [NUM_DISP] [grey|rgb] [fast|exact|seg]\n");
+    std::fprintf(stderr, "usage: stereo_frames FRAMES [NUM_DISP] [grey|rgb] [fast|exact|seg] [guided|semiglobal]\n");
     return 2;
   }
   const int frames = std::atoi(argv[1]);
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
     c.radius = 9;
     c.eps = 0.0003f;
   }
+  if (argc > 5 && std::string(argv[5]) == "semiglobal") c.aggregation = sh::Aggregation::semiglobal;
   double sum = 0;
   if (argc > 4 && std::string(argv[4]) == "seg") {
     const sh::SkinModel skin = sh::SkinModel::generic();

@@ -224,6 +224,18 @@ void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
       ->capture_default_str();
 }
 
+void add_aggregation_option(CLI::App& cmd, std::string& name) {
+  cmd.add_option("--aggregation", name,
+                 "guided (the paper's) or semiglobal (in place of the guided filter in the traditional pass and "
+                 "the constrained stereo's last pass; not the paper's)")
+      ->check(CLI::IsMember({"guided", "semiglobal"}))
+      ->capture_default_str();
+}
+
+Aggregation aggregation_named(const std::string& name) {
+  return name == "semiglobal" ? Aggregation::semiglobal : Aggregation::guided;
+}
+
 SkinModel train_skin_model(StereoSource& source, int frames, const std::string& name, double* foreground_f1) {
   BackgroundGmm gmm(source.width(), source.height());
   SkinTrainer trainer;

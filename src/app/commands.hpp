@@ -38,6 +38,10 @@ sh::SkinModel train_skin_model(sh::StereoSource& source, int frames, const std::
                                double* foreground_f1);
 // --alpha and --beta: the constrained stereo's pulls towards D^N, finite and >= 0.
 void add_pull_options(CLI::App& cmd, sh::ConstrainedConfig& pulls);
+// --aggregation: guided (the paper's) or semiglobal, see sh::Aggregation; `name` holds
+// the default and receives the choice, aggregation_named() turns it into the setting.
+void add_aggregation_option(CLI::App& cmd, std::string& name);
+sh::Aggregation aggregation_named(const std::string& name);
 // Stereo for hands on a rig: disparities of hands from 280 mm to 1 m (at most 256).
 sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads);
 #ifdef STEREOHAND_HAVE_STB

@@ -116,6 +116,7 @@ void add_run(CLI::App& app) {
     int training_frames = 60, overlay_frame = -1, threads = 2;
     SynthArgs synth;
     ConstrainedConfig pulls;
+    std::string aggregation = "guided";
   };
   auto a = std::make_shared<Args>();
   a->synth.backgrounds = "B2";
@@ -130,6 +131,7 @@ void add_run(CLI::App& app) {
       ->check(CLI::IsMember({"constrained", "traditional"}))
       ->capture_default_str();
   add_pull_options(*cmd, a->pulls);
+  add_aggregation_option(*cmd, a->aggregation);
   cmd->add_option("--overlay", a->overlay, "PNG of the model drawn over the left image")->capture_default_str();
   cmd->add_option("--overlay-frame", a->overlay_frame, "Frame drawn (-1: the last)")->capture_default_str();
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
@@ -188,7 +190,10 @@ void add_run(CLI::App& app) {
     }
     track::TrackerConfig config;
     if (a->tracker == "pso") config = config.as_pso();
-    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads),
+    StereoConfig stereo = hand_stereo_config(rig, -1, 0, a->threads);
+    stereo.aggregation = aggregation_named(a->aggregation);
+    stereo.validate();
+    HandPipeline pipeline(rig, stereo,
                           a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
                           config, side, a->pulls);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;

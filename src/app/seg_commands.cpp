@@ -71,11 +71,7 @@ void add_eval_seg(CLI::App& app) {
   cmd->add_option("--skin", *skin_kind, "trained, generic (Jones & Rehg) or gt (the GT mask: manual segmentation)")
       ->check(CLI::IsMember({"trained", "generic", "gt"}))
       ->capture_default_str();
-  cmd->add_option("--aggregation", *aggregation,
-                  "guided (the paper's) or semiglobal (in place of the guided filter in the traditional pass and "
-                  "the constrained stereo's last pass; not the paper's, scalar, for evaluation)")
-      ->check(CLI::IsMember({"guided", "semiglobal"}))
-      ->capture_default_str();
+  add_aggregation_option(*cmd, *aggregation);
   cmd->add_option("--frames", *frames, "Frames to run (0 = all)");
   cmd->add_option("--step", *step,
                   "Score every step-th frame (every frame is segmented: the search window and the hand's depth "
@@ -101,7 +97,7 @@ void add_eval_seg(CLI::App& app) {
       skin = SkinModel::generic();
     }
     StereoConfig config = hand_stereo_config(rig, -1, 0, *threads);
-    if (*aggregation == "semiglobal") config.aggregation = Aggregation::semiglobal;
+    config.aggregation = aggregation_named(*aggregation);
     const bool constrained = *stereo_kind == "constrained";
     std::unique_ptr<TraditionalStereo> traditional;
     std::unique_ptr<ConstrainedStereo> constrained_stereo;
