@@ -171,9 +171,9 @@ double field(const std::string& out, const std::string& name) {
 }
 
 // A short synthetic B1 sequence: the trained skin model finds the hand, and the
-// constrained stereo gets the hand's mask and disparity closer than the traditional one
-// (measured: IoU 0.957 / 0.949, hand MAE 1.39 / 2.42 px), and its semi-global last pass
-// the disparity closer still (1.28 px).
+// constrained stereo gets the hand's mask and disparity closer than the traditional one,
+// and with its default semi-global last pass closer than with the paper's guided filter
+// (measured: hand MAE 1.28 against 1.39 px).
 TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   ASSERT_EQ(run("synth --background B1 --frames 3 --training-frames 20 -o " + path("s")).status, 0);
   const std::string seq = path("s") + "/images/B1Counting";
@@ -197,10 +197,10 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   ASSERT_EQ(free.status, 0) << free.output;
   EXPECT_NE(field(free.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << free.output;
   expect_failure(run("eval-seg " + seq + " --alpha -1"), "--alpha");
-  const Outcome sgm = run("eval-seg " + seq + " --aggregation semiglobal");
-  ASSERT_EQ(sgm.status, 0) << sgm.output;
-  EXPECT_GE(field(sgm.output, "iou"), 0.85) << sgm.output;
-  EXPECT_LT(field(sgm.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << sgm.output;
+  const Outcome guided = run("eval-seg " + seq + " --aggregation guided");
+  ASSERT_EQ(guided.status, 0) << guided.output;
+  EXPECT_GE(field(guided.output, "iou"), 0.85) << guided.output;
+  EXPECT_LT(field(c.output, "hand_mae_px"), field(guided.output, "hand_mae_px")) << guided.output;
   expect_failure(run("eval-seg " + seq + " --aggregation sgm"), "--aggregation");
   // Without its training sequence beside it, the trained model cannot be made.
   std::filesystem::remove_all(path("s") + "/images/B1Training");

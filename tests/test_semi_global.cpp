@@ -94,20 +94,19 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
 // Bit-exact on regions inside and at the image's border, for a box and none, with
 // costs above the clamp and the largest p2 the 16 bits allow, for a volume narrower than
 // the one configured (a moved window) and for one with a scalar tail, one object reused
-// throughout, on one worker and on three (bands of rows and of columns).
-TEST(SemiGlobalAggregation, FollowsTheRecurrenceOnARegion) {
+// throughout.
+void expect_the_recurrence(sh::ThreadPool& pool) {
   const int W = 37, H = 23;
-  sh::ThreadPool one(1), three(3);
   for (const auto& [box, p2] : {std::pair{0, 20}, std::pair{2, 20}, std::pair{2, 16383 / 25 - 128}}) {
     sh::SemiGlobalConfig s;
-    s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = box, s.p1 = 3, s.p2 = p2, s.threads = 3;
+    s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = box, s.p1 = 3, s.p2 = p2;
+    s.threads = pool.size();
     sh::SemiGlobalAggregation sgm(s);
     for (const int D : {16, 8, 13})
-      for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23}})
-        for (sh::ThreadPool* pool : {&one, &three}) {
+      for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23}}) {
         const RandomCost costs(W, H, D, 7, 200);
         Capture out(W, H, D);
-        sgm.run(costs, out, region, *pool);
+        sgm.run(costs, out, region, pool);
         const std::vector<int> want = reference(costs, s, region);
         long wrong = 0, untouched_outside = 0, outside = 0;
         for (int y = 0; y < H; ++y)
@@ -125,10 +124,28 @@ TEST(SemiGlobalAggregation, FollowsTheRecurrenceOnARegion) {
             }
           }
         EXPECT_EQ(wrong, 0) << "box " << box << " p2 " << p2 << " disparities " << D << " region " << region.x0
-                            << "," << region.y0 << " threads " << pool->size();
+                            << "," << region.y0;
         EXPECT_EQ(untouched_outside, outside);
       }
   }
+}
+
+TEST(SemiGlobalAggregation, FollowsTheRecurrenceOnARegion) {
+  sh::ThreadPool one(1);
+  expect_the_recurrence(one);
+}
+
+// Bands of rows and of columns on three workers give the same sums; a pool larger than
+// configured is refused.
+TEST(SemiGlobalAggregation, ThreadedBandsFollowTheRecurrence) {
+  sh::ThreadPool three(3);
+  expect_the_recurrence(three);
+  sh::SemiGlobalConfig s;
+  s.width = 64, s.height = 48, s.num_disparities = 16, s.threads = 2;
+  sh::SemiGlobalAggregation sgm(s);
+  const RandomCost costs(64, 48, 16, 1);
+  Capture out(64, 48, 16);
+  expect_error([&] { sgm.run(costs, out, sh::Rect::whole(64, 48), three); }, "a pool of 3 threads, configured for 2");
 }
 
 TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
@@ -157,17 +174,6 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
         sgm.run(too_big, out, sh::Rect::whole(64, 48), pool);
       },
       "does not fit");
-  expect_error(
-      [&] {
-        sh::SemiGlobalConfig s;
-        s.width = 64, s.height = 48, s.num_disparities = 16;
-        sh::SemiGlobalAggregation sgm(s);
-        const RandomCost costs(64, 48, 16, 1);
-        Capture out(64, 48, 16);
-        sh::ThreadPool pool(2);
-        sgm.run(costs, out, sh::Rect::whole(64, 48), pool);
-      },
-      "a pool of 2 threads, configured for 1");
   expect_error(make([](auto& s) { s.threads = 0; }), "threads");
   // The stereo configuration checks its semi-global settings.
   sh::StereoConfig c;

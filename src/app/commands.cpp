@@ -227,7 +227,7 @@ void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
 void add_aggregation_option(CLI::App& cmd, std::string& name) {
   cmd.add_option("--aggregation", name,
                  "guided (the paper's) or semiglobal (in place of the guided filter in the traditional pass and "
-                 "the constrained stereo's last pass; not the paper's)")
+                 "the constrained stereo's last pass; not the paper's, but nearer the hand's depth)")
       ->check(CLI::IsMember({"guided", "semiglobal"}))
       ->capture_default_str();
 }

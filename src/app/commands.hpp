@@ -40,10 +40,13 @@ sh::SkinModel train_skin_model(sh::StereoSource& source, int frames, const std::
 void add_pull_options(CLI::App& cmd, sh::ConstrainedConfig& pulls);
 // --aggregation: guided (the paper's) or semiglobal, see sh::Aggregation; `name` holds
 // the default and receives the choice, aggregation_named() turns it into the setting.
+// The hand commands (run, eval-seg, eval-track, seg-figure) default to semiglobal.
+inline constexpr const char* kHandAggregation = "semiglobal";
 void add_aggregation_option(CLI::App& cmd, std::string& name);
 sh::Aggregation aggregation_named(const std::string& name);
 // Stereo for hands on a rig: disparities of hands from 280 mm to 1 m (at most 256).
-sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads);
+sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads,
+                                    sh::Aggregation aggregation);
 #ifdef STEREOHAND_HAVE_STB
 void add_synth(CLI::App& app);
 void add_eval_hand_stereo(CLI::App& app);

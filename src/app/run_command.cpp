@@ -116,7 +116,7 @@ void add_run(CLI::App& app) {
     int training_frames = 60, overlay_frame = -1, threads = 2;
     SynthArgs synth;
     ConstrainedConfig pulls;
-    std::string aggregation = "guided";
+    std::string aggregation = kHandAggregation;
   };
   auto a = std::make_shared<Args>();
   a->synth.backgrounds = "B2";
@@ -190,10 +190,7 @@ void add_run(CLI::App& app) {
     }
     track::TrackerConfig config;
     if (a->tracker == "pso") config = config.as_pso();
-    StereoConfig stereo = hand_stereo_config(rig, -1, 0, a->threads);
-    stereo.aggregation = aggregation_named(a->aggregation);
-    stereo.validate();
-    HandPipeline pipeline(rig, stereo,
+    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads, aggregation_named(a->aggregation)),
                           a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
                           config, side, a->pulls);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;

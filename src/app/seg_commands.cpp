@@ -53,7 +53,7 @@ void add_eval_seg(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval-seg", "Hand segmentation of an STB-layout sequence against its GT masks");
   auto dir = std::make_shared<std::string>();
   auto stereo_kind = std::make_shared<std::string>("constrained");
-  auto aggregation = std::make_shared<std::string>("guided");
+  auto aggregation = std::make_shared<std::string>(kHandAggregation);
   auto skin_kind = std::make_shared<std::string>("trained");
   auto frames = std::make_shared<int>(0);
   auto step = std::make_shared<int>(1);
@@ -96,8 +96,7 @@ void add_eval_seg(CLI::App& app) {
     } else if (*skin_kind == "generic") {
       skin = SkinModel::generic();
     }
-    StereoConfig config = hand_stereo_config(rig, -1, 0, *threads);
-    config.aggregation = aggregation_named(*aggregation);
+    StereoConfig config = hand_stereo_config(rig, -1, 0, *threads, aggregation_named(*aggregation));
     const bool constrained = *stereo_kind == "constrained";
     std::unique_ptr<TraditionalStereo> traditional;
     std::unique_ptr<ConstrainedStereo> constrained_stereo;
@@ -171,7 +170,9 @@ void add_seg_figure(CLI::App& app) {
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto frame = std::make_shared<int>(0);
+  auto aggregation = std::make_shared<std::string>(kHandAggregation);
   cmd->add_option("SEQ_DIR", *dirs, "ROOT/images/SEQ, one row each")->required();
+  add_aggregation_option(*cmd, *aggregation);
   cmd->add_option("-o,--out", *out, "PNG to write")->required();
   cmd->add_option("--frame", *frame, "Frame shown (the segmentation runs from frame 0 up to it)")
       ->capture_default_str();
@@ -180,7 +181,7 @@ void add_seg_figure(CLI::App& app) {
     for (const std::string& dir : *dirs) {
       StbReplay replay(dir);
       const StereoRig& rig = replay.rig();
-      const StereoConfig config = hand_stereo_config(rig, -1, 0, 2);
+      const StereoConfig config = hand_stereo_config(rig, -1, 0, 2, aggregation_named(*aggregation));
       const SkinModel generic = SkinModel::generic();
       const SkinModel trained = train_skin_model(training_dir(dir), nullptr);
       TraditionalStereo traditional(config);

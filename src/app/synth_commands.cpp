@@ -52,8 +52,10 @@ float window_median(const ImageF32& d, int cx, int cy, int r) {
 #endif
 }  // namespace
 
-StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp, int threads) {
+StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp, int threads,
+                                Aggregation aggregation) {
   StereoConfig config;
+  config.aggregation = aggregation;
   config.width = rig.width;
   config.height = rig.height;
   config.min_disparity = min_disp >= 0 ? min_disp : static_cast<int>(rig.disparity(1000.0f)) / 16 * 16;
@@ -165,7 +167,8 @@ void add_eval_hand_stereo(CLI::App& app) {
     if (*step < 1) throw Error("--step must be at least 1");
     StbReplay replay(*dir);
     const StereoRig& rig = replay.rig();
-    const StereoConfig config = hand_stereo_config(rig, *min_disp, *num_disp, *threads);
+    // The paper's traditional stereo: the stereo core's figure on the synthetic hands.
+    const StereoConfig config = hand_stereo_config(rig, *min_disp, *num_disp, *threads, Aggregation::guided);
     TraditionalStereo stereo(config);
     const int limit = *frames > 0 ? std::min(*frames, replay.frames()) : replay.frames();
     double abs_sum = 0;
