@@ -5,7 +5,8 @@
 //     pso gets as many generations as ICPPSO spends cost evaluations (as in bench_track).
 //   search: a frame with no previous pose (the from-scratch search, size fit included).
 //   pipeline: HandPipeline::process with the generic skin model and constrained stereo
-//     over the app's hand range, tracking on from the previous frame's pose.
+//     over the app's hand range, tracking on from the previous frame's pose;
+//     pipeline-guided: the same with the paper's guided filter in every pass.
 #include <cstddef>
 #include <cstdio>
 #include <cstdlib>
@@ -20,8 +21,9 @@ using namespace sh;
 
 // What hand_stereo_config (src/app) picks for the STB rig: hands from 280 mm to 1 m.
 // One thread: the counter is not atomic.
-StereoConfig hand_range(const StereoRig& rig) {
+StereoConfig hand_range(const StereoRig& rig, Aggregation aggregation) {
   StereoConfig c;
+  c.aggregation = aggregation;
   c.width = rig.width;
   c.height = rig.height;
   c.min_disparity = 96;
@@ -36,8 +38,9 @@ StereoConfig hand_range(const StereoRig& rig) {
 int main(int argc, char** argv) {
   const std::string mode = argc == 3 ? argv[1] : "";
   const int steps = argc == 3 ? std::atoi(argv[2]) : 0;
-  if (steps < 1 || (mode != "icppso" && mode != "pso" && mode != "search" && mode != "pipeline")) {
-    std::fprintf(stderr, "usage: track_frames icppso|pso|search|pipeline STEPS\n");
+  if (steps < 1 ||
+      (mode != "icppso" && mode != "pso" && mode != "search" && mode != "pipeline" && mode != "pipeline-guided")) {
+    std::fprintf(stderr, "usage: track_frames icppso|pso|search|pipeline|pipeline-guided STEPS\n");
     return 2;
   }
   synth::SynthOptions options;
@@ -60,8 +63,9 @@ int main(int argc, char** argv) {
     evaluations += r.cost_evaluations;
     tracking += r.state == track::TrackState::tracking;
   };
-  if (mode == "pipeline") {
-    HandPipeline pipeline(rig, hand_range(rig), StereoKind::constrained, SkinModel::generic(), config);
+  if (mode == "pipeline" || mode == "pipeline-guided") {
+    const Aggregation aggregation = mode == "pipeline" ? Aggregation::semiglobal : Aggregation::guided;
+    HandPipeline pipeline(rig, hand_range(rig, aggregation), StereoKind::constrained, SkinModel::generic(), config);
     // Every frame, the first included, tracks: the search is measured on its own.
     pipeline.tracker().start_from(f.pose, f.hand_scale);
     for (int s = 0; s < steps; ++s) tally(pipeline.process(f.left, f.right));
