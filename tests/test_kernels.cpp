@@ -350,9 +350,10 @@ TEST(ConstrainedPullKernel, NeonMatchesScalar) {
 
 // Path steps from previous values near their minimum (the P1 and P2 choices both win)
 // and far from it, penalties from none to the largest the stage allows, sums that carry
-// over, widths with and without a scalar tail (num 5 has no vector body).
+// over, widths with and without a scalar tail (num 5 has no vector body; 21 has a tail
+// after two vectors).
 TEST(SemiGlobalKernels, StepAndStartNeonMatchScalar) {
-  for (const int num : {8, 16, 128, 13, 5}) {
+  for (const int num : {8, 16, 128, 13, 21, 5}) {
     for (int trial = 0; trial < 200; ++trial) {
       const int spread = trial % 2 ? 40 : 3000;
       const auto cost = random_vector<uint16_t>(num, 0, trial % 3 ? 3200 : 64);

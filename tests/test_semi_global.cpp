@@ -91,10 +91,10 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
   return total;
 }
 
-// Bit-exact on regions inside and at the image's border, for a box and none, with
-// costs above the clamp and the largest p2 the 16 bits allow, for a volume narrower than
-// the one configured (a moved window) and for one with a scalar tail, one object reused
-// throughout.
+// Bit-exact on regions inside and at the image's border (also narrower than the box),
+// for a box and none, with costs above the clamp and the largest p2 the 16 bits allow,
+// for a volume narrower than the one configured (a moved window) and for one with a
+// scalar tail, one object reused throughout.
 void expect_the_recurrence(sh::ThreadPool& pool) {
   const int W = 37, H = 23;
   for (const auto& [box, p2] : {std::pair{0, 20}, std::pair{2, 20}, std::pair{2, 16383 / 25 - 128}}) {
@@ -103,7 +103,8 @@ void expect_the_recurrence(sh::ThreadPool& pool) {
     s.threads = pool.size();
     sh::SemiGlobalAggregation sgm(s);
     for (const int D : {16, 8, 13})
-      for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23}}) {
+      for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23},
+                                    sh::Rect{0, 2, 1, 10}, sh::Rect{W - 2, 0, W, 8}}) {
         const RandomCost costs(W, H, D, 7, 200);
         Capture out(W, H, D);
         sgm.run(costs, out, region, pool);

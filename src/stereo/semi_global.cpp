@@ -79,8 +79,9 @@ void SemiGlobalAggregation::rows(const CostSource& costs, const Rect& region, in
       auto column = [&](int x) { return w.read.data() + static_cast<std::size_t>(x - cx0) * num; };
       auto target = [&](int x) { return out + static_cast<std::size_t>(x - region.x0) * num; };
       for (int x = region.x0; x < inside0; ++x) simd::add_capped_neon(column(0), num, kMaxPixelCost, target(x));
-      simd::add_capped_neon(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num, kMaxPixelCost,
-                            target(inside0));
+      if (inside1 > inside0)  // a region narrower than the box at the border may have none
+        simd::add_capped_neon(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num,
+                              kMaxPixelCost, target(inside0));
       for (int x = inside1; x < region.x1; ++x) simd::add_capped_neon(column(W - 1), num, kMaxPixelCost, target(x));
     }
   };

@@ -37,9 +37,9 @@ struct SemiGlobalConfig {
 // times the box's area. Paths start at the region's border, so unlike the guided
 // filter's a pixel's result depends on the whole region. The region's box-summed cost
 // and path sums are held whole (16 bits each, sized for the whole image at
-// construction), so memory is 4 W H D bytes. Workers take bands of rows for the box
-// sums and the paths along rows, and bands of columns for the paths along columns, so
-// the result does not depend on their number.
+// construction): 4 W H D bytes, and 2 (2 box_radius + 6) W D bytes per worker for its
+// rows. Workers take bands of rows for the box sums and the paths along rows, and bands
+// of columns for the paths along columns, so the result does not depend on their number.
 class SemiGlobalAggregation {
  public:
   explicit SemiGlobalAggregation(const SemiGlobalConfig& config);
