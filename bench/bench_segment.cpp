@@ -103,9 +103,7 @@ BENCHMARK(BM_TraditionalPassOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
 // the paper's): the whole image (0) or a near hand's 240x240 region (1), on 1 or 2 threads.
 void BM_SemiGlobalPassOnly(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
-  sh::StereoConfig c = config(static_cast<int>(state.range(1)));
-  c.aggregation = sh::Aggregation::semiglobal;
-  sh::TraditionalStereo stereo(c);
+  sh::TraditionalStereo stereo(config(static_cast<int>(state.range(1)), 1));
   const sh::Rect region = state.range(0) ? sh::Rect{200, 120, 440, 360} : sh::Rect::whole(640, 480);
   stereo.set_region(region);
   for (auto _ : state) benchmark::DoNotOptimize(stereo.compute(f.left, f.right).disparity.pixels.data());

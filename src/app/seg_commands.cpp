@@ -96,7 +96,7 @@ void add_eval_seg(CLI::App& app) {
     } else if (*skin_kind == "generic") {
       skin = SkinModel::generic();
     }
-    StereoConfig config = hand_stereo_config(rig, -1, 0, *threads, aggregation_named(*aggregation));
+    const StereoConfig config = hand_stereo_config(rig, -1, 0, *threads, aggregation_named(*aggregation));
     const bool constrained = *stereo_kind == "constrained";
     std::unique_ptr<TraditionalStereo> traditional;
     std::unique_ptr<ConstrainedStereo> constrained_stereo;

@@ -13,10 +13,10 @@
 namespace sh {
 
 enum class GuideKind { grey, rgb };
-// guided: the paper's guided-filter aggregation. semiglobal: SemiGlobalAggregation in
-// place of it, in the traditional pass and in the constrained stereo's last pass (its
-// skin-guided pass stays guided); not the paper's, scalar and whole-volume, so for
-// evaluation only so far.
+// guided: the paper's guided-filter aggregation (the default here). semiglobal:
+// SemiGlobalAggregation in place of it, in the traditional pass and in the constrained
+// stereo's last pass (its skin-guided pass stays guided); not the paper's, the hand
+// commands' default, and it holds the region's volume whole (4 W H D bytes).
 enum class Aggregation { guided, semiglobal };
 
 struct StereoConfig {
