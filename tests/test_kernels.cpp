@@ -361,30 +361,45 @@ TEST(SemiGlobalKernels, StepAndStartNeonMatchScalar) {
       const uint16_t lowest = *std::min_element(prev.begin(), prev.end());
       const uint16_t p1 = static_cast<uint16_t>(trial % 5 == 0 ? 0 : 8 * (trial % 7));
       const uint16_t p2 = static_cast<uint16_t>(std::max<int>(p1, trial % 4 == 0 ? 13183 : 25 * (trial % 9)));
+      // Sums added in place, then written from a separate input over stale values.
       auto sums1 = random_vector<uint16_t>(num, 0, 30000), sums2 = sums1;
       std::vector<uint16_t> out1(num), out2(num);
-      const uint16_t low1 = sh::simd::sgm_step_neon(cost.data(), prev.data(), num, lowest, p1, p2, out1.data(), sums1.data());
-      const uint16_t low2 = sh::simd::sgm_step_scalar(cost.data(), prev.data(), num, lowest, p1, p2, out2.data(), sums2.data());
+      const uint16_t low1 =
+          sh::simd::sgm_step_neon(cost.data(), prev.data(), num, lowest, p1, p2, out1.data(), sums1.data(), sums1.data());
+      const uint16_t low2 = sh::simd::sgm_step_scalar(cost.data(), prev.data(), num, lowest, p1, p2, out2.data(),
+                                                      sums2.data(), sums2.data());
       ASSERT_EQ(out1, out2) << "num " << num << " trial " << trial;
       ASSERT_EQ(sums1, sums2) << "num " << num << " trial " << trial;
       ASSERT_EQ(low1, low2) << "num " << num << " trial " << trial;
       ASSERT_EQ(low1, *std::min_element(out1.begin(), out1.end()));
-      ASSERT_EQ(sh::simd::sgm_start_neon(cost.data(), num, out1.data(), sums1.data()),
-                sh::simd::sgm_start_scalar(cost.data(), num, out2.data(), sums2.data()));
+      const auto sums_in = random_vector<uint16_t>(num, 0, 30000);
+      auto written1 = random_vector<uint16_t>(num, 0, 65535), written2 = written1;
+      sh::simd::sgm_step_neon(cost.data(), prev.data(), num, lowest, p1, p2, out1.data(), sums_in.data(),
+                              written1.data());
+      sh::simd::sgm_step_scalar(cost.data(), prev.data(), num, lowest, p1, p2, out2.data(), sums_in.data(),
+                                written2.data());
+      ASSERT_EQ(written1, written2) << "num " << num << " trial " << trial;
+      for (int k = 0; k < num; ++k) ASSERT_EQ(written1[k], static_cast<uint16_t>(sums_in[k] + out1[k]));
+      ASSERT_EQ(sh::simd::sgm_start_neon(cost.data(), num, out1.data(), sums1.data(), sums1.data()),
+                sh::simd::sgm_start_scalar(cost.data(), num, out2.data(), sums2.data(), sums2.data()));
       ASSERT_EQ(out1, cost);
       ASSERT_EQ(sums1, sums2);
+      sh::simd::sgm_start_neon(cost.data(), num, out1.data(), sums_in.data(), written1.data());
+      sh::simd::sgm_start_scalar(cost.data(), num, out2.data(), sums_in.data(), written2.data());
+      ASSERT_EQ(written1, written2);
+      for (int k = 0; k < num; ++k) ASSERT_EQ(written1[k], static_cast<uint16_t>(sums_in[k] + cost[k]));
     }
   }
   // The recurrence by hand: one step down from a valley at k = 2.
   const std::vector<uint16_t> prev = {50, 20, 10, 20, 90, 90, 90, 90, 90};
   const std::vector<uint16_t> cost(9, 1);
   std::vector<uint16_t> out(9), sums(9, 0);
-  EXPECT_EQ(sh::simd::sgm_step_neon(cost.data(), prev.data(), 9, 10, 4, 30, out.data(), sums.data()), 1);
+  EXPECT_EQ(sh::simd::sgm_step_neon(cost.data(), prev.data(), 9, 10, 4, 30, out.data(), sums.data(), sums.data()), 1);
   EXPECT_EQ(out, (std::vector<uint16_t>{1 + 14, 1 + 4, 1, 1 + 4, 1 + 14, 1 + 30, 1 + 30, 1 + 30, 1 + 30}));
   EXPECT_EQ(sums, out);
 }
 
-TEST(SemiGlobalKernels, CappedAddAndWidenNeonMatchScalar) {
+TEST(SemiGlobalKernels, CappedAddCopyAndWidenNeonMatchScalar) {
   for (const std::size_t n : {std::size_t{8}, std::size_t{1000}, std::size_t{1003}, std::size_t{3}}) {
     const auto costs = random_vector<uint16_t>(n, 0, 400);
     auto sums1 = random_vector<uint16_t>(n, 0, 65535), sums2 = sums1;
@@ -392,6 +407,11 @@ TEST(SemiGlobalKernels, CappedAddAndWidenNeonMatchScalar) {
       sh::simd::add_capped_neon(costs.data(), n, cap, sums1.data());
       sh::simd::add_capped_scalar(costs.data(), n, cap, sums2.data());
       ASSERT_EQ(sums1, sums2) << n;
+      auto copy1 = random_vector<uint16_t>(n, 0, 65535), copy2 = copy1;
+      sh::simd::copy_capped_neon(costs.data(), n, cap, copy1.data());
+      sh::simd::copy_capped_scalar(costs.data(), n, cap, copy2.data());
+      ASSERT_EQ(copy1, copy2) << n;
+      for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(copy1[i], std::min(costs[i], cap));
     }
     std::vector<float> f1(n), f2(n);
     sh::simd::widen_to_float_neon(sums1.data(), n, f1.data());

@@ -48,6 +48,7 @@ SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : c
   const std::size_t side = 2 * static_cast<std::size_t>(config.box_radius) + 1;
   cost_.resize(w * h * num);
   sums_.resize(w * h * num);
+  zeros_.assign(num, 0);
   for (int t = 0; t < config.threads; ++t) {
     auto worker = std::make_unique<Worker>();
     worker->read.resize(w * num);
@@ -72,36 +73,37 @@ void SemiGlobalAggregation::rows(const CostSource& costs, const Rect& region, in
   auto summed_row = [&](int v) {  // region row v (may lie outside the image)
     costs.row(std::clamp(region.y0 + v, 0, H - 1), cx0, 1, cx1 - cx0, w.read.data());
     std::uint16_t* out = w.ring.data() + static_cast<std::size_t>((v + b) % side) * row_size;
-    std::fill_n(out, row_size, std::uint16_t{0});
     for (int dx = -b; dx <= b; ++dx) {
+      // The first offset writes every column of the row; the others add to it.
+      const auto term = dx == -b ? simd::copy_capped_neon : simd::add_capped_neon;
       // Columns whose neighbour lies in the image take one run; the rest its border column.
       const int inside0 = std::clamp(-dx, region.x0, region.x1), inside1 = std::clamp(W - dx, inside0, region.x1);
       auto column = [&](int x) { return w.read.data() + static_cast<std::size_t>(x - cx0) * num; };
       auto target = [&](int x) { return out + static_cast<std::size_t>(x - region.x0) * num; };
-      for (int x = region.x0; x < inside0; ++x) simd::add_capped_neon(column(0), num, kMaxPixelCost, target(x));
+      for (int x = region.x0; x < inside0; ++x) term(column(0), num, kMaxPixelCost, target(x));
       if (inside1 > inside0)  // a region narrower than the box at the border may have none
-        simd::add_capped_neon(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num,
-                              kMaxPixelCost, target(inside0));
-      for (int x = inside1; x < region.x1; ++x) simd::add_capped_neon(column(W - 1), num, kMaxPixelCost, target(x));
+        term(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num, kMaxPixelCost,
+             target(inside0));
+      for (int x = inside1; x < region.x1; ++x) term(column(W - 1), num, kMaxPixelCost, target(x));
     }
   };
   for (int v = y0 - b; v < y0 + b; ++v) summed_row(v);
   for (int y = y0; y < y1; ++y) {
     summed_row(y + b);
     std::uint16_t* cost = cost_.data() + static_cast<std::size_t>(y) * row_size;
-    std::fill_n(cost, row_size, std::uint16_t{0});
-    for (int s = 0; s < side; ++s)
+    std::copy_n(w.ring.data(), row_size, cost);
+    for (int s = 1; s < side; ++s)
       simd::add_capped_neon(w.ring.data() + static_cast<std::size_t>(s) * row_size, row_size, 0xffff, cost);
     std::uint16_t* sums = sums_.data() + static_cast<std::size_t>(y) * row_size;
-    std::fill_n(sums, row_size, std::uint16_t{0});
     for (const int dx : {+1, -1}) {
       std::uint16_t* prev = w.previous.data();
       std::uint16_t* cur = w.current.data();
       std::uint16_t lowest = 0;
       for (int i = 0; i < width_; ++i) {
         const std::size_t at = static_cast<std::size_t>(dx > 0 ? i : width_ - 1 - i) * num;
-        lowest = i == 0 ? simd::sgm_start_neon(cost + at, num_, cur, sums + at)
-                        : simd::sgm_step_neon(cost + at, prev, num_, lowest, p1_, p2_, cur, sums + at);
+        const std::uint16_t* sums_in = dx > 0 ? zeros_.data() : sums + at;  // the first path writes the sums
+        lowest = i == 0 ? simd::sgm_start_neon(cost + at, num_, cur, sums_in, sums + at)
+                        : simd::sgm_step_neon(cost + at, prev, num_, lowest, p1_, p2_, cur, sums_in, sums + at);
         std::swap(prev, cur);
       }
     }
@@ -118,9 +120,9 @@ void SemiGlobalAggregation::columns(int x0, int x1, Worker& w) {
         const std::uint16_t* cost = cost_.data() + row + at;
         std::uint16_t* sums = sums_.data() + row + at;
         w.current_lowest[x - x0] =
-            i == 0 ? simd::sgm_start_neon(cost, num_, w.current.data() + band, sums)
+            i == 0 ? simd::sgm_start_neon(cost, num_, w.current.data() + band, sums, sums)
                    : simd::sgm_step_neon(cost, w.previous.data() + band, num_, w.previous_lowest[x - x0], p1_, p2_,
-                                         w.current.data() + band, sums);
+                                         w.current.data() + band, sums, sums);
       }
       std::swap(w.previous, w.current);
       std::swap(w.previous_lowest, w.current_lowest);
