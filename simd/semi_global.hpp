@@ -10,8 +10,9 @@ namespace sh::simd {
 // One step of a path at one pixel, from the previous pixel's path values prev[0, num)
 // (their minimum prev_lowest) to this pixel's:
 //   out[k] = cost[k] + min(prev[k], prev[k - 1] + p1, prev[k + 1] + p1, prev_lowest + p2) - prev_lowest,
-// the neighbours only where they exist. Writes sums_in + out to sums (sums_in may be
-// sums, or a row of zeros for a volume's first path) and returns min over out.
+// the neighbours only where they exist. Writes sums_in + out to sums and returns min
+// over out. sums_in is sums itself (adding in place) or does not overlap it (one
+// pixel's zeros, for the first path, which writes the sums).
 uint16_t sgm_step_neon(const uint16_t* cost, const uint16_t* prev, int num, uint16_t prev_lowest, uint16_t p1,
                        uint16_t p2, uint16_t* out, const uint16_t* sums_in, uint16_t* sums);
 uint16_t sgm_step_scalar(const uint16_t* cost, const uint16_t* prev, int num, uint16_t prev_lowest, uint16_t p1,

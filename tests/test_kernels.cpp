@@ -364,8 +364,8 @@ TEST(SemiGlobalKernels, StepAndStartNeonMatchScalar) {
       // Sums added in place, then written from a separate input over stale values.
       auto sums1 = random_vector<uint16_t>(num, 0, 30000), sums2 = sums1;
       std::vector<uint16_t> out1(num), out2(num);
-      const uint16_t low1 =
-          sh::simd::sgm_step_neon(cost.data(), prev.data(), num, lowest, p1, p2, out1.data(), sums1.data(), sums1.data());
+      const uint16_t low1 = sh::simd::sgm_step_neon(cost.data(), prev.data(), num, lowest, p1, p2, out1.data(),
+                                                    sums1.data(), sums1.data());
       const uint16_t low2 = sh::simd::sgm_step_scalar(cost.data(), prev.data(), num, lowest, p1, p2, out2.data(),
                                                       sums2.data(), sums2.data());
       ASSERT_EQ(out1, out2) << "num " << num << " trial " << trial;

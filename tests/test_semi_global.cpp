@@ -92,12 +92,14 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
 }
 
 // Bit-exact on regions inside and at the image's border (also narrower than the box),
-// for a box and none, with costs above the clamp and the largest p2 the 16 bits allow,
+// for no box, a 5x5 and the largest (9x9), with costs above the clamp and the largest
+// p2 the 16 bits allow,
 // for a volume narrower than the one configured (a moved window) and for one with a
 // scalar tail, one object reused throughout.
 void expect_the_recurrence(sh::ThreadPool& pool) {
   const int W = 37, H = 23;
-  for (const auto& [box, p2] : {std::pair{0, 20}, std::pair{2, 20}, std::pair{2, 16383 / 25 - 128}}) {
+  for (const auto& [box, p2] :
+       {std::pair{0, 20}, std::pair{2, 20}, std::pair{2, 16383 / 25 - 128}, std::pair{4, 16383 / 81 - 128}}) {
     sh::SemiGlobalConfig s;
     s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = box, s.p1 = 3, s.p2 = p2;
     s.threads = pool.size();

@@ -62,7 +62,7 @@ class SemiGlobalAggregation {
   std::uint16_t p1_, p2_;  // scaled by the box's area
   int width_ = 0, height_ = 0, num_ = 0;  // this run's region and disparities
   std::vector<std::uint16_t> cost_, sums_;  // region volume, (y * width_ + x) * num_ + k
-  std::vector<std::uint16_t> zeros_;        // one pixel's, the first path's sums_in
+  std::vector<std::uint16_t> zeros_;  // num_disparities zeros: sums_in of each row's first path
   std::vector<std::unique_ptr<Worker>> workers_;
 };
 
