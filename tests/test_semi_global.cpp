@@ -93,9 +93,8 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
 
 // Bit-exact on regions inside and at the image's border (also narrower than the box),
 // for no box, a 5x5 and the largest (9x9), with costs above the clamp and the largest
-// p2 the 16 bits allow,
-// for a volume narrower than the one configured (a moved window) and for one with a
-// scalar tail, one object reused throughout.
+// p2 the 16 bits allow, for a volume narrower than the one configured (a moved window)
+// and for one with a scalar tail, one object reused throughout.
 void expect_the_recurrence(sh::ThreadPool& pool) {
   const int W = 37, H = 23;
   for (const auto& [box, p2] :
