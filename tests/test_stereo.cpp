@@ -5,9 +5,12 @@
 #include <random>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/error.hpp"
+#include "core/thread_pool.hpp"
 #include "eval/scene.hpp"
+#include "stereo/census_cost.hpp"
 #include "stereo/constrained_stereo.hpp"
 #include "stereo/disparity_window.hpp"
 #include "stereo/stereo.hpp"
@@ -226,6 +229,31 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   EXPECT_THROW(stereo.set_window(17, c.num_disparities), sh::Error);
 }
 
+// What the constrained stereo asks of one pixel: the cost row() gives it at every
+// disparity of the window, and a random match's where the match leaves the image.
+TEST(CensusCost, OnePixelsCostIsWhatItsRowGives) {
+  const int w = 80, h = 12, d0 = 8, num = 32;
+  std::mt19937 rng(5);
+  sh::ImageU8 left(w, h, 1), right(w, h, 1);
+  for (sh::ImageU8* im : {&left, &right})
+    for (auto& p : im->pixels) p = static_cast<std::uint8_t>(rng() & 0xff);
+  sh::ThreadPool pool(1);
+  for (const sh::CensusWindow window : {sh::CensusWindow{5, 5}, sh::CensusWindow{9, 7}}) {
+    sh::CensusCost census(w, h, window, d0, num, d0 + num, 1);
+    census.compute(left, right, pool);
+    std::vector<std::uint16_t> row(static_cast<std::size_t>(w) * num);
+    for (int y = 0; y < h; ++y) {
+      census.row(y, 0, 1, w, row.data());
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < num; ++k)
+          ASSERT_EQ(census.cost(x, y, d0 + k), row[static_cast<std::size_t>(x) * num + k])
+              << "x " << x << " y " << y << " d " << d0 + k << " window " << window.width;
+      EXPECT_EQ(census.cost(3, y, 4), census.invalid_cost());
+      EXPECT_EQ(census.cost(3, y, -w), census.invalid_cost());
+    }
+  }
+}
+
 TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
   sh::StereoConfig c;
   c.width = 640, c.height = 480;
@@ -249,7 +277,10 @@ TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
   EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, 240}));  // 298 + 32 - 96 = 234
   EXPECT_EQ(hand(narrow, 380, 250, 5000), (sh::SearchWindow{153, 256}));  // 377 + 32: wider than 256, slides
   EXPECT_EQ(hand(narrow, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));  // nearer than the buffers allow
+  EXPECT_EQ(hand(narrow, 300, 200, 5000).num_disparities, 240);
+  EXPECT_EQ(narrow.hand_floor(), 201);  // its 2nd percentile: the 100th pixel, at 201.98
   EXPECT_EQ(hand(narrow, 340, 200, 10), configured);  // too few pixels to be a hand
+  EXPECT_EQ(narrow.hand_floor(), -1);
   EXPECT_EQ(hand(narrow, 90, 60, 5000), (sh::SearchWindow{96, 32}));  // behind the window: its bottom
   EXPECT_EQ(hand(narrow, 60, 40, 5000), (sh::SearchWindow{96, 16}));  // at least one step
   sh::DisparityWindow unguarded(c, sh::WindowFit::narrow, 0);

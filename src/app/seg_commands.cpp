@@ -125,10 +125,12 @@ void add_eval_seg(CLI::App& app) {
                                               : traditional->compute(f->left, f->right).disparity;
       const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
       const SearchWindow next = window.follow(mask, disparity);
-      if (constrained)
+      if (constrained) {
         constrained_stereo->set_window(next.min_disparity, next.num_disparities);
-      else
+        constrained_stereo->set_hand_floor(window.hand_floor());
+      } else {
         traditional->set_window(next.min_disparity, next.num_disparities);
+      }
       if (n % *step) continue;
       MaskAgreement a;
       a.add(mask, f->mask);
@@ -187,13 +189,18 @@ void add_seg_figure(CLI::App& app) {
       TraditionalStereo traditional(config);
       ConstrainedStereo constrained(config);
       HandSegmenter segmenter(config.width, config.height, rig.fx * rig.baseline_mm);
+      DisparityWindow window(config, WindowFit::slide);
       ImageU8 p_generic(config.width, config.height), p_trained(config.width, config.height);
       const StereoFrame* f = nullptr;
       for (int n = 0; n <= *frame; ++n) {
         f = replay.next();
         if (!f) throw Error("'" + dir + "' has no frame " + std::to_string(*frame));
         trained.lookup(f->left, p_trained);
-        segmenter.segment(p_trained, constrained.compute(f->left, f->right, p_trained));
+        const ImageF32& disparity = constrained.compute(f->left, f->right, p_trained);
+        const SearchWindow next = window.follow(segmenter.segment(p_trained, disparity), disparity);
+        if (n == *frame) break;  // the figure's frame keeps the window it was matched in
+        constrained.set_window(next.min_disparity, next.num_disparities);
+        constrained.set_hand_floor(window.hand_floor());
       }
       generic.lookup(f->left, p_generic);
       const float lo = static_cast<float>(config.min_disparity);

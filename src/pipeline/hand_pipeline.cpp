@@ -69,6 +69,7 @@ void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
   const Rect region = next_region(mask_box(mask), stereo_region(), rig_.width, rig_.height);
   if (constrained_) {
     constrained_->set_window(w.min_disparity, w.num_disparities);
+    constrained_->set_hand_floor(window_.hand_floor());
     constrained_->set_region(region);
   } else {
     traditional_->set_window(w.min_disparity, w.num_disparities);

@@ -1,6 +1,7 @@
 #include "stereo/census_cost.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <string>
 
@@ -103,6 +104,15 @@ void CensusCost::row(int y, int x0, int step, int n, std::uint16_t* out) const {
   else
     simd::hamming_cost_row_u32(left32_.data() + left_at, right32_.data() + right_at, width_,
                                     x0, step, n, min_disparity_, num_, invalid_cost(), out);
+}
+
+std::uint16_t CensusCost::cost(int x, int y, int d) const {
+  const int right_x = x - d;
+  if (right_x < 0 || right_x >= width_) return invalid_cost();
+  const std::size_t left_at = static_cast<std::size_t>(y) * width_ + x;
+  const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_ + (width_ - 1 - right_x);
+  return static_cast<std::uint16_t>(wide_ ? std::popcount(left64_[left_at] ^ right64_[right_at])
+                                          : std::popcount(left32_[left_at] ^ right32_[right_at]));
 }
 
 }  // namespace sh

@@ -35,6 +35,9 @@ class CensusCost final : public CostSource {
   // reaching past the border neither attracts nor repels a disparity.
   std::uint16_t invalid_cost() const { return static_cast<std::uint16_t>(window_.bits() / 2); }
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override;
+  // One pixel's cost at any disparity, the window's or not; y a transformed row.
+  std::uint16_t cost(int x, int y, int d) const;
+  int row_step() const { return row_step_; }
   // Searches [d, d + num) from now on: num a multiple of 16, at most the constructor's
   // num_disparities, and the window within [min(0, initial min_disparity), max_disparity).
   void set_window(int d, int num);

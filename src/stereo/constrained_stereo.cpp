@@ -10,6 +10,9 @@
 namespace sh {
 namespace {
 
+// Census bits by which the first pass's fill must match better than D^N to replace it.
+constexpr int kFillMargin = 1;
+
 // A cost volume that rewrites another's rows.
 class DerivedCost : public CostSource {
  public:
@@ -45,18 +48,18 @@ class ConstrainedStereo::MaskedCost final : public DerivedCost {
 // M with the step 3 constraints towards D^N.
 class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
  public:
-  ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& skin_disparity,
+  ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& targets,
                   const ConstrainedConfig& config)
       : DerivedCost(inner),
         first_(first),
-        skin_disparity_(skin_disparity),
+        targets_(targets),
         config_(config),
         cap_(config.truncate * inner.invalid_cost()) {}
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
     inner_.row(y, x0, step, n, out);
     const std::uint8_t* occluded = first_.occluded.row(y);
     const std::uint8_t* unstable = first_.unstable.row(y);
-    const float* target = skin_disparity_.row(y);
+    const float* target = targets_.row(y);
     const int num = num_disparities(), d0 = min_disparity();
     for (int i = 0; i < n; ++i) {
       const int x = x0 + i * step;
@@ -69,7 +72,7 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
 
  private:
   const StereoResult& first_;
-  const ImageF32& skin_disparity_;
+  const ImageF32& targets_;
   ConstrainedConfig config_;
   float cap_;
 };
@@ -111,10 +114,11 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
       skin_guide_(stereo.width, stereo.height, 1, grid_radius(stereo), stereo.eps, stereo.subsample),
       skin_aggregation_(aggregation_config(stereo, 1)),
       skin_disparity_(stereo.width, stereo.height),
+      targets_(stereo.width, stereo.height),
       disparity_(stereo.width, stereo.height),
       masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
       constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
-                                                          skin_disparity_, constrained)),
+                                                          targets_, constrained)),
       skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config())),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
   for (const float weight : {constrained.alpha, constrained.beta})
@@ -133,11 +137,41 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
   traditional_.compute(left, right);
   const Rect& region = traditional_.region();
   if (region != Rect::whole(c.width, c.height))
-    for (ImageF32* im : {&skin_disparity_, &disparity_}) std::fill(im->pixels.begin(), im->pixels.end(), -1.0f);
+    for (ImageF32* im : {&skin_disparity_, &targets_, &disparity_})
+      std::fill(im->pixels.begin(), im->pixels.end(), -1.0f);
   skin_guide_.compute(skin);
   skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_, region);
+  choose_targets(region);
   traditional_.aggregate(*constrained_cost_, *winner_);
   return disparity_;
+}
+
+// The fill must lie at or beyond the hand's far end: below it, it is the background's,
+// often a winner at the window's lower edge. And a pixel wrongly flagged (most flagged
+// hand pixels are) matches its true disparity better than the other.
+void ConstrainedStereo::choose_targets(const Rect& region) {
+  const StereoResult& first = traditional_.result();
+  const CensusCost& census = traditional_.matching_cost();
+  // The pixel's best cost within d +- 1 (d is sub-pixel), on the nearest transformed row.
+  auto match_cost = [&](int x, int y, float d) {
+    const int whole = static_cast<int>(std::lround(d)), row = y - y % census.row_step();
+    int best = census.invalid_cost();
+    for (int k = whole - 1; k <= whole + 1; ++k) best = std::min<int>(best, census.cost(x, row, k));
+    return best;
+  };
+  for (int y = region.y0; y < region.y1; ++y) {
+    const float* skin_disparity = skin_disparity_.row(y);
+    const float* fill = first.disparity.row(y);
+    const std::uint8_t* occluded = first.occluded.row(y);
+    float* target = targets_.row(y);
+    for (int x = region.x0; x < region.x1; ++x) {
+      target[x] = skin_disparity[x];
+      if (hand_floor_ < 0 || !occluded[x] || skin_disparity[x] < 0 || !(fill[x] >= hand_floor_) ||
+          fill[x] >= skin_disparity[x])
+        continue;
+      if (match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])) target[x] = fill[x];
+    }
+  }
 }
 
 }  // namespace sh

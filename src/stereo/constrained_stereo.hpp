@@ -11,6 +11,10 @@ namespace sh {
 //  3. M_p(d) <- alpha |d - D^N_p| where p is occluded, M_p(d) + beta |d - D^N_p| where it
 //     is unstable (cost confidence < 0.04);
 //  4. aggregate M with the colour image as the guide; winner-take-all gives the disparity.
+// Beyond the paper, step 3's target at an occluded pixel is the first pass's fill instead
+// of D^N where that fill is farther, within the hand's depth (set_hand_floor) and a
+// better match: a part of the hand hidden by a finger then takes the part's disparity,
+// where D^N, a box over the skin, gives it the finger's.
 // Costs are census bit counts, so alpha and beta are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
@@ -29,6 +33,9 @@ class ConstrainedStereo {
   // P_skin in 1/255 steps, the size of the images.
   const ImageF32& compute(const ImageU8& left, const ImageU8& right, const ImageU8& skin);
   void set_window(int d, int num) { traditional_.set_window(d, num); }
+  // The far end of the hand in the previous frame (DisparityWindow::hand_floor); < 0
+  // (no hand) keeps D^N as every occluded pixel's target.
+  void set_hand_floor(int d) { hand_floor_ = d; }
   // As TraditionalStereo::set_region, for every pass.
   void set_region(const Rect& region) { traditional_.set_region(region); }
   const Rect& region() const { return traditional_.region(); }
@@ -36,6 +43,7 @@ class ConstrainedStereo {
 
   const StereoResult& traditional() const { return traditional_.result(); }
   const ImageF32& skin_disparity() const { return skin_disparity_; }  // D^N
+  const ImageF32& targets() const { return targets_; }  // step 3's, D^N or the fill
   const ImageF32& disparity() const { return disparity_; }
 
  private:
@@ -43,11 +51,15 @@ class ConstrainedStereo {
   class ConstrainedCost;
   class WinnerSink;
 
+  // D^N, or the first pass's fill where the occluded pixel's rule above picks it.
+  void choose_targets(const Rect& region);
+
   ConstrainedConfig constrained_;
+  int hand_floor_ = -1;
   TraditionalStereo traditional_;
   GuideStatistics skin_guide_;
   GuidedAggregation skin_aggregation_;
-  ImageF32 skin_disparity_, disparity_;
+  ImageF32 skin_disparity_, targets_, disparity_;
   std::unique_ptr<MaskedCost> masked_;
   std::unique_ptr<ConstrainedCost> constrained_cost_;
   std::unique_ptr<WinnerSink> skin_winner_, winner_;

@@ -34,7 +34,12 @@ SearchWindow DisparityWindow::follow(const ImageU8& mask, const ImageF32& dispar
     ++histogram_[std::min(static_cast<int>(d), reach_ - 1)];
     ++pixels;
   }
+  hand_floor_ = -1;
   if (pixels < kMinPixels) return configured();
+  int far = 0;
+  for (int below = 0; far < reach_ - 1; ++far)
+    if ((below += histogram_[far]) >= kNearShare * pixels) break;
+  hand_floor_ = far;
   int near = reach_ - 1;
   for (int above = 0; near > 0; --near)
     if ((above += histogram_[near]) >= kNearShare * pixels) break;

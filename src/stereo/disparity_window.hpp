@@ -34,10 +34,14 @@ class DisparityWindow {
   // The next frame's window from this frame's hand mask and disparity.
   SearchWindow follow(const ImageU8& mask, const ImageF32& disparity);
   SearchWindow configured() const { return {base_min_, base_num_}; }
+  // The far end of the last followed hand: its 2nd-percentile whole disparity; -1 when
+  // that frame had no hand.
+  int hand_floor() const { return hand_floor_; }
 
  private:
   WindowFit fit_;
   int base_min_, base_num_, guard_, reach_;
+  int hand_floor_ = -1;
   std::vector<int> histogram_;  // hand pixels per whole disparity
 };
 
