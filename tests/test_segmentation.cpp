@@ -393,46 +393,50 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 }
 
 // With the hand's far end known, an occluded hand pixel may take the first pass's fill
-// instead of D^N: only a farther one, at or beyond that end, and it is nearer the truth
-// there than D^N (about a third of its error here; taking every farther fill within the
-// hand would give two thirds). Without a hand every target is D^N.
+// instead of D^N: only a farther one, no farther than that end, and it is nearer the truth
+// there than D^N (about a third of its error with either pass; taking every farther fill
+// within the hand would give two thirds with the semi-global one). Without a hand every
+// target is D^N.
 TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b2;
   o.frames = 1;
   sh::synth::SynthSource source(o);
   const sh::StereoFrame* f = source.next();
-  sh::StereoConfig c;
-  c.width = o.rig.width, c.height = o.rig.height;
-  c.min_disparity = 96, c.num_disparities = 256;
-  c.aggregation = sh::Aggregation::semiglobal;
-  sh::ConstrainedStereo stereo(c);
-  stereo.compute(f->left, f->right, f->mask);
-  EXPECT_EQ(stereo.targets().pixels, stereo.skin_disparity().pixels);
+  for (const sh::Aggregation aggregation : {sh::Aggregation::semiglobal, sh::Aggregation::guided}) {
+    SCOPED_TRACE(aggregation == sh::Aggregation::guided ? "guided" : "semiglobal");
+    sh::StereoConfig c;
+    c.width = o.rig.width, c.height = o.rig.height;
+    c.min_disparity = 96, c.num_disparities = 256;
+    c.aggregation = aggregation;
+    sh::ConstrainedStereo stereo(c);
+    stereo.compute(f->left, f->right, f->mask);
+    EXPECT_EQ(stereo.targets().pixels, stereo.skin_disparity().pixels);
 
-  sh::DisparityWindow window(c, sh::WindowFit::slide);
-  window.follow(f->mask, f->disparity);
-  const int floor = window.hand_floor();
-  ASSERT_GT(floor, c.min_disparity);
-  stereo.set_hand_floor(floor);
-  stereo.compute(f->left, f->right, f->mask);
-  const sh::StereoResult& first = stereo.traditional();
-  double fill_error = 0, skin_error = 0;
-  long taken = 0;
-  for (std::size_t i = 0; i < f->mask.pixels.size(); ++i) {
-    const float target = stereo.targets().pixels[i], skin = stereo.skin_disparity().pixels[i];
-    if (target == skin) continue;
-    ASSERT_TRUE(first.occluded.pixels[i]) << i;
-    ASSERT_EQ(target, first.disparity.pixels[i]) << i;
-    ASSERT_LT(target, skin) << i;
-    ASSERT_GE(target, floor) << i;
-    if (!f->mask.pixels[i]) continue;
-    fill_error += std::abs(target - f->disparity.pixels[i]);
-    skin_error += std::abs(skin - f->disparity.pixels[i]);
-    ++taken;
+    sh::DisparityWindow window(c, sh::WindowFit::slide);
+    window.follow(f->mask, f->disparity);
+    const int floor = window.hand_floor();
+    ASSERT_GT(floor, c.min_disparity);
+    stereo.set_hand_floor(floor);
+    stereo.compute(f->left, f->right, f->mask);
+    const sh::StereoResult& first = stereo.traditional();
+    double fill_error = 0, skin_error = 0;
+    long taken = 0;
+    for (std::size_t i = 0; i < f->mask.pixels.size(); ++i) {
+      const float target = stereo.targets().pixels[i], skin = stereo.skin_disparity().pixels[i];
+      if (target == skin) continue;
+      ASSERT_TRUE(first.occluded.pixels[i]) << i;
+      ASSERT_EQ(target, first.disparity.pixels[i]) << i;
+      ASSERT_LT(target, skin) << i;
+      ASSERT_GE(target, floor) << i;
+      if (!f->mask.pixels[i]) continue;
+      fill_error += std::abs(target - f->disparity.pixels[i]);
+      skin_error += std::abs(skin - f->disparity.pixels[i]);
+      ++taken;
+    }
+    ASSERT_GT(taken, 50);
+    EXPECT_LT(fill_error, 0.5 * skin_error) << "fill " << fill_error / taken << " D^N " << skin_error / taken;
   }
-  ASSERT_GT(taken, 50);
-  EXPECT_LT(fill_error, 0.5 * skin_error) << "fill " << fill_error / taken << " D^N " << skin_error / taken;
 }
 
 }  // namespace

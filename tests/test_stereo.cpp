@@ -229,27 +229,36 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
   EXPECT_THROW(stereo.set_window(17, c.num_disparities), sh::Error);
 }
 
-// What the constrained stereo asks of one pixel: the cost row() gives it at every
-// disparity of the window, and a random match's where the match leaves the image.
+// What the constrained stereo asks of one pixel: the cost row() gives it, within the
+// window or not, and a random match's where the match leaves the image. One census from
+// below zero and one above it, over the same pair; every second row transformed.
 TEST(CensusCost, OnePixelsCostIsWhatItsRowGives) {
-  const int w = 80, h = 12, d0 = 8, num = 32;
+  const int w = 80, h = 12, num = 32;
   std::mt19937 rng(5);
   sh::ImageU8 left(w, h, 1), right(w, h, 1);
   for (sh::ImageU8* im : {&left, &right})
     for (auto& p : im->pixels) p = static_cast<std::uint8_t>(rng() & 0xff);
   sh::ThreadPool pool(1);
   for (const sh::CensusWindow window : {sh::CensusWindow{5, 5}, sh::CensusWindow{9, 7}}) {
-    sh::CensusCost census(w, h, window, d0, num, d0 + num, 1);
-    census.compute(left, right, pool);
+    sh::CensusCost low(w, h, window, -8, num, 64, 2), high(w, h, window, 24, num, 64, 2);
+    low.compute(left, right, pool);
+    high.compute(left, right, pool);
     std::vector<std::uint16_t> row(static_cast<std::size_t>(w) * num);
-    for (int y = 0; y < h; ++y) {
-      census.row(y, 0, 1, w, row.data());
-      for (int x = 0; x < w; ++x)
-        for (int k = 0; k < num; ++k)
-          ASSERT_EQ(census.cost(x, y, d0 + k), row[static_cast<std::size_t>(x) * num + k])
-              << "x " << x << " y " << y << " d " << d0 + k << " window " << window.width;
-      EXPECT_EQ(census.cost(3, y, 4), census.invalid_cost());
-      EXPECT_EQ(census.cost(3, y, -w), census.invalid_cost());
+    for (int y = 0; y < h; y += 2) {
+      for (const sh::CensusCost* census : {&low, &high}) {
+        census->row(y, 0, 1, w, row.data());
+        for (int x = 0; x < w; ++x)
+          for (int k = 0; k < num; ++k) {
+            const int d = census->min_disparity() + k;
+            const std::uint16_t expected = row[static_cast<std::size_t>(x) * num + k];
+            ASSERT_EQ(low.cost(x, y, d), expected) << "x " << x << " y " << y << " d " << d;
+            ASSERT_EQ(high.cost(x, y, d), expected) << "x " << x << " y " << y << " d " << d;
+          }
+      }
+      for (int x = 0; x < w; ++x) {
+        EXPECT_EQ(low.cost(x, y, x + 1), low.invalid_cost());  // left of the right image
+        EXPECT_EQ(low.cost(x, y, x - w), low.invalid_cost());  // right of it
+      }
     }
   }
 }
@@ -277,7 +286,7 @@ TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
   EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, 240}));  // 298 + 32 - 96 = 234
   EXPECT_EQ(hand(narrow, 380, 250, 5000), (sh::SearchWindow{153, 256}));  // 377 + 32: wider than 256, slides
   EXPECT_EQ(hand(narrow, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));  // nearer than the buffers allow
-  EXPECT_EQ(hand(narrow, 300, 200, 5000).num_disparities, 240);
+  hand(narrow, 300, 200, 5000);  // again, for its far end
   EXPECT_EQ(narrow.hand_floor(), 201);  // its 2nd percentile: the 100th pixel, at 201.98
   EXPECT_EQ(hand(narrow, 340, 200, 10), configured);  // too few pixels to be a hand
   EXPECT_EQ(narrow.hand_floor(), -1);

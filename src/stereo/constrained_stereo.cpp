@@ -10,7 +10,8 @@
 namespace sh {
 namespace {
 
-// Census bits by which the first pass's fill must match better than D^N to replace it.
+// The first pass's fill replaces D^N only if its cost plus this is below D^N's (census
+// bits; so at least 2 lower).
 constexpr int kFillMargin = 1;
 
 // A cost volume that rewrites another's rows.
@@ -146,13 +147,16 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
   return disparity_;
 }
 
-// The fill must lie at or beyond the hand's far end: below it, it is the background's,
-// often a winner at the window's lower edge. And a pixel wrongly flagged (most flagged
-// hand pixels are) matches its true disparity better than the other.
+// The fill must be no farther than the hand's far end: beyond it, it is the
+// background's, often a winner at the window's lower edge. And a pixel wrongly flagged
+// (most flagged hand pixels are) matches its true disparity better than the other. Costs
+// are capped at a random match's, so a fill that matches no better than chance never
+// wins.
 void ConstrainedStereo::choose_targets(const Rect& region) {
   const StereoResult& first = traditional_.result();
   const CensusCost& census = traditional_.matching_cost();
-  // The pixel's best cost within d +- 1 (d is sub-pixel), on the nearest transformed row.
+  // The pixel's best cost within d +- 1 (d is sub-pixel), on the transformed row at or
+  // above y.
   auto match_cost = [&](int x, int y, float d) {
     const int whole = static_cast<int>(std::lround(d)), row = y - y % census.row_step();
     int best = census.invalid_cost();

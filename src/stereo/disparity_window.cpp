@@ -25,7 +25,7 @@ SearchWindow DisparityWindow::follow(const ImageU8& mask, const ImageF32& dispar
                 ") and the disparity (" + std::to_string(disparity.width) + "x" + std::to_string(disparity.height) +
                 ") differ");
   constexpr int kMinPixels = 64;
-  constexpr float kNearShare = 0.02f;
+  constexpr float kTailShare = 0.02f;  // of the hand's pixels, at either end
   std::fill(histogram_.begin(), histogram_.end(), 0);
   int pixels = 0;
   for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
@@ -38,11 +38,11 @@ SearchWindow DisparityWindow::follow(const ImageU8& mask, const ImageF32& dispar
   if (pixels < kMinPixels) return configured();
   int far = 0;
   for (int below = 0; far < reach_ - 1; ++far)
-    if ((below += histogram_[far]) >= kNearShare * pixels) break;
+    if ((below += histogram_[far]) >= kTailShare * pixels) break;
   hand_floor_ = far;
   int near = reach_ - 1;
   for (int above = 0; near > 0; --near)
-    if ((above += histogram_[near]) >= kNearShare * pixels) break;
+    if ((above += histogram_[near]) >= kTailShare * pixels) break;
   const int top = near + guard_;
   const int needed = (top - base_min_ + 15) / 16 * 16;
   const int num = fit_ == WindowFit::slide ? base_num_ : std::clamp(needed, 16, base_num_);
