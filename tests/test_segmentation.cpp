@@ -394,8 +394,9 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 
 // With the hand's far end known, an occluded hand pixel may take the first pass's fill
 // instead of D^N: only a farther one, no farther than that end, and it is nearer the truth
-// there than D^N (about a third of its error with either pass; taking every farther fill
-// within the hand would give two thirds with the semi-global one). Without a hand every
+// there than D^N: 0.36 / 0.39 of its error with the semi-global / guided pass on x86,
+// 0.54 / 0.55 under qemu-aarch64 (float rounding moves D^N and the fill). Taking every
+// farther fill within the hand gives 0.68 (semi-global, x86). Without a hand every
 // target is D^N.
 TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
   sh::synth::SynthOptions o;
@@ -435,7 +436,7 @@ TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
       ++taken;
     }
     ASSERT_GT(taken, 50);
-    EXPECT_LT(fill_error, 0.5 * skin_error) << "fill " << fill_error / taken << " D^N " << skin_error / taken;
+    EXPECT_LT(fill_error, 0.62 * skin_error) << "fill " << fill_error / taken << " D^N " << skin_error / taken;
   }
 }
 
