@@ -394,10 +394,10 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 
 // With the hand's far end known, an occluded hand pixel may take the first pass's fill
 // instead of D^N: only a farther one, no farther than that end, and it is nearer the truth
-// there than D^N: 0.36 / 0.39 of its error with the semi-global / guided pass on x86,
-// 0.54 / 0.55 under qemu-aarch64 (float rounding moves D^N and the fill). Taking every
-// farther fill within the hand gives 0.68 (semi-global, x86). Without a hand every
-// target is D^N.
+// there than D^N: 0.35 / 0.40 of its error with the semi-global / guided pass on x86
+// (on the whole image under qemu-aarch64 0.54 / 0.55: float rounding moves D^N and the
+// fill). Taking every farther fill within the hand gives 0.66 / 0.61 (x86). Without a
+// hand every target is D^N.
 TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b2;
@@ -411,6 +411,13 @@ TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
     c.min_disparity = 96, c.num_disparities = 256;
     c.aggregation = aggregation;
     sh::ConstrainedStereo stereo(c);
+    sh::Rect hand{c.width, c.height, 0, 0};  // the hand's box and a margin, as live
+    for (int y = 0; y < c.height; ++y)
+      for (int x = 0; x < c.width; ++x)
+        if (f->mask.at(x, y))
+          hand = {std::min(hand.x0, x), std::min(hand.y0, y), std::max(hand.x1, x + 1), std::max(hand.y1, y + 1)};
+    stereo.set_region({std::max(0, hand.x0 - 48), std::max(0, hand.y0 - 48), std::min(c.width, hand.x1 + 48),
+                       std::min(c.height, hand.y1 + 48)});
     stereo.compute(f->left, f->right, f->mask);
     EXPECT_EQ(stereo.targets().pixels, stereo.skin_disparity().pixels);
 
