@@ -170,7 +170,7 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
     float* target = targets_.row(y);
     for (int x = region.x0; x < region.x1; ++x) {
       target[x] = skin_disparity[x];
-      if (hand_floor_ < 0 || !occluded[x] || skin_disparity[x] < 0 || !(fill[x] >= hand_floor_) ||
+      if (hand_floor_ < 0 || !occluded[x] || skin_disparity[x] < 0 || fill[x] < hand_floor_ ||
           fill[x] >= skin_disparity[x])
         continue;
       if (match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])) target[x] = fill[x];
