@@ -393,11 +393,13 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 }
 
 // With the hand's far end known, an occluded hand pixel may take the first pass's fill
-// instead of D^N: only a farther one, no farther than that end, and it is nearer the truth
-// there than D^N: 0.35 / 0.40 of its error with the semi-global / guided pass on x86
-// (on the whole image under qemu-aarch64 0.54 / 0.55: float rounding moves D^N and the
-// fill). Taking every farther fill within the hand gives 0.66 / 0.61 (x86). Without a
-// hand every target is D^N.
+// instead of D^N (only a farther one, no farther than that end), or its run's left
+// surface where the run is as wide as the step on its right. On the hand the targets
+// carry 0.34 / 0.23 of D^N's error with the semi-global / guided pass, the far sides
+// 0.31 / 0.20 (x86; qemu-aarch64 0.34 / 0.31 and 0.33 / 0.29, qemu-arm 0.34 / 0.29 and
+// 0.33 / 0.26: float rounding moves D^N and the fill). Without the cost test the targets
+// carry 0.66 (semi-global); without the width test or the settled surface the far sides
+// 0.39. Without a hand every target is D^N.
 TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b2;
@@ -428,22 +430,33 @@ TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
     stereo.set_hand_floor(floor);
     stereo.compute(f->left, f->right, f->mask);
     const sh::StereoResult& first = stereo.traditional();
-    double fill_error = 0, skin_error = 0;
-    long taken = 0;
-    for (std::size_t i = 0; i < f->mask.pixels.size(); ++i) {
-      const float target = stereo.targets().pixels[i], skin = stereo.skin_disparity().pixels[i];
-      if (target == skin) continue;
-      ASSERT_TRUE(first.occluded.pixels[i]) << i;
-      ASSERT_EQ(target, first.disparity.pixels[i]) << i;
-      ASSERT_LT(target, skin) << i;
-      ASSERT_GE(target, floor) << i;
-      if (!f->mask.pixels[i]) continue;
-      fill_error += std::abs(target - f->disparity.pixels[i]);
-      skin_error += std::abs(skin - f->disparity.pixels[i]);
-      ++taken;
+    double error = 0, skin_error = 0, far_error = 0, far_skin_error = 0;
+    long taken = 0, far_taken = 0;
+    for (int y = 0; y < c.height; ++y) {
+      const float* fill = first.disparity.row(y);
+      const std::uint8_t* occluded = first.occluded.row(y);
+      for (int x = 0; x < c.width; ++x) {
+        const float target = stereo.targets().at(x, y), skin = stereo.skin_disparity().at(x, y);
+        if (target == skin) continue;
+        ASSERT_TRUE(occluded[x]) << x << "," << y;
+        ASSERT_GE(target, floor) << x << "," << y;
+        int left = x;  // the run's left end
+        while (left > 0 && occluded[left]) --left;
+        const bool far_side = !occluded[left] && target == fill[left];
+        if (!far_side) {
+          ASSERT_TRUE(target == fill[x] && target < skin) << x << "," << y;
+        }
+        if (!f->mask.at(x, y)) continue;
+        const float e = std::abs(target - f->disparity.at(x, y)), e_skin = std::abs(skin - f->disparity.at(x, y));
+        error += e, skin_error += e_skin, ++taken;
+        if (far_side) far_error += e, far_skin_error += e_skin, ++far_taken;
+      }
     }
     ASSERT_GT(taken, 50);
-    EXPECT_LT(fill_error, 0.62 * skin_error) << "fill " << fill_error / taken << " D^N " << skin_error / taken;
+    ASSERT_GT(far_taken, 50);
+    EXPECT_LT(error, 0.62 * skin_error) << "targets " << error / taken << " D^N " << skin_error / taken;
+    EXPECT_LT(far_error, 0.36 * far_skin_error) << "far side " << far_error / far_taken << " D^N "
+                                                << far_skin_error / far_taken;
   }
 }
 

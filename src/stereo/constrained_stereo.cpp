@@ -14,6 +14,13 @@ namespace {
 // bits; so at least 2 lower).
 constexpr int kFillMargin = 1;
 
+// An occluded run is explained by the step on its right when its width equals that step
+// in disparity within this many pixels, the step is at least kMinStep and the surface on
+// its left is settled: kSettled consistent pixels within 1 px of each other.
+constexpr float kStepTolerance = 2;
+constexpr float kMinStep = 2;
+constexpr int kSettled = 3;
+
 // A cost volume that rewrites another's rows.
 class DerivedCost : public CostSource {
  public:
@@ -152,6 +159,9 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 // (most flagged hand pixels are) matches its true disparity better than the other. Costs
 // are capped at a random match's, so a fill that matches no better than chance never
 // wins.
+// A run that the step on its right explains (its width is the step's disparity) is the
+// far side of that step, truly hidden: it takes its left surface's disparity without the
+// cost test, which flat skin often fails, but within the hand's depth as above.
 void ConstrainedStereo::choose_targets(const Rect& region) {
   const StereoResult& first = traditional_.result();
   const CensusCost& census = traditional_.matching_cost();
@@ -174,6 +184,25 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
           fill[x] >= skin_disparity[x])
         continue;
       if (match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])) target[x] = fill[x];
+    }
+    if (hand_floor_ < 0) continue;
+    const std::uint8_t* unstable = first.unstable.row(y);
+    auto settled_left_of = [&](int a) {
+      for (int k = 1; k <= kSettled; ++k)
+        if (occluded[a - k] || unstable[a - k] || std::fabs(fill[a - k] - fill[a - 1]) > 1.0f) return false;
+      return true;
+    };
+    for (int a = region.x0 + kSettled; a < region.x1; ++a) {
+      if (!occluded[a] || occluded[a - 1]) continue;
+      int b = a;
+      while (b < region.x1 && occluded[b]) ++b;
+      if (b == region.x1) break;
+      const float far = fill[a - 1], step = fill[b] - far;
+      if (far >= hand_floor_ && step >= kMinStep && std::fabs(static_cast<float>(b - a) - step) <= kStepTolerance &&
+          settled_left_of(a))
+        for (int x = a; x < b; ++x)
+          if (skin_disparity[x] >= 0) target[x] = far;
+      a = b;
     }
   }
 }
