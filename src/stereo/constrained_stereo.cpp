@@ -16,7 +16,8 @@ constexpr int kFillMargin = 1;
 
 // An occluded run is explained by the step on its right when its width equals that step
 // in disparity within this many pixels, the step is at least kMinStep and the surface on
-// its left is settled: kSettled consistent pixels within 1 px of each other.
+// its left is settled: its kSettled pixels next to the run consistent and each within
+// 1 px of the one next to the run.
 constexpr float kStepTolerance = 2;
 constexpr float kMinStep = 2;
 constexpr int kSettled = 3;
@@ -159,9 +160,10 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 // (most flagged hand pixels are) matches its true disparity better than the other. Costs
 // are capped at a random match's, so a fill that matches no better than chance never
 // wins.
-// A run that the step on its right explains (its width is the step's disparity) is the
-// far side of that step, truly hidden: it takes its left surface's disparity without the
-// cost test, which flat skin often fails, but within the hand's depth as above.
+// In a run that the step on its right explains (its width is the step's disparity) the
+// pixels are the far side of that step, truly hidden: they take the fill, which is the
+// surface on the run's left, within the hand's depth as above but without the other two
+// tests. Flat skin often fails the cost margin there, and D^N may lie beyond the step.
 void ConstrainedStereo::choose_targets(const Rect& region) {
   const StereoResult& first = traditional_.result();
   const CensusCost& census = traditional_.matching_cost();
@@ -201,7 +203,7 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
       if (far >= hand_floor_ && step >= kMinStep && std::fabs(static_cast<float>(b - a) - step) <= kStepTolerance &&
           settled_left_of(a))
         for (int x = a; x < b; ++x)
-          if (skin_disparity[x] >= 0) target[x] = far;
+          if (skin_disparity[x] >= 0) target[x] = fill[x];
       a = b;
     }
   }

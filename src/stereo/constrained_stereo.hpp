@@ -14,9 +14,9 @@ namespace sh {
 // Beyond the paper, step 3's target at an occluded pixel is the first pass's fill instead
 // of D^N where that fill is farther, within the hand's depth (set_hand_floor) and a
 // better match: a part of the hand hidden by a finger then takes the part's disparity,
-// where D^N, a box over the skin, gives it the finger's. And a run of occluded pixels
-// whose width is the disparity step on its right (the geometry of a hidden surface)
-// takes the disparity on its left, within the hand's depth.
+// where D^N, a box over the skin, gives it the finger's. In a run of occluded pixels
+// whose width is the disparity step on its right (the geometry of a hidden surface) the
+// fill needs only to lie within the hand's depth.
 // Costs are census bit counts, so alpha and beta are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
@@ -45,7 +45,7 @@ class ConstrainedStereo {
 
   const StereoResult& traditional() const { return traditional_.result(); }
   const ImageF32& skin_disparity() const { return skin_disparity_; }  // D^N
-  const ImageF32& targets() const { return targets_; }  // step 3's: D^N, the fill or the far side
+  const ImageF32& targets() const { return targets_; }  // step 3's, D^N or the fill
   const ImageF32& disparity() const { return disparity_; }
 
  private:
@@ -53,7 +53,7 @@ class ConstrainedStereo {
   class ConstrainedCost;
   class WinnerSink;
 
-  // D^N, or the first pass's disparity on the far side where the rules above pick it.
+  // D^N, or the first pass's fill where the rules above pick it.
   void choose_targets(const Rect& region);
 
   ConstrainedConfig constrained_;
