@@ -392,16 +392,19 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
   EXPECT_LT(stable_change / stable, 0.2);
 }
 
-// With the hand's far end known, an occluded hand pixel may take the first pass's fill
-// instead of D^N: a farther one that matches better, or any in a run as wide as the
-// step on its right, no farther than that end in both cases. On the hand the runs' fills
+// With the hand's far end known, a flagged hand pixel may take the first pass's
+// disparity instead of D^N, no farther than that end: an occluded one a farther fill that
+// matches better, or any in a run as wide as the step on its right; an unstable one its
+// own winner where that matches better, farther or not. On the hand the runs' fills
 // carry 0.27 / 0.11 of D^N's error (semi-global / guided; x86, qemu-aarch64 and qemu-arm
 // within 0.02). The per-pixel rule's carry 0.54 / 0.84 (x86; 0.90 / 0.94 on six to eight
 // times the pixels without the cost test); on ARM 0.57 / 1.1-1.2, so the guided pass has
 // no bar there: float rounding moves D^N and the fill, and few pixels (64) are left to it.
 // The test finds the runs itself, so a changed width, step or settled test fails it.
+// Unstable pixels' targets carry 0.94 / 0.28 of D^N's error on 49 / 178 pixels (x86;
+// qemu-aarch64 0.97 / 0.50, qemu-arm 0.78 / 0.60).
 // Without a hand every target is D^N.
-TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
+TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b2;
   o.frames = 1;
@@ -432,9 +435,10 @@ TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
     stereo.compute(f->left, f->right, f->mask);
     const sh::StereoResult& first = stereo.traditional();
     const sh::Rect& region = stereo.region();
-    // [0] pixels of the per-pixel rule, [1] of runs the step on their right explains.
-    double error[2] = {}, skin_error[2] = {};
-    long taken[2] = {};
+    // [0] occluded pixels of the per-pixel rule, [1] pixels of runs the step on their
+    // right explains, [2] unstable pixels (the per-pixel rule without its farther test).
+    double error[3] = {}, skin_error[3] = {};
+    long taken[3] = {};
     std::vector<char> explained(static_cast<std::size_t>(c.width));
     for (int y = region.y0; y < region.y1; ++y) {
       const float* fill = first.disparity.row(y);
@@ -457,14 +461,14 @@ TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
           ASSERT_EQ(target, fill[x]) << x << "," << y;
         }
         if (target == skin) continue;
-        ASSERT_TRUE(occluded[x]) << x << "," << y;
+        ASSERT_TRUE(occluded[x] || unstable[x]) << x << "," << y;
         ASSERT_EQ(target, fill[x]) << x << "," << y;
         ASSERT_GE(target, floor) << x << "," << y;
-        if (!explained[x]) {
+        if (occluded[x] && !explained[x]) {
           ASSERT_LT(target, skin) << x << "," << y;
         }
         if (!f->mask.at(x, y)) continue;
-        const int rule = explained[x];
+        const int rule = occluded[x] ? explained[x] : 2;
         error[rule] += std::abs(target - f->disparity.at(x, y));
         skin_error[rule] += std::abs(skin - f->disparity.at(x, y));
         ++taken[rule];
@@ -477,6 +481,9 @@ TEST(ConstrainedStereo, HiddenHandPixelsTakeTheFartherFillWithinTheHand) {
           << "per pixel " << error[0] / taken[0] << " D^N " << skin_error[0] / taken[0];
     }
     EXPECT_LT(error[1], 0.4 * skin_error[1]) << "runs " << error[1] / taken[1] << " D^N " << skin_error[1] / taken[1];
+    ASSERT_GT(taken[2], 20);
+    EXPECT_LT(error[2], (aggregation == sh::Aggregation::guided ? 0.75 : 1.0) * skin_error[2])
+        << "unstable " << error[2] / taken[2] << " D^N " << skin_error[2] / taken[2];
   }
 }
 

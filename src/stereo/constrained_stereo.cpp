@@ -159,7 +159,8 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 // background's, often a winner at the window's lower edge. And a pixel wrongly flagged
 // (most flagged hand pixels are) matches its true disparity better than the other. Costs
 // are capped at a random match's, so a fill that matches no better than chance never
-// wins.
+// wins. An unstable pixel's "fill" is its own winner, which may lie either side of D^N;
+// the farther test is the occluded pixels' alone (a hidden surface lies behind).
 // In a run that the step on its right explains (its width is the step's disparity) the
 // pixels are the far side of that step, truly hidden: they take the fill, which is the
 // surface on the run's left, within the hand's depth as above but without the other two
@@ -179,16 +180,16 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
     const float* skin_disparity = skin_disparity_.row(y);
     const float* fill = first.disparity.row(y);
     const std::uint8_t* occluded = first.occluded.row(y);
+    const std::uint8_t* unstable = first.unstable.row(y);
     float* target = targets_.row(y);
     for (int x = region.x0; x < region.x1; ++x) {
       target[x] = skin_disparity[x];
-      if (hand_floor_ < 0 || !occluded[x] || skin_disparity[x] < 0 || fill[x] < hand_floor_ ||
-          fill[x] >= skin_disparity[x])
+      if (hand_floor_ < 0 || !(occluded[x] || unstable[x]) || skin_disparity[x] < 0 || fill[x] < hand_floor_ ||
+          (occluded[x] && fill[x] >= skin_disparity[x]))
         continue;
       if (match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])) target[x] = fill[x];
     }
     if (hand_floor_ < 0) continue;
-    const std::uint8_t* unstable = first.unstable.row(y);
     auto settled_left_of = [&](int a) {
       for (int k = 1; k <= kSettled; ++k)
         if (occluded[a - k] || unstable[a - k] || std::fabs(fill[a - k] - fill[a - 1]) > 1.0f) return false;

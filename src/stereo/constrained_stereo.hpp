@@ -16,7 +16,10 @@ namespace sh {
 // better match: a part of the hand hidden by a finger then takes the part's disparity,
 // where D^N, a box over the skin, gives it the finger's. In a run of occluded pixels
 // whose width is the disparity step on its right (the geometry of a hidden surface) the
-// fill needs only to lie within the hand's depth.
+// fill needs only to lie within the hand's depth. An unstable pixel's target is likewise
+// its own first-pass disparity where that lies within the hand's depth and matches
+// better: a winner of low confidence may still be nearer the truth than D^N, a
+// smoothing over the skin.
 // Costs are census bit counts, so alpha and beta are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
@@ -45,7 +48,7 @@ class ConstrainedStereo {
 
   const StereoResult& traditional() const { return traditional_.result(); }
   const ImageF32& skin_disparity() const { return skin_disparity_; }  // D^N
-  const ImageF32& targets() const { return targets_; }  // step 3's, D^N or the fill
+  const ImageF32& targets() const { return targets_; }  // step 3's, D^N or the first pass's
   const ImageF32& disparity() const { return disparity_; }
 
  private:
