@@ -402,7 +402,7 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 // no bar there: float rounding moves D^N and the fill, and few pixels (64) are left to it.
 // The test finds the runs itself, so a changed width, step or settled test fails it.
 // Unstable pixels' targets carry 0.94 / 0.28 of D^N's error on 49 / 178 pixels (x86;
-// qemu-aarch64 0.97 / 0.50, qemu-arm 0.78 / 0.60).
+// qemu-aarch64 0.97 / 0.50, qemu-arm 0.78 / 0.60); 26 / 152 of them lie nearer than D^N.
 // Without a hand every target is D^N.
 TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
   sh::synth::SynthOptions o;
@@ -436,9 +436,10 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
     const sh::StereoResult& first = stereo.traditional();
     const sh::Rect& region = stereo.region();
     // [0] occluded pixels of the per-pixel rule, [1] pixels of runs the step on their
-    // right explains, [2] unstable pixels (the per-pixel rule without its farther test).
+    // right explains, [2] unstable, not occluded pixels (the per-pixel rule without its
+    // farther test).
     double error[3] = {}, skin_error[3] = {};
-    long taken[3] = {};
+    long taken[3] = {}, unstable_nearer = 0;
     std::vector<char> explained(static_cast<std::size_t>(c.width));
     for (int y = region.y0; y < region.y1; ++y) {
       const float* fill = first.disparity.row(y);
@@ -469,6 +470,7 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
         }
         if (!f->mask.at(x, y)) continue;
         const int rule = occluded[x] ? explained[x] : 2;
+        unstable_nearer += rule == 2 && target > skin;
         error[rule] += std::abs(target - f->disparity.at(x, y));
         skin_error[rule] += std::abs(skin - f->disparity.at(x, y));
         ++taken[rule];
@@ -482,6 +484,7 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
     }
     EXPECT_LT(error[1], 0.4 * skin_error[1]) << "runs " << error[1] / taken[1] << " D^N " << skin_error[1] / taken[1];
     ASSERT_GT(taken[2], 20);
+    EXPECT_GT(unstable_nearer, 0) << "of " << taken[2];
     EXPECT_LT(error[2], (aggregation == sh::Aggregation::guided ? 0.75 : 1.0) * skin_error[2])
         << "unstable " << error[2] / taken[2] << " D^N " << skin_error[2] / taken[2];
   }

@@ -10,8 +10,8 @@
 namespace sh {
 namespace {
 
-// The first pass's fill replaces D^N only if its cost plus this is below D^N's (census
-// bits; so at least 2 lower).
+// The first pass's disparity replaces D^N only if its cost plus this is below D^N's
+// (census bits; so at least 2 lower).
 constexpr int kFillMargin = 1;
 
 // An occluded run is explained by the step on its right when its width equals that step
@@ -159,8 +159,9 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 // background's, often a winner at the window's lower edge. And a pixel wrongly flagged
 // (most flagged hand pixels are) matches its true disparity better than the other. Costs
 // are capped at a random match's, so a fill that matches no better than chance never
-// wins. An unstable pixel's "fill" is its own winner, which may lie either side of D^N;
-// the farther test is the occluded pixels' alone (a hidden surface lies behind).
+// wins. An occluded fill must also be farther than D^N: a hidden surface lies behind
+// the one that hides it. At an unstable (not occluded) pixel the first pass's disparity
+// is its own winner, which may lie on either side of D^N.
 // In a run that the step on its right explains (its width is the step's disparity) the
 // pixels are the far side of that step, truly hidden: they take the fill, which is the
 // surface on the run's left, within the hand's depth as above but without the other two

@@ -16,10 +16,10 @@ namespace sh {
 // better match: a part of the hand hidden by a finger then takes the part's disparity,
 // where D^N, a box over the skin, gives it the finger's. In a run of occluded pixels
 // whose width is the disparity step on its right (the geometry of a hidden surface) the
-// fill needs only to lie within the hand's depth. An unstable pixel's target is likewise
-// its own first-pass disparity where that lies within the hand's depth and matches
-// better: a winner of low confidence may still be nearer the truth than D^N, a
-// smoothing over the skin.
+// fill needs only to lie within the hand's depth. An unstable (not occluded) pixel's
+// target is its own first-pass winner where that is no farther than the hand's far end
+// and matches better, nearer than D^N or not: a winner of low confidence may still be
+// nearer the truth than D^N, a smoothing over the skin.
 // Costs are census bit counts, so alpha and beta are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
@@ -39,7 +39,7 @@ class ConstrainedStereo {
   const ImageF32& compute(const ImageU8& left, const ImageU8& right, const ImageU8& skin);
   void set_window(int d, int num) { traditional_.set_window(d, num); }
   // The far end of the hand in the previous frame (DisparityWindow::hand_floor); < 0
-  // (no hand) keeps D^N as every occluded pixel's target.
+  // (no hand) keeps D^N as every pixel's target.
   void set_hand_floor(int d) { hand_floor_ = d; }
   // As TraditionalStereo::set_region, for every pass.
   void set_region(const Rect& region) { traditional_.set_region(region); }
@@ -56,7 +56,7 @@ class ConstrainedStereo {
   class ConstrainedCost;
   class WinnerSink;
 
-  // D^N, or the first pass's fill where the rules above pick it.
+  // D^N, or the first pass's disparity where the rules above pick it.
   void choose_targets(const Rect& region);
 
   ConstrainedConfig constrained_;
