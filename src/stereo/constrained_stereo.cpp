@@ -183,14 +183,14 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
     const std::uint8_t* occluded = first.occluded.row(y);
     const std::uint8_t* unstable = first.unstable.row(y);
     float* target = targets_.row(y);
+    std::copy(skin_disparity + region.x0, skin_disparity + region.x1, target + region.x0);
+    if (hand_floor_ < 0) continue;
     for (int x = region.x0; x < region.x1; ++x) {
-      target[x] = skin_disparity[x];
-      if (hand_floor_ < 0 || !(occluded[x] || unstable[x]) || skin_disparity[x] < 0 || fill[x] < hand_floor_ ||
+      if (!(occluded[x] || unstable[x]) || skin_disparity[x] < 0 || fill[x] < hand_floor_ ||
           (occluded[x] && fill[x] >= skin_disparity[x]))
         continue;
       if (match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])) target[x] = fill[x];
     }
-    if (hand_floor_ < 0) continue;
     auto settled_left_of = [&](int a) {
       for (int k = 1; k <= kSettled; ++k)
         if (occluded[a - k] || unstable[a - k] || std::fabs(fill[a - k] - fill[a - 1]) > 1.0f) return false;
