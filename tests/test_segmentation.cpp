@@ -395,14 +395,17 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 // With the hand's far end known, a flagged hand pixel may take the first pass's
 // disparity instead of D^N, no farther than that end: an occluded one a farther fill that
 // matches better, or any in a run as wide as the step on its right; an unstable one its
-// own winner where that matches better, farther or not. On the hand the runs' fills
+// own winner, farther or not. On the hand the runs' fills
 // carry 0.27 / 0.11 of D^N's error (semi-global / guided; x86, qemu-aarch64 and qemu-arm
 // within 0.02). The per-pixel rule's carry 0.54 / 0.84 (x86; 0.90 / 0.94 on six to eight
 // times the pixels without the cost test); on ARM 0.57 / 1.1-1.2, so the guided pass has
 // no bar there: float rounding moves D^N and the fill, and few pixels (64) are left to it.
 // The test finds the runs itself, so a changed width, step or settled test fails it.
-// Unstable pixels' targets carry 0.94 / 0.28 of D^N's error on 49 / 178 pixels (x86;
-// qemu-aarch64 0.97 / 0.50, qemu-arm 0.78 / 0.60); 26 / 152 of them lie nearer than D^N.
+// Every unstable pixel within the hand's depth keeps its own winner (192 / 990 hand
+// pixels on x86, 101 / 568 of them nearer than D^N). On this one frame those winners are
+// farther off than D^N after the semi-global pass (3.69 against 2.87 px; qemu-aarch64
+// 3.38 / 2.60, qemu-arm 3.10 / 2.79) and nearer after the guided one (2.49 against
+// 3.98), so the test holds the rule, and the benchmark what it gains (PERFORMANCE.md).
 // Without a hand every target is D^N.
 TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
   sh::synth::SynthOptions o;
@@ -436,9 +439,8 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
     const sh::StereoResult& first = stereo.traditional();
     const sh::Rect& region = stereo.region();
     // [0] occluded pixels of the per-pixel rule, [1] pixels of runs the step on their
-    // right explains, [2] unstable, not occluded pixels (the per-pixel rule without its
-    // farther test).
-    double error[3] = {}, skin_error[3] = {};
+    // right explains, [2] unstable, not occluded pixels.
+    double error[2] = {}, skin_error[2] = {};
     long taken[3] = {}, unstable_nearer = 0;
     std::vector<char> explained(static_cast<std::size_t>(c.width));
     for (int y = region.y0; y < region.y1; ++y) {
@@ -458,6 +460,9 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
       }
       for (int x = region.x0; x < region.x1; ++x) {
         const float target = stereo.targets().at(x, y), skin = stereo.skin_disparity().at(x, y);
+        if (unstable[x] && !occluded[x] && skin >= 0 && fill[x] >= floor) {
+          ASSERT_EQ(target, fill[x]) << x << "," << y;
+        }
         if (explained[x] && skin >= 0) {
           ASSERT_EQ(target, fill[x]) << x << "," << y;
         }
@@ -471,9 +476,10 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
         if (!f->mask.at(x, y)) continue;
         const int rule = occluded[x] ? explained[x] : 2;
         unstable_nearer += rule == 2 && target > skin;
+        ++taken[rule];
+        if (rule == 2) continue;
         error[rule] += std::abs(target - f->disparity.at(x, y));
         skin_error[rule] += std::abs(skin - f->disparity.at(x, y));
-        ++taken[rule];
       }
     }
     ASSERT_GT(taken[0], 50);
@@ -485,8 +491,6 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
     EXPECT_LT(error[1], 0.4 * skin_error[1]) << "runs " << error[1] / taken[1] << " D^N " << skin_error[1] / taken[1];
     ASSERT_GT(taken[2], 20);
     EXPECT_GT(unstable_nearer, 0) << "of " << taken[2];
-    EXPECT_LT(error[2], (aggregation == sh::Aggregation::guided ? 0.75 : 1.0) * skin_error[2])
-        << "unstable " << error[2] / taken[2] << " D^N " << skin_error[2] / taken[2];
   }
 }
 

@@ -10,7 +10,7 @@
 namespace sh {
 namespace {
 
-// The first pass's disparity replaces D^N only if its cost plus this is below D^N's
+// An occluded pixel's fill replaces D^N only if its cost plus this is below D^N's
 // (census bits; so at least 2 lower).
 constexpr int kFillMargin = 1;
 
@@ -156,12 +156,14 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 }
 
 // The fill must be no farther than the hand's far end: beyond it, it is the
-// background's, often a winner at the window's lower edge. And a pixel wrongly flagged
-// (most flagged hand pixels are) matches its true disparity better than the other. Costs
-// are capped at a random match's, so a fill that matches no better than chance never
-// wins. An occluded fill must also be farther than D^N: a hidden surface lies behind
-// the one that hides it. At an unstable (not occluded) pixel the first pass's disparity
-// is its own winner, which may lie on either side of D^N.
+// background's, often a winner at the window's lower edge. At an unstable (not occluded)
+// pixel the first pass's disparity is its own winner, seen in both views and on either
+// side of D^N; within that depth it is the target, and the pull then holds it against
+// its neighbours (on the benchmark D^N is the worse target there even where it matches
+// better). An occluded pixel's fill must also be farther than D^N (a hidden surface lies
+// behind the one that hides it) and match better: a pixel wrongly flagged (most flagged
+// hand pixels are) matches its true disparity better than the other. Costs are capped at
+// a random match's, so a fill that matches no better than chance never wins.
 // In a run that the step on its right explains (its width is the step's disparity) the
 // pixels are the far side of that step, truly hidden: they take the fill, which is the
 // surface on the run's left, within the hand's depth as above but without the other two
@@ -186,10 +188,10 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
     std::copy(skin_disparity + region.x0, skin_disparity + region.x1, target + region.x0);
     if (hand_floor_ < 0) continue;
     for (int x = region.x0; x < region.x1; ++x) {
-      if (!(occluded[x] || unstable[x]) || skin_disparity[x] < 0 || fill[x] < hand_floor_ ||
-          (occluded[x] && fill[x] >= skin_disparity[x]))
-        continue;
-      if (match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])) target[x] = fill[x];
+      if (!(occluded[x] || unstable[x]) || skin_disparity[x] < 0 || fill[x] < hand_floor_) continue;
+      if (!occluded[x] || (fill[x] < skin_disparity[x] &&
+                           match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])))
+        target[x] = fill[x];
     }
     auto settled_left_of = [&](int a) {
       for (int k = 1; k <= kSettled; ++k)

@@ -17,9 +17,9 @@ namespace sh {
 // where D^N, a box over the skin, gives it the finger's. In a run of occluded pixels
 // whose width is the disparity step on its right (the geometry of a hidden surface) the
 // fill needs only to lie within the hand's depth. An unstable (not occluded) pixel's
-// target is its own first-pass winner where that is no farther than the hand's far end
-// and matches better, nearer than D^N or not: a winner of low confidence may still be
-// nearer the truth than D^N, a smoothing over the skin.
+// target is its own first-pass winner where that is no farther than the hand's far end:
+// a winner of low confidence is still, on the benchmark, a better target than D^N, a
+// smoothing over the skin.
 // Costs are census bit counts, so alpha and beta are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
