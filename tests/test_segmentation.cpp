@@ -348,10 +348,11 @@ TEST(ConstrainedStereo, RefusesNegativeOrInfiniteWeights) {
   sh::StereoConfig c;
   c.width = 64, c.height = 48;
   for (const float bad : {-1.0f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()}) {
-    expect_error([&] { sh::ConstrainedStereo(c, {.alpha = bad}); }, "alpha and beta must be finite");
-    expect_error([&] { sh::ConstrainedStereo(c, {.beta = bad}); }, "alpha and beta must be finite");
+    expect_error([&] { sh::ConstrainedStereo(c, {.alpha = bad}); }, "alpha, beta and hold must be finite");
+    expect_error([&] { sh::ConstrainedStereo(c, {.beta = bad}); }, "alpha, beta and hold must be finite");
+    expect_error([&] { sh::ConstrainedStereo(c, {.hold = bad}); }, "alpha, beta and hold must be finite");
   }
-  EXPECT_NO_THROW(sh::ConstrainedStereo(c, {.alpha = 0.0f, .beta = 0.0f}));
+  EXPECT_NO_THROW(sh::ConstrainedStereo(c, {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f}));
 }
 
 // A synthetic hand with P_skin = its GT mask: on the hand's occluded and unstable pixels
@@ -392,6 +393,25 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
   EXPECT_LT(stable_change / stable, 0.2);
 }
 
+// A synthetic B2 frame at the rig's full size, and stereo over its hand's disparities.
+struct B2Frame {
+  sh::synth::SynthSource source{[] {
+    sh::synth::SynthOptions o;
+    o.background = sh::synth::Background::b2;
+    o.frames = 1;
+    return o;
+  }()};
+  const sh::StereoFrame* frame = source.next();
+
+  sh::StereoConfig stereo(sh::Aggregation aggregation) const {
+    sh::StereoConfig c;
+    c.width = frame->left.width, c.height = frame->left.height;
+    c.min_disparity = 96, c.num_disparities = 256;
+    c.aggregation = aggregation;
+    return c;
+  }
+};
+
 // With the hand's far end known, a flagged hand pixel may take the first pass's
 // disparity instead of D^N, no farther than that end: an occluded one a farther fill that
 // matches better, or any in a run as wide as the step on its right; an unstable one its
@@ -401,24 +421,19 @@ TEST(ConstrainedStereo, OccludedAndUnstableHandPixelsFollowTheSkinGuidedDisparit
 // times the pixels without the cost test); on ARM 0.57 / 1.1-1.2, so the guided pass has
 // no bar there: float rounding moves D^N and the fill, and few pixels (64) are left to it.
 // The test finds the runs itself, so a changed width, step or settled test fails it.
-// Every unstable pixel within the hand's depth keeps its own winner (192 / 990 hand
-// pixels on x86, 101 / 568 of them nearer than D^N). On this one frame those winners are
+// Every pixel not occluded within the hand's depth keeps its own winner (a consistent
+// one is held there, below); of the unstable hand pixels (192 / 990 on x86) 101 / 568
+// lie nearer than D^N. On this one frame those winners are
 // farther off than D^N after the semi-global pass (3.69 against 2.87 px; qemu-aarch64
 // 3.38 / 2.60, qemu-arm 3.10 / 2.79) and nearer after the guided one (2.49 against
 // 3.98), so the test holds the rule, and the benchmark what it gains (PERFORMANCE.md).
 // Without a hand every target is D^N.
 TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
-  sh::synth::SynthOptions o;
-  o.background = sh::synth::Background::b2;
-  o.frames = 1;
-  sh::synth::SynthSource source(o);
-  const sh::StereoFrame* f = source.next();
+  const B2Frame b2;
+  const sh::StereoFrame* f = b2.frame;
   for (const sh::Aggregation aggregation : {sh::Aggregation::semiglobal, sh::Aggregation::guided}) {
     SCOPED_TRACE(aggregation == sh::Aggregation::guided ? "guided" : "semiglobal");
-    sh::StereoConfig c;
-    c.width = o.rig.width, c.height = o.rig.height;
-    c.min_disparity = 96, c.num_disparities = 256;
-    c.aggregation = aggregation;
+    const sh::StereoConfig c = b2.stereo(aggregation);
     sh::ConstrainedStereo stereo(c);
     sh::Rect hand{c.width, c.height, 0, 0};  // the hand's box and a margin, as live
     for (int y = 0; y < c.height; ++y)
@@ -460,20 +475,19 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
       }
       for (int x = region.x0; x < region.x1; ++x) {
         const float target = stereo.targets().at(x, y), skin = stereo.skin_disparity().at(x, y);
-        if (unstable[x] && !occluded[x] && skin >= 0 && fill[x] >= floor) {
+        if (!occluded[x] && skin >= 0 && fill[x] >= floor) {
           ASSERT_EQ(target, fill[x]) << x << "," << y;
         }
         if (explained[x] && skin >= 0) {
           ASSERT_EQ(target, fill[x]) << x << "," << y;
         }
         if (target == skin) continue;
-        ASSERT_TRUE(occluded[x] || unstable[x]) << x << "," << y;
         ASSERT_EQ(target, fill[x]) << x << "," << y;
         ASSERT_GE(target, floor) << x << "," << y;
         if (occluded[x] && !explained[x]) {
           ASSERT_LT(target, skin) << x << "," << y;
         }
-        if (!f->mask.at(x, y)) continue;
+        if (!f->mask.at(x, y) || !(occluded[x] || unstable[x])) continue;
         const int rule = occluded[x] ? explained[x] : 2;
         unstable_nearer += rule == 2 && target > skin;
         ++taken[rule];
@@ -492,6 +506,31 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
     ASSERT_GT(taken[2], 20);
     EXPECT_GT(unstable_nearer, 0) << "of " << taken[2];
   }
+}
+
+// Holding the consistent hand pixels at their first-pass disparity keeps the flagged
+// pixels' targets from carrying them off, and lowers the hand's error on a B2 frame
+// after the semi-global pass: 1.28 against 1.32 px (qemu-aarch64 1.27 / 1.30, qemu-arm
+// 1.271 / 1.281). After the guided pass it raises it on this frame (1.64 / 1.56), though
+// it lowers the benchmark's mean there too (PERFORMANCE.md).
+TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
+  const B2Frame b2;
+  const sh::StereoFrame* f = b2.frame;
+  const sh::StereoConfig c = b2.stereo(sh::Aggregation::semiglobal);
+  sh::DisparityWindow window(c, sh::WindowFit::slide);
+  window.follow(f->mask, f->disparity);
+  double error[2] = {};
+  for (const float hold : {0.0f, sh::ConstrainedConfig{}.hold}) {
+    sh::ConstrainedStereo stereo(c, {.hold = hold});
+    stereo.set_hand_floor(window.hand_floor());
+    const sh::ImageF32& d = stereo.compute(f->left, f->right, f->mask);
+    long n = 0;
+    for (int y = 0; y < c.height; ++y)
+      for (int x = 0; x < c.width; ++x)
+        if (f->mask.at(x, y)) error[hold > 0] += std::abs(d.at(x, y) - f->disparity.at(x, y)), ++n;
+    error[hold > 0] /= static_cast<double>(n);
+  }
+  EXPECT_LT(error[1], error[0]) << "held " << error[1] << " px, not held " << error[0];
 }
 
 }  // namespace

@@ -615,7 +615,7 @@ TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
   }
 }
 
-// The pipeline hands its alpha and beta to the constrained stereo: without pulls the
+// The pipeline hands its pulls to the constrained stereo: without them the
 // disparities differ.
 TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {
   synth::SynthOptions o;
@@ -630,7 +630,7 @@ TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {
   c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 64;
   sh::HandPipeline paper(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   sh::HandPipeline free(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {},
-                        Handedness::left, {.alpha = 0.0f, .beta = 0.0f});
+                        Handedness::left, {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f});
   paper.skin(f->left);
   free.skin(f->left);
   const sh::ImageF32& a = paper.disparity(f->left, f->right);

@@ -219,7 +219,14 @@ void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
   cmd.add_option("--alpha", pulls.alpha, "Constrained stereo only: pull of an occluded pixel towards D^N (bits per px)")
       ->check(finite_non_negative)
       ->capture_default_str();
-  cmd.add_option("--beta", pulls.beta, "Constrained stereo only: pull of an unstable pixel towards D^N (bits per px)")
+  cmd.add_option("--beta", pulls.beta,
+                 "Constrained stereo only: pull of an unstable pixel towards D^N, or its own winner within the "
+                 "hand's depth (bits per px)")
+      ->check(finite_non_negative)
+      ->capture_default_str();
+  cmd.add_option("--hold", pulls.hold,
+                 "Constrained stereo only: pull holding a consistent pixel within the hand's depth at its own "
+                 "winner (bits per px; 0: the paper's, no pull)")
       ->check(finite_non_negative)
       ->capture_default_str();
 }

@@ -36,7 +36,7 @@ struct MaskAgreement {
 // where the source has them. `name` says in the error what showed no moving hand.
 sh::SkinModel train_skin_model(sh::StereoSource& source, int frames, const std::string& name,
                                double* foreground_f1);
-// --alpha and --beta: the constrained stereo's pulls towards D^N, finite and >= 0.
+// --alpha, --beta and --hold: the constrained stereo's pulls, finite and >= 0.
 void add_pull_options(CLI::App& cmd, sh::ConstrainedConfig& pulls);
 // --aggregation: guided (the paper's) or semiglobal, see sh::Aggregation; `name` holds
 // the default and receives the choice, aggregation_named() turns it into the setting.

@@ -22,7 +22,7 @@ enum class StereoKind { traditional, constrained };
 
 class HandPipeline {
  public:
-  // `pulls`: the constrained stereo's alpha and beta (unused by the traditional kind).
+  // `pulls`: the constrained stereo's pulls (unused by the traditional kind).
   HandPipeline(const StereoRig& rig, const StereoConfig& stereo, StereoKind kind, const SkinModel& skin,
                const track::TrackerConfig& tracker, track::Handedness side = track::Handedness::left,
                const ConstrainedConfig& pulls = {});

@@ -70,12 +70,13 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
     const std::uint8_t* unstable = first_.unstable.row(y);
     const float* target = targets_.row(y);
     const int num = num_disparities(), d0 = min_disparity();
+    const float* fill = first_.disparity.row(y);
     for (int i = 0; i < n; ++i) {
       const int x = x0 + i * step;
-      if (target[x] < 0 || !(occluded[x] || unstable[x])) continue;
-      const bool replace = occluded[x];
-      simd::pull_costs_neon(out + i * num, num, d0, target[x], replace ? config_.alpha : config_.beta, cap_,
-                            !replace);
+      // A consistent pixel's target is its own disparity only within the hand's depth.
+      if (target[x] < 0 || (!(occluded[x] || unstable[x]) && target[x] != fill[x])) continue;
+      const float weight = occluded[x] ? config_.alpha : unstable[x] ? config_.beta : config_.hold;
+      simd::pull_costs_neon(out + i * num, num, d0, target[x], weight, cap_, !occluded[x]);
     }
   }
 
@@ -130,10 +131,11 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
                                                           targets_, constrained)),
       skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config())),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
-  for (const float weight : {constrained.alpha, constrained.beta})
+  for (const float weight : {constrained.alpha, constrained.beta, constrained.hold})
     if (!(weight >= 0) || !std::isfinite(weight))
-      throw Error("constrained stereo: alpha and beta must be finite and not negative; got alpha " +
-                  std::to_string(constrained.alpha) + ", beta " + std::to_string(constrained.beta));
+      throw Error("constrained stereo: alpha, beta and hold must be finite and not negative; got alpha " +
+                  std::to_string(constrained.alpha) + ", beta " + std::to_string(constrained.beta) + ", hold " +
+                  std::to_string(constrained.hold));
 }
 
 ConstrainedStereo::~ConstrainedStereo() = default;
@@ -156,11 +158,11 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 }
 
 // The fill must be no farther than the hand's far end: beyond it, it is the
-// background's, often a winner at the window's lower edge. At an unstable (not occluded)
-// pixel the first pass's disparity is its own winner, seen in both views and on either
-// side of D^N; within that depth it is the target, and the pull then holds it against
-// its neighbours (on the benchmark D^N is the worse target there even where it matches
-// better). An occluded pixel's fill must also be farther than D^N (a hidden surface lies
+// background's, often a winner at the window's lower edge. At a pixel not occluded the
+// first pass's disparity is its own winner, seen in both views and on either side of
+// D^N; within that depth it is the target, and the pull then holds it against its
+// neighbours' targets (on the benchmark D^N is the worse target at unstable pixels even
+// where it matches better). An occluded pixel's fill must also be farther than D^N (a hidden surface lies
 // behind the one that hides it) and match better: a pixel wrongly flagged (most flagged
 // hand pixels are) matches its true disparity better than the other. Costs are capped at
 // a random match's, so a fill that matches no better than chance never wins.
@@ -188,7 +190,7 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
     std::copy(skin_disparity + region.x0, skin_disparity + region.x1, target + region.x0);
     if (hand_floor_ < 0) continue;
     for (int x = region.x0; x < region.x1; ++x) {
-      if (!(occluded[x] || unstable[x]) || skin_disparity[x] < 0 || fill[x] < hand_floor_) continue;
+      if (skin_disparity[x] < 0 || fill[x] < hand_floor_) continue;
       if (!occluded[x] || (fill[x] < skin_disparity[x] &&
                            match_cost(x, y, fill[x]) + kFillMargin < match_cost(x, y, skin_disparity[x])))
         target[x] = fill[x];

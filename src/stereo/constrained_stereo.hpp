@@ -19,11 +19,15 @@ namespace sh {
 // fill needs only to lie within the hand's depth. An unstable (not occluded) pixel's
 // target is its own first-pass winner where that is no farther than the hand's far end:
 // a winner of low confidence is still, on the benchmark, a better target than D^N, a
-// smoothing over the skin.
-// Costs are census bit counts, so alpha and beta are in bits per pixel of disparity.
+// smoothing over the skin. And a consistent pixel there is held at its first-pass
+// disparity (weight `hold`), where the paper leaves its cost as it is.
+// Costs are census bit counts, so the pulls are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
   float beta = 0.5f;
+  // Not the paper's: the pull that holds a consistent pixel within the hand's depth at
+  // its first-pass disparity, so that the flagged pixels' targets do not carry it off.
+  float hold = 8.0f;
   // The pull is truncated at this many random-match costs (half the census bits): an
   // unbounded one spans hundreds of bits, and the guided filter's negative weights then
   // carry it into the neighbours.
