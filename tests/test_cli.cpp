@@ -192,8 +192,8 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   // The error's breakdown is printed (its arithmetic is HandDisparityError's test).
   EXPECT_NE(c.output.find("hand error by first-pass flag: consistent "), std::string::npos) << c.output;
   EXPECT_NE(c.output.find("hand error by distance to the silhouette"), std::string::npos) << c.output;
-  // The pulls reach the stereo: without them D^N constrains nothing.
-  const Outcome free = run("eval-seg " + seq + " --alpha 0 --beta 0");
+  // The pulls reach the stereo: without them nothing constrains the last pass.
+  const Outcome free = run("eval-seg " + seq + " --alpha 0 --beta 0 --hold 0");
   ASSERT_EQ(free.status, 0) << free.output;
   EXPECT_NE(field(free.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << free.output;
   expect_failure(run("eval-seg " + seq + " --alpha -1"), "--alpha");
@@ -266,6 +266,7 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --background B9"), "unknown background 'B9'");
   expect_failure(run("run --beta inf"), "--beta: must be a finite number >= 0");
   expect_failure(run("run --alpha 1x"), "--alpha: must be a finite number >= 0");
+  expect_failure(run("run --hold -1"), "--hold: must be a finite number >= 0");
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 

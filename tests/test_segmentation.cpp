@@ -412,8 +412,8 @@ struct B2Frame {
   }
 };
 
-// With the hand's far end known, a flagged hand pixel may take the first pass's
-// disparity instead of D^N, no farther than that end: an occluded one a farther fill that
+// With the hand's far end known, a hand pixel may take the first pass's disparity
+// instead of D^N, no farther than that end: an occluded one a farther fill that
 // matches better, or any in a run as wide as the step on its right; an unstable one its
 // own winner, farther or not. On the hand the runs' fills
 // carry 0.27 / 0.11 of D^N's error (semi-global / guided; x86, qemu-aarch64 and qemu-arm
@@ -453,8 +453,8 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
     stereo.compute(f->left, f->right, f->mask);
     const sh::StereoResult& first = stereo.traditional();
     const sh::Rect& region = stereo.region();
-    // [0] occluded pixels of the per-pixel rule, [1] pixels of runs the step on their
-    // right explains, [2] unstable, not occluded pixels.
+    // Pixels taken: [0] occluded ones of the per-pixel rule, [1] those of runs the step
+    // on their right explains, [2] unstable, not occluded ones; errors for [0] and [1].
     double error[2] = {}, skin_error[2] = {};
     long taken[3] = {}, unstable_nearer = 0;
     std::vector<char> explained(static_cast<std::size_t>(c.width));
@@ -512,7 +512,8 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
 // pixels' targets from carrying them off, and lowers the hand's error on a B2 frame
 // after the semi-global pass: 1.28 against 1.32 px (qemu-aarch64 1.27 / 1.30, qemu-arm
 // 1.271 / 1.281). After the guided pass it raises it on this frame (1.64 / 1.56), though
-// it lowers the benchmark's mean there too (PERFORMANCE.md).
+// it lowers the benchmark's mean there too (PERFORMANCE.md). Without a hand nothing is
+// held.
 TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
   const B2Frame b2;
   const sh::StereoFrame* f = b2.frame;
@@ -520,8 +521,10 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
   sh::DisparityWindow window(c, sh::WindowFit::slide);
   window.follow(f->mask, f->disparity);
   double error[2] = {};
+  sh::ImageF32 without_hand[2];
   for (const float hold : {0.0f, sh::ConstrainedConfig{}.hold}) {
     sh::ConstrainedStereo stereo(c, {.hold = hold});
+    without_hand[hold > 0] = stereo.compute(f->left, f->right, f->mask);
     stereo.set_hand_floor(window.hand_floor());
     const sh::ImageF32& d = stereo.compute(f->left, f->right, f->mask);
     long n = 0;
@@ -530,6 +533,7 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
         if (f->mask.at(x, y)) error[hold > 0] += std::abs(d.at(x, y) - f->disparity.at(x, y)), ++n;
     error[hold > 0] /= static_cast<double>(n);
   }
+  EXPECT_EQ(without_hand[0].pixels, without_hand[1].pixels);
   EXPECT_LT(error[1], error[0]) << "held " << error[1] << " px, not held " << error[0];
 }
 

@@ -54,14 +54,15 @@ class ConstrainedStereo::MaskedCost final : public DerivedCost {
   const ImageU8& occluded_;
 };
 
-// M with the step 3 constraints towards D^N.
+// M with the step 3 constraints towards D^N or the first pass.
 class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
  public:
   ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& targets,
-                  const ConstrainedConfig& config)
+                  const int& hand_floor, const ConstrainedConfig& config)
       : DerivedCost(inner),
         first_(first),
         targets_(targets),
+        hand_floor_(hand_floor),
         config_(config),
         cap_(config.truncate * inner.invalid_cost()) {}
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
@@ -73,8 +74,11 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
     const float* fill = first_.disparity.row(y);
     for (int i = 0; i < n; ++i) {
       const int x = x0 + i * step;
-      // A consistent pixel's target is its own disparity only within the hand's depth.
-      if (target[x] < 0 || (!(occluded[x] || unstable[x]) && target[x] != fill[x])) continue;
+      // A consistent pixel is held only within the hand's depth, where its target is its
+      // own disparity.
+      const bool consistent = !(occluded[x] || unstable[x]);
+      if (target[x] < 0 || (consistent && (config_.hold == 0 || hand_floor_ < 0 || fill[x] < hand_floor_)))
+        continue;
       const float weight = occluded[x] ? config_.alpha : unstable[x] ? config_.beta : config_.hold;
       simd::pull_costs_neon(out + i * num, num, d0, target[x], weight, cap_, !occluded[x]);
     }
@@ -83,6 +87,7 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
  private:
   const StereoResult& first_;
   const ImageF32& targets_;
+  const int& hand_floor_;
   ConstrainedConfig config_;
   float cap_;
 };
@@ -128,7 +133,7 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
       disparity_(stereo.width, stereo.height),
       masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
       constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
-                                                          targets_, constrained)),
+                                                          targets_, hand_floor_, constrained)),
       skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config())),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
   for (const float weight : {constrained.alpha, constrained.beta, constrained.hold})
