@@ -167,10 +167,11 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
 // first pass's disparity is its own winner, seen in both views and on either side of
 // D^N; within that depth it is the target, and the pull then holds it against its
 // neighbours' targets (on the benchmark D^N is the worse target at unstable pixels even
-// where it matches better). An occluded pixel's fill must also be farther than D^N (a hidden surface lies
-// behind the one that hides it) and match better: a pixel wrongly flagged (most flagged
-// hand pixels are) matches its true disparity better than the other. Costs are capped at
-// a random match's, so a fill that matches no better than chance never wins.
+// where it matches better). An occluded pixel's fill must also be farther than D^N (a
+// hidden surface lies behind the one that hides it) and match better: a pixel wrongly
+// flagged (most flagged hand pixels are) matches its true disparity better than the
+// other. Costs are capped at a random match's, so a fill that matches no better than
+// chance never wins.
 // In a run that the step on its right explains (its width is the step's disparity) the
 // pixels are the far side of that step, truly hidden: they take the fill, which is the
 // surface on the run's left, within the hand's depth as above but without the other two
