@@ -50,7 +50,8 @@ void BM_SegmentationStage(benchmark::State& state) {
   sh::ImageU8 p_skin(640, 480);
   for (auto _ : state) {
     skin.lookup(f.left, p_skin);
-    benchmark::DoNotOptimize(segmenter.segment(p_skin, stereo.compute(f.left, f.right, p_skin)).pixels.data());
+    const sh::ImageF32& disparity = stereo.compute(f.left, f.right, p_skin);
+    benchmark::DoNotOptimize(segmenter.segment(p_skin, disparity, &stereo.unsupported()).pixels.data());
   }
   report(state);
 }

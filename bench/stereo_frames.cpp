@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
     sh::ImageU8 p_skin(640, 480);
     for (int f = 0; f < frames; ++f) {
       skin.lookup(scene.left, p_skin);
-      sum += segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin)).at(320, 240);
+      const sh::ImageF32& disparity = stereo.compute(scene.left, scene.right, p_skin);
+      sum += segmenter.segment(p_skin, disparity, &stereo.unsupported()).at(320, 240);
     }
     std::printf("frames=%d num_disp=%d segmentation checksum=%.3f\n", frames, num, sum);
     return 0;

@@ -16,6 +16,12 @@ constexpr int kPhases = 4;
 
 }  // namespace
 
+float sum_scalar(const float* c, int len) {
+  float s = 0;
+  for (int k = 0; k < len; ++k) s += c[k];
+  return s;
+}
+
 int first_min_index_scalar(const float* c, int len) {
   int kb = 0;
   for (int k = 1; k < len; ++k)
@@ -141,6 +147,20 @@ int first_min_index_neon(const float* c, int len) {
   for (int k = body; k < len; ++k)
     if (c[k] < c[kb]) kb = k;
   return kb;
+}
+
+// Four accumulators, so the adds do not wait on each other.
+float sum_neon(const float* c, int len) {
+  constexpr int kLanes = 16;
+  const int body = len / kLanes * kLanes;
+  float32x4_t a[4];
+  for (auto& v : a) v = vdupq_n_f32(0.0f);
+  for (int k = 0; k < body; k += kLanes)
+    for (int h = 0; h < 4; ++h) a[h] = vaddq_f32(a[h], vld1q_f32(c + k + 4 * h));
+  const float32x4_t total = vaddq_f32(vaddq_f32(a[0], a[1]), vaddq_f32(a[2], a[3]));
+  float lanes[4];
+  vst1q_f32(lanes, total);
+  return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + sum_scalar(c + body, len - body);
 }
 
 }  // namespace sh::simd

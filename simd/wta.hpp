@@ -27,6 +27,11 @@ void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, fl
 int first_min_index_neon(const float* c, int len);
 int first_min_index_scalar(const float* c, int len);
 
+// The sum of c[0, len), len >= 0. The two sum in different orders: equal within float
+// rounding, not bit for bit.
+float sum_neon(const float* c, int len);
+float sum_scalar(const float* c, int len);
+
 // The scalar twin's two halves.
 void wta_row_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second);
 void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys);

@@ -145,7 +145,7 @@ TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
     auto frame = [&] {
       gmm.apply(scene.left, fg);
       skin.lookup(scene.left, p_skin);
-      segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin));
+      segmenter.segment(p_skin, stereo.compute(scene.left, scene.right, p_skin), &stereo.unsupported());
     };
     frame();
     EXPECT_EQ(allocations_during(frame), 0) << (aggregation == sh::Aggregation::guided ? "guided" : "semi-global");

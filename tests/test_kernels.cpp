@@ -322,6 +322,23 @@ TEST(WtaKernels, FirstMinIndexNeonMatchesScalar) {
   EXPECT_EQ(sh::simd::first_min_index_neon(one.data(), 56), 13);
 }
 
+// Lengths with and without a scalar tail; aggregated costs are sums of hundreds of costs
+// (up to about 1e5), so the tolerance is relative.
+TEST(WtaKernels, SumNeonMatchesScalar) {
+  const int num = 256;
+  auto q = random_vector<int>(static_cast<std::size_t>(num) * 50, 0, 100000);
+  const std::vector<float> costs(q.begin(), q.end());
+  for (int trial = 0; trial < 50; ++trial) {
+    const float* c = costs.data() + static_cast<std::ptrdiff_t>(trial) * num;
+    for (int len = 0; len <= num; ++len) {
+      const float scalar = sh::simd::sum_scalar(c, len);
+      ASSERT_NEAR(sh::simd::sum_neon(c, len), scalar, 1e-5f * scalar) << "trial " << trial << " len " << len;
+    }
+  }
+  const std::vector<float> ones(num, 1.0f);
+  EXPECT_EQ(sh::simd::sum_neon(ones.data(), 131), 131.0f);
+}
+
 // Both weights, kept and replaced costs, fractional targets inside and outside the range,
 // a cap that binds and one that does not, saturation at 65535, a scalar tail (num 37).
 TEST(ConstrainedPullKernel, NeonMatchesScalar) {

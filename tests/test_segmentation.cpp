@@ -537,4 +537,58 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
   EXPECT_LT(error[1], error[0]) << "held " << error[1] << " px, not held " << error[0];
 }
 
+// A skin-coloured surface beyond the search window (a face at disparity 4, touching a hand
+// at 60, in a window of [48, 112)) fails the left-right check at most of its pixels, and
+// its D^N there is chance matches spread over the skin. A fifth of it (x86) is
+// unsupported, none of the hand is, and the segmenter takes that much less of the face
+// into the hand. Random dots, so that a match 44 px off is as likely anywhere in the
+// window. With min_support 0 nothing is unsupported.
+TEST(ConstrainedStereo, SkinBeyondTheSearchWindowIsUnsupported) {
+  const int w = 320, h = 240;
+  const sh::Rect hand{200, 80, 280, 160}, face{40, 40, 200, 200};
+  const auto inside = [](const sh::Rect& r, int x, int y) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; };
+  sh::ImageU8 left(w, h, 3), right(w, h, 3), skin(w, h);
+  std::uint32_t state = 12345;
+  for (auto& v : right.pixels) v = static_cast<std::uint8_t>((state = state * 1664525u + 1013904223u) >> 24);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int xr = std::max(0, x - (inside(hand, x, y) ? 60 : 4));
+      for (int k = 0; k < 3; ++k) left.at(x, y, k) = right.at(xr, y, k);
+      skin.at(x, y) = inside(hand, x, y) || inside(face, x, y) ? 255 : 0;
+    }
+  sh::StereoConfig c;
+  c.width = w, c.height = h;
+  c.min_disparity = 48, c.num_disparities = 64;
+  long face_in_mask[2] = {};
+  for (const bool rule : {true, false}) {
+    SCOPED_TRACE(rule ? "min_support default" : "min_support 0");
+    sh::ConstrainedStereo stereo(c, {.min_support = rule ? sh::ConstrainedConfig{}.min_support : 0.0f});
+    const sh::ImageF32& d = stereo.compute(left, right, skin);
+    sh::HandSegmenter segmenter(w, h, 1000.0f);
+    const sh::ImageU8& mask = segmenter.segment(skin, d, &stereo.unsupported());
+    long pixels[2] = {}, occluded[2] = {}, unsupported[2] = {}, in_mask[2] = {};  // hand, face
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (const int k : {0, 1})
+          if (inside(k ? face : hand, x, y)) {
+            pixels[k] += 1;
+            occluded[k] += stereo.traditional().occluded.at(x, y) != 0;
+            unsupported[k] += stereo.unsupported().at(x, y) != 0;
+            in_mask[k] += mask.at(x, y) != 0;
+          }
+    std::printf("%s: hand %ld px, %ld occluded, %ld unsupported, %ld in the mask; face %ld, %ld, %ld, %ld\n",
+                rule ? "default" : "min_support 0", pixels[0], occluded[0], unsupported[0], in_mask[0], pixels[1],
+                occluded[1], unsupported[1], in_mask[1]);
+    EXPECT_LE(unsupported[0], pixels[0] / 100);
+    EXPECT_GE(in_mask[0], pixels[0] * 95 / 100);
+    EXPECT_GT(occluded[1], pixels[1] / 2);
+    if (rule)
+      EXPECT_GE(unsupported[1], pixels[1] / 6);
+    else
+      EXPECT_EQ(unsupported[1], 0);
+    face_in_mask[rule] = in_mask[1];
+  }
+  EXPECT_LT(face_in_mask[1], face_in_mask[0] - 25600 / 8);
+}
+
 }  // namespace

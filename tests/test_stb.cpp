@@ -193,7 +193,7 @@ TEST(StbSegmentation, GenericModelFindsTheLabelledHandNotTheFace) {
   sh::SkinModel::generic().lookup(f->left, skin);
   sh::ConstrainedStereo stereo(c);
   sh::HandSegmenter segmenter(640, 480, rig.fx * rig.baseline_mm);
-  const sh::ImageU8& mask = segmenter.segment(skin, stereo.compute(f->left, f->right, skin));
+  const sh::ImageU8& mask = segmenter.segment(skin, stereo.compute(f->left, f->right, skin), &stereo.unsupported());
   ASSERT_TRUE(segmenter.found());
   float uv[21][2];
   int inside = 0;

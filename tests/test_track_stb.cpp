@@ -64,7 +64,7 @@ struct RealFrame {
     sh::ConstrainedStereo stereo(stereo_config);
     const sh::ImageF32& disparity = stereo.compute(f->left, f->right, skin);
     sh::HandSegmenter segmenter(w, h, fb);
-    mask = segmenter.segment(skin, disparity);
+    mask = segmenter.segment(skin, disparity, &stereo.unsupported());
     found = segmenter.found();
     for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
       const float d = disparity.pixels[i];

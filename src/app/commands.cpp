@@ -229,6 +229,11 @@ void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
                  "winner (bits per px; 0: the paper's, no pull)")
       ->check(finite_non_negative)
       ->capture_default_str();
+  cmd.add_option("--min-support", pulls.min_support,
+                 "Constrained stereo only: an occluded pixel whose D^N draws on less than this share of a "
+                 "consistent pixel's support is no hand (0: the paper's, every pixel may be)")
+      ->check(finite_non_negative)
+      ->capture_default_str();
 }
 
 void add_aggregation_option(CLI::App& cmd, std::string& name) {

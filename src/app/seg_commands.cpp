@@ -123,7 +123,8 @@ void add_eval_seg(CLI::App& app) {
         skin.lookup(f->left, p_skin);
       const ImageF32& disparity = constrained ? constrained_stereo->compute(f->left, f->right, p_skin)
                                               : traditional->compute(f->left, f->right).disparity;
-      const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity);
+      const ImageU8* no_depth = constrained ? &constrained_stereo->unsupported() : nullptr;
+      const ImageU8& mask = *skin_kind == "gt" ? f->mask : segmenter.segment(p_skin, disparity, no_depth);
       const SearchWindow next = window.follow(mask, disparity);
       if (constrained) {
         constrained_stereo->set_window(next.min_disparity, next.num_disparities);
@@ -197,7 +198,7 @@ void add_seg_figure(CLI::App& app) {
         if (!f) throw Error("'" + dir + "' has no frame " + std::to_string(*frame));
         trained.lookup(f->left, p_trained);
         const ImageF32& disparity = constrained.compute(f->left, f->right, p_trained);
-        const SearchWindow next = window.follow(segmenter.segment(p_trained, disparity), disparity);
+        const SearchWindow next = window.follow(segmenter.segment(p_trained, disparity, &constrained.unsupported()), disparity);
         if (n == *frame) break;  // the figure's frame keeps the window it was matched in
         constrained.set_window(next.min_disparity, next.num_disparities);
         constrained.set_hand_floor(window.hand_floor());

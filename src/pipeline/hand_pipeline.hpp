@@ -33,7 +33,9 @@ class HandPipeline {
   // ground truth.
   const ImageU8& skin(const ImageU8& left);
   const ImageF32& disparity(const ImageU8& left, const ImageU8& right);  // after skin()
-  const ImageU8& segment(const ImageF32& disparity) { return segmenter_.segment(skin_probability_, disparity); }
+  const ImageU8& segment(const ImageF32& disparity) {
+    return segmenter_.segment(skin_probability_, disparity, constrained_ ? &constrained_->unsupported() : nullptr);
+  }
   const ImageF32& depth_from_disparity(const ImageF32& disparity);
   // Moves the next frame's disparity window and stereo region after this frame's hand mask.
   void follow_hand(const ImageU8& mask, const ImageF32& disparity);

@@ -44,13 +44,14 @@ HandSegmenter::HandSegmenter(int width, int height, float focal_baseline, const 
     throw Error("hand segmenter: finger width and wrist cut must be positive");
 }
 
-const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& disparity) {
-  if (skin.width != width_ || skin.height != height_ || disparity.width != width_ || disparity.height != height_)
+const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& disparity, const ImageU8* no_depth) {
+  const auto sized = [&](const auto& image) { return image.width == width_ && image.height == height_; };
+  if (!sized(skin) || !sized(disparity) || (no_depth && !sized(*no_depth)))
     throw Error("hand segmenter: input size differs from " + std::to_string(width_) + "x" + std::to_string(height_));
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   for (std::size_t i = 0; i < n; ++i) {
     const float d = disparity.pixels[i];
-    depth_.pixels[i] = d > 0 ? focal_baseline_ / d : -1.0f;
+    depth_.pixels[i] = d > 0 && !(no_depth && no_depth->pixels[i]) ? focal_baseline_ / d : -1.0f;
   }
   if (!found_) {  // start: the nearest large region of likely skin
     const auto start = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));

@@ -45,7 +45,9 @@ class HandSegmenter {
   HandSegmenter(int width, int height, float focal_baseline, const SegmenterConfig& config = {});
 
   // P_skin in 1/255 steps, disparity in px (< 0 = invalid). Returns the hand mask (255).
-  const ImageU8& segment(const ImageU8& skin, const ImageF32& disparity);
+  // `no_depth` (optional, 255) marks pixels whose disparity is a guess
+  // (ConstrainedStereo::unsupported): they are neither hand nor likely skin.
+  const ImageU8& segment(const ImageU8& skin, const ImageF32& disparity, const ImageU8* no_depth = nullptr);
 
   bool found() const { return found_; }
   float hand_depth_mm() const { return depth_mm_; }

@@ -93,10 +93,11 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
 };
 
 // Winner-take-all with parabola sub-pixel refinement; -1 where no disparity reaches the
-// right image.
+// right image. With `mean`, also each pixel's mean cost over the disparities it reaches.
 class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
  public:
-  WinnerSink(ImageF32& out, const StereoConfig& window) : out_(out), window_(window) {}
+  WinnerSink(ImageF32& out, const StereoConfig& window, ImageF32* mean = nullptr)
+      : out_(out), window_(window), mean_(mean) {}
   void consume(int y, int x0, int n, const float* q) override {
     const int d0 = window_.min_disparity, num = window_.num_disparities;
     float* row = out_.row(y);
@@ -109,6 +110,7 @@ class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
       const float* c = q + static_cast<std::ptrdiff_t>(i) * num;
       const int reach = std::min(num, x - d0 + 1);  // disparities whose match is in the image
       const int best = simd::first_min_index_neon(c, reach);
+      if (mean_) mean_->row(y)[x] = simd::sum_neon(c, reach) / static_cast<float>(reach);
       float d = static_cast<float>(best);
       if (best > 0 && best + 1 < reach) {
         const float denom = c[best - 1] - 2 * c[best] + c[best + 1];
@@ -121,6 +123,7 @@ class ConstrainedStereo::WinnerSink final : public AggregatedRowSink {
  private:
   ImageF32& out_;
   const StereoConfig& window_;
+  ImageF32* mean_;
 };
 
 ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const ConstrainedConfig& constrained)
@@ -129,18 +132,24 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
       skin_guide_(stereo.width, stereo.height, 1, grid_radius(stereo), stereo.eps, stereo.subsample),
       skin_aggregation_(aggregation_config(stereo, 1)),
       skin_disparity_(stereo.width, stereo.height),
+      support_(stereo.width, stereo.height),
       targets_(stereo.width, stereo.height),
       disparity_(stereo.width, stereo.height),
+      unsupported_(stereo.width, stereo.height),
+      support_sample_(static_cast<std::size_t>((stereo.width + 1) / 2) * ((stereo.height + 1) / 2)),
       masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
       constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
                                                           targets_, hand_floor_, constrained)),
-      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config())),
+      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config(), &support_)),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
   for (const float weight : {constrained.alpha, constrained.beta, constrained.hold})
     if (!(weight >= 0) || !std::isfinite(weight))
       throw Error("constrained stereo: alpha, beta and hold must be finite and not negative; got alpha " +
                   std::to_string(constrained.alpha) + ", beta " + std::to_string(constrained.beta) + ", hold " +
                   std::to_string(constrained.hold));
+  if (!(constrained.min_support >= 0) || !std::isfinite(constrained.min_support))
+    throw Error("constrained stereo: min_support must be finite and not negative; got " +
+                std::to_string(constrained.min_support));
 }
 
 ConstrainedStereo::~ConstrainedStereo() = default;
@@ -152,14 +161,43 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
                 std::to_string(c.height));
   traditional_.compute(left, right);
   const Rect& region = traditional_.region();
-  if (region != Rect::whole(c.width, c.height))
+  if (region != Rect::whole(c.width, c.height)) {
     for (ImageF32* im : {&skin_disparity_, &targets_, &disparity_})
       std::fill(im->pixels.begin(), im->pixels.end(), -1.0f);
+    std::fill(unsupported_.pixels.begin(), unsupported_.pixels.end(), std::uint8_t{0});
+  }
   skin_guide_.compute(skin);
   skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_, region);
+  mark_unsupported(region);
   choose_targets(region);
   traditional_.aggregate(*constrained_cost_, *winner_);
   return disparity_;
+}
+
+// The mean aggregated cost is the consistent pixels' weight times their mean cost, which
+// texture moves too; so the reference is a typical consistent pixel's, the median over
+// every second one on every second row.
+void ConstrainedStereo::mark_unsupported(const Rect& region) {
+  const StereoResult& first = traditional_.result();
+  std::size_t n = 0;
+  for (int y = region.y0; y < region.y1; y += 2)
+    for (int x = region.x0; x < region.x1; x += 2)
+      if (!first.occluded.at(x, y) && !first.unstable.at(x, y) && skin_disparity_.at(x, y) >= 0)
+        support_sample_[n++] = support_.at(x, y);
+  float bar = 0;
+  if (n > 0) {
+    const auto middle = support_sample_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(support_sample_.begin(), middle, support_sample_.begin() + static_cast<std::ptrdiff_t>(n));
+    bar = constrained_.min_support * *middle;
+  }
+  for (int y = region.y0; y < region.y1; ++y) {
+    const std::uint8_t* occluded = first.occluded.row(y);
+    const float* skin_disparity = skin_disparity_.row(y);
+    const float* support = support_.row(y);
+    std::uint8_t* out = unsupported_.row(y);
+    for (int x = region.x0; x < region.x1; ++x)
+      out[x] = occluded[x] && skin_disparity[x] >= 0 && support[x] < bar ? 255 : 0;
+  }
 }
 
 // The fill must be no farther than the hand's far end: beyond it, it is the

@@ -1,5 +1,6 @@
 #pragma once
 #include <memory>
+#include <vector>
 
 #include "stereo/stereo.hpp"
 
@@ -21,6 +22,10 @@ namespace sh {
 // a winner of low confidence is still, on the benchmark, a better target than D^N, a
 // smoothing over the skin. And a consistent pixel there is held at its first-pass
 // disparity (weight `hold`), where the paper leaves its cost as it is.
+// Also beyond the paper: D^N at an occluded pixel is only as good as the consistent
+// pixels the skin-guided pass draws on. Where they carry too little weight (a skin-coloured
+// surface that fails the left-right check all over, such as a face beyond the search
+// window), its depth is unknown: unsupported() marks it, and the segmenter leaves it out.
 // Costs are census bit counts, so the pulls are in bits per pixel of disparity.
 struct ConstrainedConfig {
   float alpha = 2.0f;
@@ -32,6 +37,10 @@ struct ConstrainedConfig {
   // unbounded one spans hundreds of bits, and the guided filter's negative weights then
   // carry it into the neighbours.
   float truncate = 1.0f;
+  // An occluded pixel is unsupported where the skin-guided pass's mean cost over the
+  // window, which N's zeros lower in proportion to the occluded pixels' weight, is below
+  // this share of the median consistent pixel's. 0: none is.
+  float min_support = 0.4f;
 };
 
 class ConstrainedStereo {
@@ -54,6 +63,8 @@ class ConstrainedStereo {
   const ImageF32& skin_disparity() const { return skin_disparity_; }  // D^N
   const ImageF32& targets() const { return targets_; }  // step 3's, D^N or the first pass's
   const ImageF32& disparity() const { return disparity_; }
+  // 255 at occluded pixels whose D^N rests on too few consistent pixels (min_support).
+  const ImageU8& unsupported() const { return unsupported_; }
 
  private:
   class MaskedCost;
@@ -62,13 +73,16 @@ class ConstrainedStereo {
 
   // D^N, or the first pass's disparity where the rules above pick it.
   void choose_targets(const Rect& region);
+  void mark_unsupported(const Rect& region);
 
   ConstrainedConfig constrained_;
   int hand_floor_ = -1;
   TraditionalStereo traditional_;
   GuideStatistics skin_guide_;
   GuidedAggregation skin_aggregation_;
-  ImageF32 skin_disparity_, targets_, disparity_;
+  ImageF32 skin_disparity_, support_, targets_, disparity_;
+  ImageU8 unsupported_;
+  std::vector<float> support_sample_;
   std::unique_ptr<MaskedCost> masked_;
   std::unique_ptr<ConstrainedCost> constrained_cost_;
   std::unique_ptr<WinnerSink> skin_winner_, winner_;
