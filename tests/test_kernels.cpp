@@ -323,11 +323,13 @@ TEST(WtaKernels, FirstMinIndexNeonMatchesScalar) {
 }
 
 // Lengths with and without a scalar tail; aggregated costs are sums of hundreds of costs
-// (up to about 1e5), so the tolerance is relative.
+// (up to about 1e5), not whole numbers, so the two orders round differently and the
+// tolerance is relative.
 TEST(WtaKernels, SumNeonMatchesScalar) {
   const int num = 256;
-  auto q = random_vector<int>(static_cast<std::size_t>(num) * 50, 0, 100000);
-  const std::vector<float> costs(q.begin(), q.end());
+  auto q = random_vector<int>(static_cast<std::size_t>(num) * 50, 0, 1000000);
+  std::vector<float> costs(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) costs[i] = static_cast<float>(q[i]) / 7.0f;
   for (int trial = 0; trial < 50; ++trial) {
     const float* c = costs.data() + static_cast<std::ptrdiff_t>(trial) * num;
     for (int len = 0; len <= num; ++len) {

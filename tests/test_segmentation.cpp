@@ -352,7 +352,9 @@ TEST(ConstrainedStereo, RefusesNegativeOrInfiniteWeights) {
     expect_error([&] { sh::ConstrainedStereo(c, {.beta = bad}); }, "alpha, beta and hold must be finite");
     expect_error([&] { sh::ConstrainedStereo(c, {.hold = bad}); }, "alpha, beta and hold must be finite");
   }
-  EXPECT_NO_THROW(sh::ConstrainedStereo(c, {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f}));
+  for (const float bad : {-0.1f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()})
+    expect_error([&] { sh::ConstrainedStereo(c, {.min_support = bad}); }, "min_support must be finite");
+  EXPECT_NO_THROW(sh::ConstrainedStereo(c, {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f, .min_support = 0.0f}));
 }
 
 // A synthetic hand with P_skin = its GT mask: on the hand's occluded and unstable pixels
@@ -540,8 +542,8 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
 // A skin-coloured surface beyond the search window (a face at disparity 4, touching a hand
 // at 60, in a window of [48, 112)) fails the left-right check at most of its pixels, and
 // its D^N there is chance matches spread over the skin. A fifth of it (x86) is
-// unsupported, none of the hand is, and the segmenter takes that much less of the face
-// into the hand. Random dots, so that a match 44 px off is as likely anywhere in the
+// unsupported (the bar: a sixth), none of the hand is, and the segmenter takes a
+// quarter less of the face into the hand (the bar: an eighth). Random dots, so that a match 44 px off is as likely anywhere in the
 // window. With min_support 0 nothing is unsupported.
 TEST(ConstrainedStereo, SkinBeyondTheSearchWindowIsUnsupported) {
   const int w = 320, h = 240;
@@ -559,7 +561,7 @@ TEST(ConstrainedStereo, SkinBeyondTheSearchWindowIsUnsupported) {
   sh::StereoConfig c;
   c.width = w, c.height = h;
   c.min_disparity = 48, c.num_disparities = 64;
-  long face_in_mask[2] = {};
+  long face_in_mask[2] = {}, face_pixels = 0;
   for (const bool rule : {true, false}) {
     SCOPED_TRACE(rule ? "min_support default" : "min_support 0");
     sh::ConstrainedStereo stereo(c, {.min_support = rule ? sh::ConstrainedConfig{}.min_support : 0.0f});
@@ -587,8 +589,9 @@ TEST(ConstrainedStereo, SkinBeyondTheSearchWindowIsUnsupported) {
     else
       EXPECT_EQ(unsupported[1], 0);
     face_in_mask[rule] = in_mask[1];
+    face_pixels = pixels[1];
   }
-  EXPECT_LT(face_in_mask[1], face_in_mask[0] - 25600 / 8);
+  EXPECT_LT(face_in_mask[1], face_in_mask[0] - face_pixels / 8);
 }
 
 }  // namespace

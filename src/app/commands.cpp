@@ -230,8 +230,8 @@ void add_pull_options(CLI::App& cmd, ConstrainedConfig& pulls) {
       ->check(finite_non_negative)
       ->capture_default_str();
   cmd.add_option("--min-support", pulls.min_support,
-                 "Constrained stereo only: an occluded pixel whose D^N draws on less than this share of a "
-                 "consistent pixel's support is no hand (0: the paper's, every pixel may be)")
+                 "Constrained stereo only: an occluded pixel whose D^N draws on less than this share of the "
+                 "median consistent pixel's support is no hand (0: off, as in the paper)")
       ->check(finite_non_negative)
       ->capture_default_str();
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "simd/constrained_pull.hpp"
@@ -174,17 +175,18 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
   return disparity_;
 }
 
-// The mean aggregated cost is the consistent pixels' weight times their mean cost, which
-// texture moves too; so the reference is a typical consistent pixel's, the median over
-// every second one on every second row.
+// The mean aggregated cost is the weight of the pixels not occluded times their mean
+// cost, which texture moves too; so the reference is a typical consistent pixel's, the
+// median over every second one on every second row.
 void ConstrainedStereo::mark_unsupported(const Rect& region) {
+  if (constrained_.min_support <= 0) return;  // nothing written since construction
   const StereoResult& first = traditional_.result();
   std::size_t n = 0;
   for (int y = region.y0; y < region.y1; y += 2)
     for (int x = region.x0; x < region.x1; x += 2)
       if (!first.occluded.at(x, y) && !first.unstable.at(x, y) && skin_disparity_.at(x, y) >= 0)
         support_sample_[n++] = support_.at(x, y);
-  float bar = 0;
+  float bar = -std::numeric_limits<float>::infinity();  // no consistent pixel: none is marked
   if (n > 0) {
     const auto middle = support_sample_.begin() + static_cast<std::ptrdiff_t>(n / 2);
     std::nth_element(support_sample_.begin(), middle, support_sample_.begin() + static_cast<std::ptrdiff_t>(n));

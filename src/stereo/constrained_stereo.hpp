@@ -38,8 +38,8 @@ struct ConstrainedConfig {
   // carry it into the neighbours.
   float truncate = 1.0f;
   // An occluded pixel is unsupported where the skin-guided pass's mean cost over the
-  // window, which N's zeros lower in proportion to the occluded pixels' weight, is below
-  // this share of the median consistent pixel's. 0: none is.
+  // disparity window, which N's zeros lower in proportion to the occluded pixels' weight,
+  // is below this share of the median consistent pixel's. 0: none is.
   float min_support = 0.4f;
 };
 
