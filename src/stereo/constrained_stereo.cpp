@@ -141,7 +141,8 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
       masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
       constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
                                                           targets_, hand_floor_, constrained)),
-      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config(), &support_)),
+      skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config(),
+                                                constrained.min_support > 0 ? &support_ : nullptr)),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {
   for (const float weight : {constrained.alpha, constrained.beta, constrained.hold})
     if (!(weight >= 0) || !std::isfinite(weight))
