@@ -197,6 +197,11 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   ASSERT_EQ(free.status, 0) << free.output;
   EXPECT_NE(field(free.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << free.output;
   expect_failure(run("eval-seg " + seq + " --alpha -1"), "--alpha");
+  // So do the colour edges of the semi-global last pass (off by default).
+  const Outcome edges = run("eval-seg " + seq + " --edge-step 16");
+  ASSERT_EQ(edges.status, 0) << edges.output;
+  EXPECT_NE(field(edges.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << edges.output;
+  expect_failure(run("eval-seg " + seq + " --edge-step 300"), "--edge-step");
   const Outcome guided = run("eval-seg " + seq + " --aggregation guided");
   ASSERT_EQ(guided.status, 0) << guided.output;
   EXPECT_GE(field(guided.output, "iou"), 0.85) << guided.output;

@@ -429,7 +429,8 @@ struct B2Frame {
 // farther off than D^N after the semi-global pass (3.69 against 2.87 px; qemu-aarch64
 // 3.38 / 2.60, qemu-arm 3.10 / 2.79) and nearer after the guided one (2.49 against
 // 3.98), so the test holds the rule, and the benchmark what it gains (PERFORMANCE.md).
-// Without a hand every target is D^N.
+// Without a hand every target is D^N. Host only in CI (2 min under qemu; the ARM figures
+// are from when it ran there).
 TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
   const B2Frame b2;
   const sh::StereoFrame* f = b2.frame;
@@ -512,10 +513,11 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
 
 // Holding the consistent hand pixels at their first-pass disparity keeps the flagged
 // pixels' targets from carrying them off, and lowers the hand's error on a B2 frame
-// after the semi-global pass: 1.28 against 1.32 px (qemu-aarch64 1.27 / 1.30, qemu-arm
-// 1.271 / 1.281). After the guided pass it raises it on this frame (1.64 / 1.56), though
-// it lowers the benchmark's mean there too (PERFORMANCE.md). Without a hand nothing is
-// held.
+// after the semi-global pass: 1.28 against 1.32 px. With the colour edges (edge step 16)
+// the gain on this frame is 0.003 px (1.266 / 1.269), while on the benchmark it is
+// 0.04-0.18 px (PERFORMANCE.md). After the guided pass it raises the error on this frame
+// (1.64 / 1.56), though it lowers the benchmark's mean there too. Without a hand nothing
+// is held. Host only in CI (5 min under qemu).
 TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
   const B2Frame b2;
   const sh::StereoFrame* f = b2.frame;
@@ -536,7 +538,39 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
     error[hold > 0] /= static_cast<double>(n);
   }
   EXPECT_EQ(without_hand[0].pixels, without_hand[1].pixels);
-  EXPECT_LT(error[1], error[0]) << "held " << error[1] << " px, not held " << error[0];
+  std::printf("hand error: held %.3f px, not held %.3f px\n", error[1], error[0]);
+  EXPECT_LT(error[1], error[0]);
+}
+
+// The colour image guides the constrained stereo's semi-global last pass: P2 is lower
+// where it steps by more than edge_step, so the hand's depth may jump at its outline and
+// between fingers. On a B2 frame the hand's error falls from 1.281 px with edge step 0
+// (the default) to 1.266 at 16. The traditional pass takes no edges, so its result does
+// not change. Host only in CI, as the two above.
+TEST(ConstrainedStereo, ColourEdgesGuideTheLastPass) {
+  constexpr int kEdgeStep = 16;
+  const B2Frame b2;
+  const sh::StereoFrame* f = b2.frame;
+  double error[2] = {};
+  sh::ImageF32 first[2];
+  for (const bool edges : {false, true}) {
+    sh::StereoConfig c = b2.stereo(sh::Aggregation::semiglobal);
+    c.semi_global.edge_step = edges ? kEdgeStep : 0;
+    sh::DisparityWindow window(c, sh::WindowFit::slide);
+    window.follow(f->mask, f->disparity);
+    sh::ConstrainedStereo stereo(c);
+    stereo.set_hand_floor(window.hand_floor());
+    const sh::ImageF32& d = stereo.compute(f->left, f->right, f->mask);
+    first[edges] = stereo.traditional().disparity;
+    long n = 0;
+    for (int y = 0; y < c.height; ++y)
+      for (int x = 0; x < c.width; ++x)
+        if (f->mask.at(x, y)) error[edges] += std::abs(d.at(x, y) - f->disparity.at(x, y)), ++n;
+    error[edges] /= static_cast<double>(n);
+  }
+  std::printf("hand error: edge step %d %.3f px, 0 %.3f px\n", kEdgeStep, error[1], error[0]);
+  EXPECT_EQ(first[0].pixels, first[1].pixels);
+  EXPECT_LT(error[1], error[0]);
 }
 
 // A skin-coloured surface beyond the search window (a face at disparity 4, touching a hand

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstdint>
 #include <random>
 #include <utility>
@@ -48,10 +49,18 @@ struct Capture final : sh::AggregatedRowSink {
 
 // The recurrence written out directly over the region: each path walks from the
 // region's border; the box replicates the image's border; a pixel's cost counts at most
-// 128.
-std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, const sh::Rect& r) {
+// 128; a step between pixels whose guide colours differ by more than edge_step in a
+// channel has P2 p2_edge.
+std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, const sh::Rect& r,
+                           const sh::ImageU8& guide) {
   const int W = c.width(), H = c.height(), D = c.num_disparities(), b = s.box_radius;
-  const int P1 = s.p1 * s.box_area(), P2 = s.p2 * s.box_area();
+  const int P1 = s.p1 * s.box_area();
+  auto P2 = [&](int x, int y, int px, int py) {
+    bool edge = false;
+    for (int ch = 0; ch < guide.channels; ++ch)
+      edge |= std::abs(guide.at(r.x0 + x, r.y0 + y, ch) - guide.at(r.x0 + px, r.y0 + py, ch)) > s.edge_step;
+    return (s.edge_step > 0 && edge ? s.p2_edge : s.p2) * s.box_area();
+  };
   const int rw = r.width(), rh = r.height();
   auto index = [&](int x, int y, int k) { return (std::size_t(y) * rw + x) * D + k; };
   std::vector<int> box(std::size_t(rw) * rh * D, 0), total(box.size(), 0);
@@ -73,12 +82,13 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
         const int px = x - sx, py = y - sy;
         const bool first = px < 0 || px >= rw || py < 0 || py >= rh;
         int lowest = 1 << 30;
+        const int jump = first ? 0 : P2(x, y, px, py);
         if (!first)
           for (int k = 0; k < D; ++k) lowest = std::min(lowest, L[index(px, py, k)]);
         for (int k = 0; k < D; ++k) {
           int v = box[index(x, y, k)];
           if (!first) {
-            int best = std::min(L[index(px, py, k)], lowest + P2);
+            int best = std::min(L[index(px, py, k)], lowest + jump);
             if (k > 0) best = std::min(best, L[index(px, py, k - 1)] + P1);
             if (k + 1 < D) best = std::min(best, L[index(px, py, k + 1)] + P1);
             v += best - lowest;
@@ -94,22 +104,30 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
 // Bit-exact on regions inside and at the image's border (also narrower than the box),
 // for no box, a 5x5 and the largest (9x9), with costs above the clamp and the largest
 // p2 the 16 bits allow, for a volume narrower than the one configured (a moved window)
-// and for one with a scalar tail, one object reused throughout.
+// and for one with a scalar tail, one object reused throughout; with and without the
+// lower P2 at a random colour or grey guide's edges.
 void expect_the_recurrence(sh::ThreadPool& pool) {
   const int W = 37, H = 23;
-  for (const auto& [box, p2] :
-       {std::pair{0, 20}, std::pair{2, 20}, std::pair{2, 16383 / 25 - 128}, std::pair{4, 16383 / 81 - 128}}) {
+  struct Case {
+    int box, p2, edge_step, channels;
+  };
+  for (const Case& t : {Case{0, 20, 0, 3}, Case{2, 20, 0, 3}, Case{2, 16383 / 25 - 128, 0, 3},
+                        Case{4, 16383 / 81 - 128, 0, 3}, Case{0, 20, 12, 3}, Case{2, 16383 / 25 - 128, 12, 1}}) {
     sh::SemiGlobalConfig s;
-    s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = box, s.p1 = 3, s.p2 = p2;
+    s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = t.box, s.p1 = 3, s.p2 = t.p2;
+    s.edge_step = t.edge_step, s.p2_edge = 5;
     s.threads = pool.size();
     sh::SemiGlobalAggregation sgm(s);
+    sh::ImageU8 guide(W, H, t.channels);
+    std::mt19937 rng(3);
+    for (auto& v : guide.pixels) v = static_cast<std::uint8_t>(100 + rng() % 20);
     for (const int D : {16, 8, 13})
       for (const sh::Rect region : {sh::Rect::whole(W, H), sh::Rect{5, 3, 30, 20}, sh::Rect{0, 9, 11, 23},
                                     sh::Rect{0, 2, 1, 10}, sh::Rect{W - 2, 0, W, 8}}) {
         const RandomCost costs(W, H, D, 7, 200);
         Capture out(W, H, D);
-        sgm.run(costs, out, region, pool);
-        const std::vector<int> want = reference(costs, s, region);
+        sgm.run(costs, out, region, pool, &guide);
+        const std::vector<int> want = reference(costs, s, region, guide);
         long wrong = 0, untouched_outside = 0, outside = 0;
         for (int y = 0; y < H; ++y)
           for (int x = 0; x < W; ++x) {
@@ -125,8 +143,8 @@ void expect_the_recurrence(sh::ThreadPool& pool) {
               wrong += got != static_cast<float>(want[i]);
             }
           }
-        EXPECT_EQ(wrong, 0) << "box " << box << " p2 " << p2 << " disparities " << D << " region " << region.x0
-                            << "," << region.y0;
+        EXPECT_EQ(wrong, 0) << "box " << t.box << " p2 " << t.p2 << " edge step " << t.edge_step << " channels "
+                            << t.channels << " disparities " << D << " region " << region.x0 << "," << region.y0;
         EXPECT_EQ(untouched_outside, outside);
       }
   }
@@ -177,6 +195,21 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
       },
       "does not fit");
   expect_error(make([](auto& s) { s.threads = 0; }), "threads");
+  expect_error(make([](auto& s) { s.edge_step = 256; }), "edge step");
+  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 200; }), "p2 at an edge");
+  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 2; }), "p2 at an edge");
+  expect_error(
+      [&] {
+        sh::SemiGlobalConfig s;
+        s.width = 64, s.height = 48;
+        sh::SemiGlobalAggregation sgm(s);
+        const RandomCost costs(64, 48, 16, 1);
+        Capture out(64, 48, 16);
+        sh::ThreadPool pool(1);
+        const sh::ImageU8 guide(64, 47, 3);
+        sgm.run(costs, out, sh::Rect::whole(64, 48), pool, &guide);
+      },
+      "a 64x47 guide for 64x48 costs");
   // The stereo configuration checks its semi-global settings.
   sh::StereoConfig c;
   c.width = 64, c.height = 48, c.num_disparities = 16;

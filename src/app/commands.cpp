@@ -244,6 +244,14 @@ void add_aggregation_option(CLI::App& cmd, std::string& name) {
       ->capture_default_str();
 }
 
+void add_edge_step_option(CLI::App& cmd, int& edge_step) {
+  cmd.add_option("--edge-step", edge_step,
+                 "Semi-global only: the constrained stereo's last pass lowers P2 where the colour image changes "
+                 "by more than this many grey levels (0: off)")
+      ->check(CLI::Range(0, 255))
+      ->capture_default_str();
+}
+
 Aggregation aggregation_named(const std::string& name) {
   return name == "semiglobal" ? Aggregation::semiglobal : Aggregation::guided;
 }

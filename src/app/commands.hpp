@@ -43,6 +43,8 @@ void add_pull_options(CLI::App& cmd, sh::ConstrainedConfig& pulls);
 // The hand commands (run, eval-seg, eval-track, seg-figure) default to semiglobal.
 inline constexpr const char* kHandAggregation = "semiglobal";
 void add_aggregation_option(CLI::App& cmd, std::string& name);
+// --edge-step, into StereoConfig::semi_global.edge_step.
+void add_edge_step_option(CLI::App& cmd, int& edge_step);
 sh::Aggregation aggregation_named(const std::string& name);
 // Stereo for hands on a rig: disparities of hands from 280 mm to 1 m (at most 256).
 sh::StereoConfig hand_stereo_config(const sh::StereoRig& rig, int min_disp, int num_disp, int threads,

@@ -117,6 +117,7 @@ void add_run(CLI::App& app) {
     SynthArgs synth;
     ConstrainedConfig pulls;
     std::string aggregation = kHandAggregation;
+    int edge_step = SemiGlobalConfig{}.edge_step;
   };
   auto a = std::make_shared<Args>();
   a->synth.backgrounds = "B2";
@@ -132,6 +133,7 @@ void add_run(CLI::App& app) {
       ->capture_default_str();
   add_pull_options(*cmd, a->pulls);
   add_aggregation_option(*cmd, a->aggregation);
+  add_edge_step_option(*cmd, a->edge_step);
   cmd->add_option("--overlay", a->overlay, "PNG of the model drawn over the left image")->capture_default_str();
   cmd->add_option("--overlay-frame", a->overlay_frame, "Frame drawn (-1: the last)")->capture_default_str();
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
@@ -190,7 +192,9 @@ void add_run(CLI::App& app) {
     }
     track::TrackerConfig config;
     if (a->tracker == "pso") config = config.as_pso();
-    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads, aggregation_named(a->aggregation)),
+    StereoConfig stereo_config = hand_stereo_config(rig, -1, 0, a->threads, aggregation_named(a->aggregation));
+    stereo_config.semi_global.edge_step = a->edge_step;
+    HandPipeline pipeline(rig, stereo_config,
                           a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
                           config, side, a->pulls);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;

@@ -19,6 +19,7 @@
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
 #include "stereo/disparity_window.hpp"
+#include "stereo/semi_global.hpp"
 
 namespace sh::app {
 
@@ -62,6 +63,8 @@ void add_eval_seg(CLI::App& app) {
   auto window_fit = std::make_shared<std::string>("slide");
   auto pulls = std::make_shared<ConstrainedConfig>();
   add_pull_options(*cmd, *pulls);
+  auto edge_step = std::make_shared<int>(SemiGlobalConfig{}.edge_step);
+  add_edge_step_option(*cmd, *edge_step);
   cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
   cmd->add_option("SEQ_DIR", *dir, "ROOT/images/SEQ (with mask_i.png; the skin model trains on ROOT/images/<B>Training)")
       ->required();
@@ -96,7 +99,8 @@ void add_eval_seg(CLI::App& app) {
     } else if (*skin_kind == "generic") {
       skin = SkinModel::generic();
     }
-    const StereoConfig config = hand_stereo_config(rig, -1, 0, *threads, aggregation_named(*aggregation));
+    StereoConfig config = hand_stereo_config(rig, -1, 0, *threads, aggregation_named(*aggregation));
+    config.semi_global.edge_step = *edge_step;
     const bool constrained = *stereo_kind == "constrained";
     std::unique_ptr<TraditionalStereo> traditional;
     std::unique_ptr<ConstrainedStereo> constrained_stereo;

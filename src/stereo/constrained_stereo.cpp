@@ -172,7 +172,10 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
   skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_, region);
   mark_unsupported(region);
   choose_targets(region);
-  traditional_.aggregate(*constrained_cost_, *winner_);
+  // The colour image guides the last pass (paper Sec. 4.2). The traditional pass's
+  // semi-global P2 takes no edges: its right view is read from the left volume, where
+  // the left image's edges lie off the right one's.
+  traditional_.aggregate(*constrained_cost_, *winner_, &left);
   return disparity_;
 }
 

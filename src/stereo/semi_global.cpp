@@ -1,6 +1,7 @@
 #include "stereo/semi_global.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <string>
 
 #include "core/error.hpp"
@@ -26,6 +27,10 @@ void SemiGlobalConfig::validate() const {
   if (threads < 1 || threads > 64) fail("threads must be in [1, 64], got " + std::to_string(threads));
   if (p1 < 0) fail("p1 must be >= 0, got " + std::to_string(p1));
   if (p2 < p1) fail("p2 must be >= p1 (" + std::to_string(p1) + "), got " + std::to_string(p2));
+  if (edge_step < 0 || edge_step > 255) fail("edge step must be in [0, 255], got " + std::to_string(edge_step));
+  if (edge_step > 0 && (p2_edge < p1 || p2_edge > p2))
+    fail("p2 at an edge must lie in [p1, p2] = [" + std::to_string(p1) + ", " + std::to_string(p2) + "], got " +
+         std::to_string(p2_edge));
   if (p2 > kMaxPathValue || box_area() * (kMaxPixelCost + p2) > kMaxPathValue)
     fail("p2 " + std::to_string(p2) + " with box radius " + std::to_string(box_radius) +
          " overflows the 16-bit path sums (box area x (128 + p2) must stay <= " + std::to_string(kMaxPathValue) +
@@ -43,6 +48,8 @@ SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : c
   config.validate();
   p1_ = static_cast<std::uint16_t>(config.p1 * config.box_area());
   p2_ = static_cast<std::uint16_t>(config.p2 * config.box_area());
+  p2_edge_ = config.edge_step > 0 ? static_cast<std::uint16_t>(config.p2_edge * config.box_area()) : p2_;
+  edges_ = ImageU8(config.width, config.height, 1);
   const std::size_t w = static_cast<std::size_t>(config.width), h = static_cast<std::size_t>(config.height);
   const std::size_t num = static_cast<std::size_t>(config.num_disparities);
   const std::size_t side = 2 * static_cast<std::size_t>(config.box_radius) + 1;
@@ -63,6 +70,31 @@ SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : c
 }
 
 SemiGlobalAggregation::~SemiGlobalAggregation() = default;
+
+void SemiGlobalAggregation::find_edges(int y0, int y1) {
+  const ImageU8& g = *guide_;
+  const int c = g.channels;
+  auto step = [&](const std::uint8_t* p, const std::uint8_t* q) {
+    int largest = 0;
+    for (int i = 0; i < c; ++i) largest = std::max(largest, std::abs(int{p[i]} - int{q[i]}));
+    return largest > config_.edge_step;
+  };
+  for (int y = region_.y0 + y0; y < region_.y0 + y1; ++y) {
+    const std::uint8_t* row = g.row(y);
+    const std::uint8_t* above = g.row(std::max(0, y - 1));
+    std::uint8_t* out = edges_.row(y);
+    for (int x = region_.x0; x < region_.x1; ++x) {
+      const std::uint8_t* p = row + x * c;
+      out[x] = static_cast<std::uint8_t>((x > 0 && step(p, p - c) ? 1 : 0) | (y > 0 && step(p, above + x * c) ? 2 : 0));
+    }
+  }
+}
+
+// The edge between two neighbours is held by the right or lower one of them.
+std::uint16_t SemiGlobalAggregation::p2_into(int x, int y, int dx, int dy) const {
+  const bool edge = dy == 0 ? edges_.at(dx > 0 ? x : x + 1, y) & 1 : edges_.at(x, dy > 0 ? y : y + 1) & 2;
+  return edge ? p2_edge_ : p2_;
+}
 
 // Box sums with the image's border replicated: each row summed along, then a ring of
 // the last 2 box_radius + 1 such rows summed down. Then the paths left to right and back.
@@ -87,6 +119,7 @@ void SemiGlobalAggregation::rows(const CostSource& costs, const Rect& region, in
       for (int x = inside1; x < region.x1; ++x) term(column(W - 1), num, kMaxPixelCost, target(x));
     }
   };
+  if (guide_) find_edges(y0, y1);
   for (int v = y0 - b; v < y0 + b; ++v) summed_row(v);
   for (int y = y0; y < y1; ++y) {
     summed_row(y + b);
@@ -100,10 +133,13 @@ void SemiGlobalAggregation::rows(const CostSource& costs, const Rect& region, in
       std::uint16_t* cur = w.current.data();
       std::uint16_t lowest = 0;
       for (int i = 0; i < width_; ++i) {
-        const std::size_t at = static_cast<std::size_t>(dx > 0 ? i : width_ - 1 - i) * num;
+        const int x = dx > 0 ? i : width_ - 1 - i;
+        const std::size_t at = static_cast<std::size_t>(x) * num;
         const std::uint16_t* sums_in = dx > 0 ? zeros_.data() : sums + at;  // the first path writes the sums
         lowest = i == 0 ? simd::sgm_start_neon(cost + at, num_, cur, sums_in, sums + at)
-                        : simd::sgm_step_neon(cost + at, prev, num_, lowest, p1_, p2_, cur, sums_in, sums + at);
+                        : simd::sgm_step_neon(cost + at, prev, num_, lowest, p1_,
+                                              guide_ ? p2_into(region_.x0 + x, region_.y0 + y, dx, 0) : p2_, cur,
+                                              sums_in, sums + at);
         std::swap(prev, cur);
       }
     }
@@ -121,7 +157,9 @@ void SemiGlobalAggregation::columns(int x0, int x1, Worker& w) {
         std::uint16_t* sums = sums_.data() + row + at;
         w.current_lowest[x - x0] =
             i == 0 ? simd::sgm_start_neon(cost, num_, w.current.data() + band, sums, sums)
-                   : simd::sgm_step_neon(cost, w.previous.data() + band, num_, w.previous_lowest[x - x0], p1_, p2_,
+                   : simd::sgm_step_neon(cost, w.previous.data() + band, num_, w.previous_lowest[x - x0], p1_,
+                                         guide_ ? p2_into(region_.x0 + x, region_.y0 + (dy > 0 ? i : height_ - 1 - i), 0, dy)
+                                                : p2_,
                                          w.current.data() + band, sums, sums);
       }
       std::swap(w.previous, w.current);
@@ -131,7 +169,7 @@ void SemiGlobalAggregation::columns(int x0, int x1, Worker& w) {
 }
 
 void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region,
-                                ThreadPool& pool) {
+                                ThreadPool& pool, const ImageU8* guide) {
   check_region(region, config_.width, config_.height, "semi-global aggregation");
   if (costs.width() != config_.width || costs.height() != config_.height ||
       costs.num_disparities() > config_.num_disparities)
@@ -141,6 +179,11 @@ void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink
   if (pool.size() > static_cast<int>(workers_.size()))
     throw Error("semi-global aggregation: a pool of " + std::to_string(pool.size()) + " threads, configured for " +
                 std::to_string(workers_.size()));
+  if (guide && (guide->width != config_.width || guide->height != config_.height))
+    throw Error("semi-global aggregation: a " + std::to_string(guide->width) + "x" + std::to_string(guide->height) +
+                " guide for " + std::to_string(config_.width) + "x" + std::to_string(config_.height) + " costs");
+  guide_ = config_.edge_step > 0 ? guide : nullptr;
+  region_ = region;
   width_ = region.width(), height_ = region.height(), num_ = costs.num_disparities();
   const int bands = pool.size();
   auto row_bands = [&](int t, int worker) {

@@ -21,6 +21,13 @@ struct SemiGlobalConfig {
   // pixel of the box (they are scaled by its area, so they do not change with it).
   int p1 = 8;
   int p2 = 128;
+  // The larger step's penalty where the colour image changes by more than edge_step
+  // (grey levels, in any channel) between a path's pixel and the one before it, as in
+  // Hirschmueller's intensity-adapted P2: depth jumps where the colour does. 0: off,
+  // the default: at 16 the segmentation benchmark's hand error falls, but the tracker's
+  // first-frame size search then fails the main job (PERFORMANCE.md).
+  int edge_step = 0;
+  int p2_edge = 32;
   int threads = 1;  // the most workers a run may be given
 
   int box_area() const { return (2 * box_radius + 1) * (2 * box_radius + 1); }
@@ -48,19 +55,32 @@ class SemiGlobalAggregation {
   // The sink receives each row of the region once, from the pool's workers (rows in
   // any order): the path sums as float (not scaled as the guided filter's are), layout
   // i * num + k. The pool may have at most config.threads workers.
-  void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region, ThreadPool& pool);
+  // A guide (the configuration's size, grey or colour) lowers P2 at its edges
+  // (edge_step > 0); without one, no step is an edge.
+  void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region, ThreadPool& pool,
+           const ImageU8* guide = nullptr);
 
  private:
   struct Worker;
 
-  // Region rows [y0, y1): their box-summed costs, then the two paths along each.
+  // Region rows [y0, y1): their box-summed costs and edges, then the two paths along each.
   void rows(const CostSource& costs, const Rect& region, int y0, int y1, Worker& w);
+  void find_edges(int y0, int y1);
   // The paths down and up region columns [x0, x1).
   void columns(int x0, int x1, Worker& w);
 
+  // The larger step's penalty into image pixel (x, y) from (x - dx, y - dy), a neighbour,
+  // with a guide.
+  std::uint16_t p2_into(int x, int y, int dx, int dy) const;
+
   SemiGlobalConfig config_;
-  std::uint16_t p1_, p2_;  // scaled by the box's area
-  int width_ = 0, height_ = 0, num_ = 0;  // this run's region and disparities
+  std::uint16_t p1_, p2_, p2_edge_;  // scaled by the box's area
+  const ImageU8* guide_ = nullptr;  // this run's
+  // Per image pixel of the region: bit 0 set where the guide steps from its left
+  // neighbour, bit 1 from the one above.
+  ImageU8 edges_;
+  Rect region_;  // this run's
+  int width_ = 0, height_ = 0, num_ = 0;  // its size, and the disparities
   std::vector<std::uint16_t> cost_, sums_;  // region volume, (y * width_ + x) * num_ + k
   std::vector<std::uint16_t> zeros_;  // num_disparities zeros: sums_in of each row's first path
   std::vector<std::unique_ptr<Worker>> workers_;

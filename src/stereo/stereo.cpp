@@ -201,9 +201,9 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   return result_;
 }
 
-void TraditionalStereo::aggregate(const CostSource& costs, AggregatedRowSink& sink) {
+void TraditionalStereo::aggregate(const CostSource& costs, AggregatedRowSink& sink, const ImageU8* edges) {
   if (semi_global_)
-    semi_global_->run(costs, sink, region_, pool());
+    semi_global_->run(costs, sink, region_, pool(), edges);
   else
     aggregation_.run(costs, guide_, sink, region_);
 }

@@ -100,8 +100,9 @@ class TraditionalStereo {
   const CensusCost& matching_cost() const { return census_; }
   const GuidedAggregation& aggregation() const { return aggregation_; }
   // Aggregates another cost volume over the region as the frame's own (the constrained
-  // stereo's last pass): with the last frame's guide on the same workers, or semi-globally.
-  void aggregate(const CostSource& costs, AggregatedRowSink& sink);
+  // stereo's last pass): with the last frame's guide on the same workers, or
+  // semi-globally, P2 lowered at the edges of `edges` if given (SemiGlobalConfig).
+  void aggregate(const CostSource& costs, AggregatedRowSink& sink, const ImageU8* edges = nullptr);
   ThreadPool& pool() { return aggregation_.pool(); }
 
  private:
