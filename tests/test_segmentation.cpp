@@ -513,11 +513,11 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
 
 // Holding the consistent hand pixels at their first-pass disparity keeps the flagged
 // pixels' targets from carrying them off, and lowers the hand's error on a B2 frame
-// after the semi-global pass: 1.28 against 1.32 px. With the colour edges (edge step 16)
-// the gain on this frame is 0.003 px (1.266 / 1.269), while on the benchmark it is
-// 0.04-0.18 px (PERFORMANCE.md). After the guided pass it raises the error on this frame
-// (1.64 / 1.56), though it lowers the benchmark's mean there too. Without a hand nothing
-// is held. Host only in CI (5 min under qemu).
+// after the semi-global pass: 1.28 against 1.32 px. With the colour edges (edge step 16,
+// not run here) the gain on this frame is 0.003 px (1.266 / 1.269), and 0.04-0.18 px on
+// four benchmark sequences (PERFORMANCE.md). After the guided pass it raises the error
+// on this frame (1.64 / 1.56), though it lowers the benchmark's mean there too. Without
+// a hand nothing is held. Host only in CI (5 min under qemu).
 TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
   const B2Frame b2;
   const sh::StereoFrame* f = b2.frame;
@@ -538,8 +538,7 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
     error[hold > 0] /= static_cast<double>(n);
   }
   EXPECT_EQ(without_hand[0].pixels, without_hand[1].pixels);
-  std::printf("hand error: held %.3f px, not held %.3f px\n", error[1], error[0]);
-  EXPECT_LT(error[1], error[0]);
+  EXPECT_LT(error[1], error[0]) << "held " << error[1] << " px, not held " << error[0];
 }
 
 // The colour image guides the constrained stereo's semi-global last pass: P2 is lower
@@ -568,9 +567,8 @@ TEST(ConstrainedStereo, ColourEdgesGuideTheLastPass) {
         if (f->mask.at(x, y)) error[edges] += std::abs(d.at(x, y) - f->disparity.at(x, y)), ++n;
     error[edges] /= static_cast<double>(n);
   }
-  std::printf("hand error: edge step %d %.3f px, 0 %.3f px\n", kEdgeStep, error[1], error[0]);
   EXPECT_EQ(first[0].pixels, first[1].pixels);
-  EXPECT_LT(error[1], error[0]);
+  EXPECT_LT(error[1], error[0]) << "edge step " << kEdgeStep << ": " << error[1] << " px, 0: " << error[0];
 }
 
 // A skin-coloured surface beyond the search window (a face at disparity 4, touching a hand

@@ -172,9 +172,9 @@ const ImageF32& ConstrainedStereo::compute(const ImageU8& left, const ImageU8& r
   skin_aggregation_.run(*masked_, skin_guide_, *skin_winner_, region);
   mark_unsupported(region);
   choose_targets(region);
-  // The colour image guides the last pass (paper Sec. 4.2). The traditional pass's
-  // semi-global P2 takes no edges: its right view is read from the left volume, where
-  // the left image's edges lie off the right one's.
+  // The colour image may guide a semi-global last pass (edge_step > 0; the paper's last
+  // pass is guided by it). The traditional pass's P2 takes no edges: its right view is
+  // read from the left volume, where the left image's edges lie off the right one's.
   traditional_.aggregate(*constrained_cost_, *winner_, &left);
   return disparity_;
 }

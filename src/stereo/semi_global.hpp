@@ -24,8 +24,8 @@ struct SemiGlobalConfig {
   // The larger step's penalty where the colour image changes by more than edge_step
   // (grey levels, in any channel) between a path's pixel and the one before it, as in
   // Hirschmueller's intensity-adapted P2: depth jumps where the colour does. 0: off,
-  // the default: at 16 the segmentation benchmark's hand error falls, but the tracker's
-  // first-frame size search then fails the main job (PERFORMANCE.md).
+  // the default: at 16 the segmentation benchmark's hand error falls, but the main job's
+  // tracking then loses its start (PERFORMANCE.md).
   int edge_step = 0;
   int p2_edge = 32;
   int threads = 1;  // the most workers a run may be given
@@ -44,9 +44,10 @@ struct SemiGlobalConfig {
 // times the box's area. Paths start at the region's border, so unlike the guided
 // filter's a pixel's result depends on the whole region. The region's box-summed cost
 // and path sums are held whole (16 bits each, sized for the whole image at
-// construction): 4 W H D bytes, and 2 (2 box_radius + 6) W D bytes per worker for its
-// rows. Workers take bands of rows for the box sums and the paths along rows, and bands
-// of columns for the paths along columns, so the result does not depend on their number.
+// construction): 4 W H D bytes, W H bytes of edge bits, and 2 (2 box_radius + 6) W D
+// bytes per worker for its rows. Workers take bands of rows for the box sums and the
+// paths along rows, and bands of columns for the paths along columns, so the result
+// does not depend on their number.
 class SemiGlobalAggregation {
  public:
   explicit SemiGlobalAggregation(const SemiGlobalConfig& config);
