@@ -275,6 +275,18 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 
+// The main job's first 30 frames, at full size and with its defaults, keep the hand:
+// mean joint error 3.6 mm, every frame's largest under 20 mm (with `--edge-step 16`, which
+// loses the start, 26.8 mm and none). Host only (a minute or more under ASan).
+TEST_F(Cli, RunKeepsTheMainJobsHandWithinTenMillimetres) {
+  const Outcome r = run("run --frames 30 --overlay " + path("o.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::size_t at = r.output.find("mean joint error ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_LT(std::stod(r.output.substr(at + 17)), 10.0) << r.output;
+  EXPECT_NE(r.output.find("max joint error < 20 mm in 100 %"), std::string::npos) << r.output;
+}
+
 // A board trains once per scene; a corrupt saved model is reported and trained anew.
 TEST_F(Cli, RunSavesLoadsAndReplacesACorruptSkinModel) {
   const std::string model = " --skin-model " + path("skin.bin") +
