@@ -412,6 +412,16 @@ struct B2Frame {
     c.aggregation = aggregation;
     return c;
   }
+
+  // Mean |d - GT| over the GT hand mask.
+  double hand_error(const sh::ImageF32& d) const {
+    double sum = 0;
+    long n = 0;
+    for (int y = 0; y < d.height; ++y)
+      for (int x = 0; x < d.width; ++x)
+        if (frame->mask.at(x, y)) sum += std::abs(d.at(x, y) - frame->disparity.at(x, y)), ++n;
+    return sum / static_cast<double>(n);
+  }
 };
 
 // With the hand's far end known, a hand pixel may take the first pass's disparity
@@ -530,12 +540,7 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
     sh::ConstrainedStereo stereo(c, {.hold = hold});
     without_hand[hold > 0] = stereo.compute(f->left, f->right, f->mask);
     stereo.set_hand_floor(window.hand_floor());
-    const sh::ImageF32& d = stereo.compute(f->left, f->right, f->mask);
-    long n = 0;
-    for (int y = 0; y < c.height; ++y)
-      for (int x = 0; x < c.width; ++x)
-        if (f->mask.at(x, y)) error[hold > 0] += std::abs(d.at(x, y) - f->disparity.at(x, y)), ++n;
-    error[hold > 0] /= static_cast<double>(n);
+    error[hold > 0] = b2.hand_error(stereo.compute(f->left, f->right, f->mask));
   }
   EXPECT_EQ(without_hand[0].pixels, without_hand[1].pixels);
   EXPECT_LT(error[1], error[0]) << "held " << error[1] << " px, not held " << error[0];
@@ -559,13 +564,8 @@ TEST(ConstrainedStereo, ColourEdgesGuideTheLastPass) {
     window.follow(f->mask, f->disparity);
     sh::ConstrainedStereo stereo(c);
     stereo.set_hand_floor(window.hand_floor());
-    const sh::ImageF32& d = stereo.compute(f->left, f->right, f->mask);
+    error[edges] = b2.hand_error(stereo.compute(f->left, f->right, f->mask));
     first[edges] = stereo.traditional().disparity;
-    long n = 0;
-    for (int y = 0; y < c.height; ++y)
-      for (int x = 0; x < c.width; ++x)
-        if (f->mask.at(x, y)) error[edges] += std::abs(d.at(x, y) - f->disparity.at(x, y)), ++n;
-    error[edges] /= static_cast<double>(n);
   }
   EXPECT_EQ(first[0].pixels, first[1].pixels);
   EXPECT_LT(error[1], error[0]) << "edge step " << kEdgeStep << ": " << error[1] << " px, 0: " << error[0];

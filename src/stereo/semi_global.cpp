@@ -48,7 +48,7 @@ SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : c
   config.validate();
   p1_ = static_cast<std::uint16_t>(config.p1 * config.box_area());
   p2_ = static_cast<std::uint16_t>(config.p2 * config.box_area());
-  p2_edge_ = config.edge_step > 0 ? static_cast<std::uint16_t>(config.p2_edge * config.box_area()) : p2_;
+  p2_edge_ = static_cast<std::uint16_t>(config.p2_edge * config.box_area());
   edges_ = ImageU8(config.width, config.height, 1);
   const std::size_t w = static_cast<std::size_t>(config.width), h = static_cast<std::size_t>(config.height);
   const std::size_t num = static_cast<std::size_t>(config.num_disparities);
