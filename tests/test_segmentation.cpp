@@ -178,6 +178,33 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
   EXPECT_FALSE(seg.found());
 }
 
+// A background that shares the skin's colours keeps the trained P_skin on the hand low
+// (B3 at seeds 4 and 6: a median of 0.13, a fifth of the hand at 0.25 or more), and
+// noise scatters it pixel by pixel. The start takes the mask's own rule, so it still finds
+// the hand; below the threshold there is still no hand.
+TEST(HandSegmenter, StartsOnAHandWhoseSkinProbabilityStaysLow) {
+  const int w = 160, h = 120;
+  const float fb = 822.79f * 120.054f;
+  sh::ImageU8 skin(w, h);
+  sh::ImageF32 disparity(w, h, 1, fb / 1500.0f);  // the wall
+  auto rect = [&](int x0, int y0, int x1, int y1, std::uint8_t low, std::uint8_t high, float depth_mm) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) skin.at(x, y) = (x + y) % 2 ? high : low, disparity.at(x, y) = fb / depth_mm;
+  };
+  rect(0, 0, w, h, 5, 20, 1500);
+  rect(90, 30, 120, 70, 20, 56, 600);  // 0.08 and 0.22: a mean of 0.15, no pixel at 0.25
+  sh::HandSegmenter seg(w, h, fb);
+  const sh::ImageU8& mask = seg.segment(skin, disparity);
+  ASSERT_TRUE(seg.found());
+  EXPECT_NEAR(seg.hand_depth_mm(), 600.0f, 2.0f);
+  EXPECT_EQ(mask.at(105, 50), 255);
+  EXPECT_EQ(mask.at(30, 50), 0);
+  rect(90, 30, 120, 70, 10, 30, 600);  // a mean of 0.08
+  sh::HandSegmenter below(w, h, fb);
+  below.segment(skin, disparity);
+  EXPECT_FALSE(below.found());
+}
+
 // A thumb across the palm, read a step nearer than the disparity lets regions connect,
 // is still the hand, and so is a finger towards the camera 100 mm nearer; a skin-coloured
 // thing touching it 100 mm behind is not, nor a speck smaller than P_hand's smoothing box.

@@ -53,11 +53,18 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     const float d = disparity.pixels[i];
     depth_.pixels[i] = d > 0 && !(no_depth && no_depth->pixels[i]) ? focal_baseline_ / d : -1.0f;
   }
-  if (!found_) {  // start: the nearest large region of likely skin
-    const auto start = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));
+  if (!found_) {  // start: the nearest large region of likely skin, else of skin by the mask's rule
+    const auto likely = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));
     for (std::size_t i = 0; i < n; ++i)
-      candidate_.pixels[i] = skin.pixels[i] >= start && depth_.pixels[i] > 0 ? 255 : 0;
-    const int region = pick_region(disparity, -1);
+      candidate_.pixels[i] = skin.pixels[i] >= likely && depth_.pixels[i] > 0 ? 255 : 0;
+    int region = pick_region(disparity, -1);
+    if (region == 0) {
+      for (std::size_t i = 0; i < n; ++i) p_hand_.pixels[i] = skin.pixels[i] * (1.0f / 255);
+      smooth(p_hand_);
+      for (std::size_t i = 0; i < n; ++i)
+        candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
+      region = pick_region(disparity, -1);
+    }
     if (region == 0) {
       std::fill(mask_.pixels.begin(), mask_.pixels.end(), 0);
       return mask_;

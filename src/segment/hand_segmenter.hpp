@@ -16,7 +16,11 @@ namespace sh {
 // join_front_mm in front of it, join it (in front of a hand, a touching skin part is its
 // own thumb or a finger towards the camera; behind it, as often the body). With
 // no previous frame (start, or the hand was lost) mu_d is the median depth of the largest
-// region of likely skin (P_skin >= start_skin) near the nearest hand-sized one.
+// region of likely skin (P_skin >= start_skin) near the nearest hand-sized one. Where no
+// hand-sized region is that likely, the regions are those of the mask's own rule with N
+// at its peak (smoothed P_skin > threshold): a background in the skin's colours keeps the
+// trained P_skin on the hand low (B3 at seeds 4 and 6). That rule alone, at every start,
+// started the generic model on skin-coloured backgrounds (B4Counting's IoU 0.95 -> 0.14).
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
