@@ -179,9 +179,10 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
 }
 
 // A background that shares the skin's colours keeps the trained P_skin on the hand low
-// (B3 at seeds 4 and 6: a median of 0.13, a fifth of the hand at 0.25 or more), and
-// noise scatters it pixel by pixel. The start takes the mask's own rule, so it still finds
-// the hand; below the threshold there is still no hand.
+// (B3 at seeds 4 and 6: a median of 0.125, a fifth of the hand at 0.25 or more), and
+// noise scatters it pixel by pixel. The start falls back to the mask's rule, so it still
+// finds the hand; below the threshold there is still no hand; and likely skin comes
+// first, so a nearer patch of unlikely skin does not win over a likely hand.
 TEST(HandSegmenter, StartsOnAHandWhoseSkinProbabilityStaysLow) {
   const int w = 160, h = 120;
   const float fb = 822.79f * 120.054f;
@@ -203,6 +204,12 @@ TEST(HandSegmenter, StartsOnAHandWhoseSkinProbabilityStaysLow) {
   sh::HandSegmenter below(w, h, fb);
   below.segment(skin, disparity);
   EXPECT_FALSE(below.found());
+  rect(90, 30, 120, 70, 100, 100, 600);  // a likely hand
+  rect(20, 30, 50, 70, 20, 56, 400);     // unlikely skin, beyond sigma_d nearer
+  sh::HandSegmenter likely_first(w, h, fb);
+  likely_first.segment(skin, disparity);
+  ASSERT_TRUE(likely_first.found());
+  EXPECT_NEAR(likely_first.hand_depth_mm(), 600.0f, 2.0f);
 }
 
 // A thumb across the palm, read a step nearer than the disparity lets regions connect,

@@ -59,7 +59,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
       candidate_.pixels[i] = skin.pixels[i] >= likely && depth_.pixels[i] > 0 ? 255 : 0;
     int region = pick_region(disparity, -1);
     if (region == 0) {
-      for (std::size_t i = 0; i < n; ++i) p_hand_.pixels[i] = skin.pixels[i] * (1.0f / 255);
+      for (std::size_t i = 0; i < n; ++i) p_hand_.pixels[i] = depth_.pixels[i] > 0 ? skin.pixels[i] * (1.0f / 255) : 0;
       smooth(p_hand_);
       for (std::size_t i = 0; i < n; ++i)
         candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
@@ -67,6 +67,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     }
     if (region == 0) {
       std::fill(mask_.pixels.begin(), mask_.pixels.end(), 0);
+      std::fill(p_hand_.pixels.begin(), p_hand_.pixels.end(), 0.0f);
       return mask_;
     }
     depth_mm_ = median_depth(region);

@@ -17,10 +17,9 @@ namespace sh {
 // own thumb or a finger towards the camera; behind it, as often the body). With
 // no previous frame (start, or the hand was lost) mu_d is the median depth of the largest
 // region of likely skin (P_skin >= start_skin) near the nearest hand-sized one. Where no
-// hand-sized region is that likely, the regions are those of the mask's own rule with N
-// at its peak (smoothed P_skin > threshold): a background in the skin's colours keeps the
-// trained P_skin on the hand low (B3 at seeds 4 and 6). That rule alone, at every start,
-// started the generic model on skin-coloured backgrounds (B4Counting's IoU 0.95 -> 0.14).
+// hand-sized region is that likely (a background in the skin's colours keeps P_skin on
+// the hand low), the start falls back to the mask's rule with N = 1 (no depth prior). It
+// comes second because alone it started the generic model on skin-coloured backgrounds.
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
@@ -57,7 +56,7 @@ class HandSegmenter {
   float hand_depth_mm() const { return depth_mm_; }
   void reset() { found_ = false; }
   const ImageU8& mask() const { return mask_; }
-  const ImageF32& hand_probability() const { return p_hand_; }  // P_hand, smoothed
+  const ImageF32& hand_probability() const { return p_hand_; }  // P_hand, smoothed; 0 when no start was found
   // The hand's inscribed circle in the mask (pixels); radius 0 when no hand was found.
   float palm_x() const { return palm_x_; }
   float palm_y() const { return palm_y_; }
@@ -65,8 +64,8 @@ class HandSegmenter {
 
  private:
   // 4-connected regions of candidate_; returns the largest region (label >= 1) of at
-  // least min_area_ pixels whose median depth lies within sigma_d of `target` (target < 0:
-  // of the nearest such region), 0 if none.
+  // least min_area_ pixels (start_area_ when target < 0) whose median depth lies within
+  // sigma_d of `target` (target < 0: of the nearest such region), 0 if none.
   int pick_region(const ImageF32& disparity, float target);
   // Regions of at least P_hand's smoothing box that touch `label` or a part already
   // joined, with a median depth within join_mm of label's, become part of it: a step in
