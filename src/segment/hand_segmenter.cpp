@@ -59,10 +59,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
       candidate_.pixels[i] = skin.pixels[i] >= likely && depth_.pixels[i] > 0 ? 255 : 0;
     int region = pick_region(disparity, -1);
     if (region == 0) {
-      for (std::size_t i = 0; i < n; ++i) p_hand_.pixels[i] = depth_.pixels[i] > 0 ? skin.pixels[i] * (1.0f / 255) : 0;
-      smooth(p_hand_);
-      for (std::size_t i = 0; i < n; ++i)
-        candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
+      hand_candidates(skin, -1);
       region = pick_region(disparity, -1);
     }
     if (region == 0) {
@@ -72,14 +69,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     }
     depth_mm_ = median_depth(region);
   }
-  const float inv = 1.0f / (2 * config_.sigma_mm * config_.sigma_mm);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float z = depth_.pixels[i];
-    p_hand_.pixels[i] = z > 0 ? skin.pixels[i] * (1.0f / 255) * std::exp(-(z - depth_mm_) * (z - depth_mm_) * inv) : 0;
-  }
-  smooth(p_hand_);
-  for (std::size_t i = 0; i < n; ++i)
-    candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
+  hand_candidates(skin, depth_mm_);
   const int hand = pick_region(disparity, depth_mm_);
   found_ = hand != 0;
   palm_radius_ = 0;
@@ -90,6 +80,19 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
   for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
   if (found_) depth_mm_ = median_depth(hand);
   return mask_;
+}
+
+void HandSegmenter::hand_candidates(const ImageU8& skin, float mu_mm) {
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  const float inv = 1.0f / (2 * config_.sigma_mm * config_.sigma_mm);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = depth_.pixels[i];
+    const float n_d = mu_mm < 0 ? 1.0f : std::exp(-(z - mu_mm) * (z - mu_mm) * inv);
+    p_hand_.pixels[i] = z > 0 ? skin.pixels[i] * (1.0f / 255) * n_d : 0;
+  }
+  smooth(p_hand_);
+  for (std::size_t i = 0; i < n; ++i)
+    candidate_.pixels[i] = p_hand_.pixels[i] > config_.threshold && depth_.pixels[i] > 0 ? 255 : 0;
 }
 
 void HandSegmenter::distance_transform(int label) {

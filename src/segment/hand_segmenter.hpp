@@ -67,6 +67,9 @@ class HandSegmenter {
   // least min_area_ pixels (start_area_ when target < 0) whose median depth lies within
   // sigma_d of `target` (target < 0: of the nearest such region), 0 if none.
   int pick_region(const ImageF32& disparity, float target);
+  // P_hand (smoothed) into p_hand_ and its pixels above threshold into candidate_;
+  // mu_mm < 0: N = 1, no depth prior.
+  void hand_candidates(const ImageU8& skin, float mu_mm);
   // Regions of at least P_hand's smoothing box that touch `label` or a part already
   // joined, with a median depth within join_mm of label's, become part of it: a step in
   // the disparity (a thumb lying across the palm, read a few px off) splits the hand's
