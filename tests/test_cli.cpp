@@ -197,10 +197,10 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   ASSERT_EQ(free.status, 0) << free.output;
   EXPECT_NE(field(free.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << free.output;
   expect_failure(run("eval-seg " + seq + " --alpha -1"), "--alpha");
-  // So do the colour edges of the semi-global last pass (off by default).
-  const Outcome edges = run("eval-seg " + seq + " --edge-step 16");
-  ASSERT_EQ(edges.status, 0) << edges.output;
-  EXPECT_NE(field(edges.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << edges.output;
+  // So does the edge step of the semi-global last pass (16 by default; 0 leaves the colour out).
+  const Outcome no_edges = run("eval-seg " + seq + " --edge-step 0");
+  ASSERT_EQ(no_edges.status, 0) << no_edges.output;
+  EXPECT_NE(field(no_edges.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << no_edges.output;
   expect_failure(run("eval-seg " + seq + " --edge-step 300"), "--edge-step");
   const Outcome guided = run("eval-seg " + seq + " --aggregation guided");
   ASSERT_EQ(guided.status, 0) << guided.output;
@@ -276,8 +276,8 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
 }
 
 // The main job's first 30 frames, at full size and with its defaults, keep the hand:
-// mean joint error 3.6 mm, every frame's largest under 20 mm (with `--edge-step 16`, which
-// loses the start, 26.8 mm and none). Host only (a minute or more under ASan).
+// mean joint error 3.7 mm, every frame's largest under 20 mm (with the search keeping 10
+// hypotheses instead of 16, which loses the start, 26.8 mm and none). Host only (a minute or more under ASan).
 TEST_F(Cli, RunKeepsTheMainJobsHandWithinTenMillimetres) {
   const Outcome r = run("run --frames 30 --overlay " + path("o.png"));
   ASSERT_EQ(r.status, 0) << r.output;

@@ -28,8 +28,10 @@ struct TrackerConfig {
   int search_particles = 16, search_generations = 12;
   // Per search hypothesis: rigid Gauss-Newton steps; the best search_keep then pick finger
   // shapes and get search_full_steps on all DOFs. Rigid steps and kept hypotheses both pay
-  // (PERFORMANCE.md, search from nothing); the swarm's generations beyond 12 did not.
-  int search_rigid_steps = 4, search_keep = 10, search_full_steps = 3;
+  // (PERFORMANCE.md, search from nothing); the swarm's generations beyond 12 did not. 16
+  // kept: the many-start benchmarks cannot tell it from 10, but the main job's start on
+  // the colour-guided depth needs the 14th best (PERFORMANCE.md, the colour image).
+  int search_rigid_steps = 4, search_keep = 16, search_full_steps = 3;
   bool search_scales = true;  // the search also fits the hand's size
   std::uint64_t seed = 1;
   int max_points = 256;  // sub-sampled hand points per frame
