@@ -6,6 +6,8 @@
 #include <fstream>
 #include <string>
 
+#include "image/png_io.hpp"
+
 namespace {
 
 const std::string kBin = STEREOHAND_BINARY;
@@ -173,7 +175,7 @@ double field(const std::string& out, const std::string& name) {
 // A short synthetic B1 sequence: the trained skin model finds the hand, and the
 // constrained stereo gets the hand's mask and disparity closer than the traditional one,
 // and with its default semi-global last pass closer than with the paper's guided filter
-// (measured: hand MAE 1.28 against 1.39 px).
+// (measured: hand MAE 1.15 against 1.30 px; 1.29 without the colour edges).
 TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   ASSERT_EQ(run("synth --background B1 --frames 3 --training-frames 20 -o " + path("s")).status, 0);
   const std::string seq = path("s") + "/images/B1Counting";
@@ -241,6 +243,10 @@ TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
   expect_failure(run("track-plot " + path("fig.svg") + " -o " + path("x.svg")), "not an eval-track CSV");
   expect_failure(run("eval-track " + seq + " --tracker sgd"), "--tracker");
   expect_failure(run("eval-track " + seq + " --runs 0"), "--runs");
+  // The edge step reaches the tracked depth (2.82 mm against 2.88 without the edges).
+  const Outcome no_edges = run("eval-track " + seq + " --runs 1 --edge-step 0");
+  ASSERT_EQ(no_edges.status, 0) << no_edges.output;
+  EXPECT_NE(field(no_edges.output, "mean_mm"), field(proposed.output, "mean_mm")) << no_edges.output;
   // Searching afresh every 2 frames costs more evaluations than searching once.
   auto evaluations = [](const std::string& out) {
     const std::size_t end = out.find(" cost evaluations per frame");
@@ -256,6 +262,24 @@ TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
   EXPECT_GT(evaluations(restarted.output), 1.5 * evaluations(once.output)) << once.output << restarted.output;
   expect_failure(run("eval-track " + seq + " --restart-every 2"), "--restart-every");
   expect_failure(run(search + " --restart-every -1"), "--restart-every");
+}
+
+// The paper's Fig. 7: a row of seven half-size panels per sequence; the edge step reaches
+// its constrained stereo.
+TEST_F(Cli, SegFigureDrawsARowOfSevenPanelsPerSequence) {
+  const std::string quarter = " --width 320 --height 240 --fx 411.4 --fy 411.4";
+  ASSERT_EQ(run("synth --background B1 --frames 1 --training-frames 20" + quarter + " -o " + path("s")).status, 0);
+  const std::string seq = path("s") + "/images/B1Counting";
+  const std::string figure = "seg-figure " + seq + " " + seq + " --frame 0";
+  const Outcome r = run(figure + " -o " + path("f.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const sh::ImageU8 image = sh::read_png_rgb(path("f.png"));
+  EXPECT_EQ(image.width, 7 * 160);
+  EXPECT_EQ(image.height, 2 * 120);
+  ASSERT_EQ(run(figure + " --edge-step 0 -o " + path("f0.png")).status, 0);
+  EXPECT_NE(slurp(path("f.png")), slurp(path("f0.png")));
+  expect_failure(run(figure + " --edge-step 300 -o " + path("x.png")), "--edge-step");
+  expect_failure(run("seg-figure " + seq + " --frame 9 -o " + path("x.png")), "has no frame 9");
 }
 
 TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
@@ -277,7 +301,8 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
 
 // The main job's first 30 frames, at full size and with its defaults, keep the hand:
 // mean joint error 3.7 mm, every frame's largest under 20 mm (with the search keeping 10
-// hypotheses instead of 16, which loses the start, 26.8 mm and none). Host only (a minute or more under ASan).
+// hypotheses instead of 16, which loses the start, 26.8 mm and none). Host only (a
+// minute or more under ASan).
 TEST_F(Cli, RunKeepsTheMainJobsHandWithinTenMillimetres) {
   const Outcome r = run("run --frames 30 --overlay " + path("o.png"));
   ASSERT_EQ(r.status, 0) << r.output;

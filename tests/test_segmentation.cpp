@@ -439,11 +439,14 @@ struct B2Frame {
   }()};
   const sh::StereoFrame* frame = source.next();
 
+  // Without the colour edges: the figures below were measured so, and the edges have
+  // their own test.
   sh::StereoConfig stereo(sh::Aggregation aggregation) const {
     sh::StereoConfig c;
     c.width = frame->left.width, c.height = frame->left.height;
     c.min_disparity = 96, c.num_disparities = 256;
     c.aggregation = aggregation;
+    c.semi_global.edge_step = 0;
     return c;
   }
 
@@ -557,9 +560,9 @@ TEST(ConstrainedStereo, FlaggedHandPixelsMayTakeTheFirstPassWithinTheHand) {
 
 // Holding the consistent hand pixels at their first-pass disparity keeps the flagged
 // pixels' targets from carrying them off, and lowers the hand's error on a B2 frame
-// after the semi-global pass: 1.28 against 1.32 px. With the colour edges (edge step 16,
-// not run here) the gain on this frame is 0.003 px (1.266 / 1.269), and 0.04-0.18 px on
-// four benchmark sequences (PERFORMANCE.md). After the guided pass it raises the error
+// after the semi-global pass without colour edges: 1.28 against 1.32 px. With them (the
+// default edge step 16) the gain on this frame is only 0.003 px (1.266 / 1.269), too thin
+// a bar, and 0.04-0.18 px on four benchmark sequences (PERFORMANCE.md). After the guided pass it raises the error
 // on this frame (1.64 / 1.56), though it lowers the benchmark's mean there too. Without
 // a hand nothing is held. Host only in CI (5 min under qemu).
 TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
@@ -583,7 +586,7 @@ TEST(ConstrainedStereo, HoldingConsistentHandPixelsLowersTheHandError) {
 // The colour image guides the constrained stereo's semi-global last pass: P2 is lower
 // where it steps by more than edge_step, so the hand's depth may jump at its outline and
 // between fingers. On a B2 frame the hand's error falls from 1.281 px with edge step 0
-// (the default) to 1.266 at 16. The traditional pass takes no edges, so its result does
+// to 1.266 at 16 (the default). The traditional pass takes no edges, so its result does
 // not change. Host only in CI, as the two above.
 TEST(ConstrainedStereo, ColourEdgesGuideTheLastPass) {
   constexpr int kEdgeStep = 16;

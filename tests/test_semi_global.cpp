@@ -196,8 +196,9 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
       "does not fit");
   expect_error(make([](auto& s) { s.threads = 0; }), "threads");
   expect_error(make([](auto& s) { s.edge_step = 256; }), "edge step");
-  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 200; }), "p2 at an edge");
-  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 2; }), "p2 at an edge");
+  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 200; }),
+               "p2_edge (P2 at a colour edge) must lie in [p1, p2] = [8, 128], got 200");
+  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 2; }), "p2_edge");
   expect_error(
       [&] {
         sh::SemiGlobalConfig s;

@@ -178,8 +178,10 @@ void add_seg_figure(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto frame = std::make_shared<int>(0);
   auto aggregation = std::make_shared<std::string>(kHandAggregation);
+  auto edge_step = std::make_shared<int>(SemiGlobalConfig{}.edge_step);
   cmd->add_option("SEQ_DIR", *dirs, "ROOT/images/SEQ, one row each")->required();
   add_aggregation_option(*cmd, *aggregation);
+  add_edge_step_option(*cmd, *edge_step);
   cmd->add_option("-o,--out", *out, "PNG to write")->required();
   cmd->add_option("--frame", *frame, "Frame shown (the segmentation runs from frame 0 up to it)")
       ->capture_default_str();
@@ -188,7 +190,8 @@ void add_seg_figure(CLI::App& app) {
     for (const std::string& dir : *dirs) {
       StbReplay replay(dir);
       const StereoRig& rig = replay.rig();
-      const StereoConfig config = hand_stereo_config(rig, -1, 0, 2, aggregation_named(*aggregation));
+      StereoConfig config = hand_stereo_config(rig, -1, 0, 2, aggregation_named(*aggregation));
+      config.semi_global.edge_step = *edge_step;
       const SkinModel generic = SkinModel::generic();
       const SkinModel trained = train_skin_model(training_dir(dir), nullptr);
       TraditionalStereo traditional(config);

@@ -89,7 +89,7 @@ void add_eval_track(CLI::App& app) {
     std::vector<std::string> dirs;
     std::string depth = "constrained", mask = "proposed", tracker = "icppso", start = "labels", hand = "left";
     std::string csv, prefix, aggregation = kHandAggregation;
-    int runs = 5, frames = 0, threads = 2, restart_every = 0;
+    int runs = 5, frames = 0, threads = 2, restart_every = 0, edge_step = SemiGlobalConfig{}.edge_step;
     std::uint64_t seed = 1;
     bool no_smoothing = false;
   };
@@ -115,6 +115,7 @@ void add_eval_track(CLI::App& app) {
                   "many starts; the segmentation and stereo window keep following the hand");
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
   add_aggregation_option(*cmd, a->aggregation);
+  add_edge_step_option(*cmd, a->edge_step);
   cmd->add_flag("--no-smoothing", a->no_smoothing, "Report the raw joints only (smoothing off)");
   cmd->add_option("--csv", a->csv, "Write the curves here (threshold_mm, frames_below, pck: mean and sd over runs)");
   cmd->callback([a] {
@@ -140,8 +141,9 @@ void add_eval_track(CLI::App& app) {
       SkinModel skin = a->mask == "generic" ? SkinModel::generic() : SkinModel();
       if (a->mask == "proposed") skin = train_skin_model(training_dir(dir), nullptr);
       // One pipeline sees the images; every run's tracker gets the same mask and depth.
-      HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, a->threads, aggregation_named(a->aggregation)), stereo,
-                            skin, config, side);
+      StereoConfig stereo_config = hand_stereo_config(rig, -1, 0, a->threads, aggregation_named(a->aggregation));
+      stereo_config.semi_global.edge_step = a->edge_step;
+      HandPipeline pipeline(rig, stereo_config, stereo, skin, config, side);
       std::vector<std::unique_ptr<track::Tracker>> trackers;
       for (int r = 0; r < a->runs; ++r) {
         track::TrackerConfig c = config;

@@ -29,8 +29,8 @@ void SemiGlobalConfig::validate() const {
   if (p2 < p1) fail("p2 must be >= p1 (" + std::to_string(p1) + "), got " + std::to_string(p2));
   if (edge_step < 0 || edge_step > 255) fail("edge step must be in [0, 255], got " + std::to_string(edge_step));
   if (edge_step > 0 && (p2_edge < p1 || p2_edge > p2))
-    fail("p2 at an edge must lie in [p1, p2] = [" + std::to_string(p1) + ", " + std::to_string(p2) + "], got " +
-         std::to_string(p2_edge));
+    fail("p2_edge (P2 at a colour edge) must lie in [p1, p2] = [" + std::to_string(p1) + ", " + std::to_string(p2) +
+         "], got " + std::to_string(p2_edge) + " (edge_step 0 leaves the edges out)");
   if (p2 > kMaxPathValue || box_area() * (kMaxPixelCost + p2) > kMaxPathValue)
     fail("p2 " + std::to_string(p2) + " with box radius " + std::to_string(box_radius) +
          " overflows the 16-bit path sums (box area x (128 + p2) must stay <= " + std::to_string(kMaxPathValue) +
