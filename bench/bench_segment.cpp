@@ -42,10 +42,13 @@ void report(benchmark::State& state) {
   state.counters["Mde/s"] = benchmark::Counter(640.0 * 480 * 128, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// edge_step: the colour edges of the semi-global last pass (16, the default, or 0: none).
 void BM_SegmentationStage(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
   const sh::SkinModel skin = sh::SkinModel::generic();
-  sh::ConstrainedStereo stereo(config(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
+  sh::StereoConfig c = config(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  c.semi_global.edge_step = static_cast<int>(state.range(2));
+  sh::ConstrainedStereo stereo(c);
   sh::HandSegmenter segmenter(640, 480, 822.79f * 120.054f);
   sh::ImageU8 p_skin(640, 480);
   for (auto _ : state) {
@@ -56,8 +59,9 @@ void BM_SegmentationStage(benchmark::State& state) {
   report(state);
 }
 BENCHMARK(BM_SegmentationStage)
-    ->ArgNames({"threads", "semiglobal"})
-    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "semiglobal", "edge_step"})
+    ->ArgsProduct({{1, 2}, {0}, {0}})
+    ->ArgsProduct({{1, 2}, {1}, {0, 16}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
