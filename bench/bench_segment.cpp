@@ -112,8 +112,7 @@ void BM_SemiGlobalPassOnly(benchmark::State& state) {
   const sh::Rect region = state.range(0) ? sh::Rect{200, 120, 440, 360} : sh::Rect::whole(640, 480);
   stereo.set_region(region);
   for (auto _ : state) benchmark::DoNotOptimize(stereo.compute(f.left, f.right).disparity.pixels.data());
-  state.counters["Mde/s"] =
-      benchmark::Counter(region.area() * 128, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["Mde/s"] = benchmark::Counter(region.area() * 128, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_SemiGlobalPassOnly)
     ->ArgNames({"region", "threads"})

@@ -37,7 +37,9 @@ const Pair& pair() {
   return p;
 }
 
-int all_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+int all_threads() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 sh::StereoConfig config(int num, int threads, sh::GuideKind guide) {
   sh::StereoConfig c;
@@ -54,15 +56,17 @@ void report(benchmark::State& state, double pixel_disparities) {
   state.counters["Mde/s"] = benchmark::Counter(pixel_disparities / 1e6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-double frame_de(int num) { return double(pair().left.width) * pair().left.height * num; }
+double frame_de(int num) {
+  return double(pair().left.width) * pair().left.height * num;
+}
 
 void BM_Census(benchmark::State& state) {
   const auto& p = pair();
   sh::ThreadPool pool(static_cast<int>(state.range(0)));
   sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, 64, kMinDisparity + 64, 1);
   for (auto _ : state) census.compute(p.left_grey, p.right_grey, pool);
-  state.counters["Mpx/s"] = benchmark::Counter(2.0 * p.left.width * p.left.height / 1e6,
-                                               benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["Mpx/s"] =
+      benchmark::Counter(2.0 * p.left.width * p.left.height / 1e6, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Census)->ArgName("threads")->Arg(1)->Arg(all_threads())->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -73,7 +77,8 @@ void BM_Cost(benchmark::State& state) {
   sh::ThreadPool pool(static_cast<int>(state.range(1)));
   sh::CensusCost census(p.left.width, p.left.height, {9, 7}, kMinDisparity, num, kMinDisparity + num, 1);
   census.compute(p.left_grey, p.right_grey, pool);
-  std::vector<std::vector<uint16_t>> rows(pool.size(), std::vector<uint16_t>(static_cast<std::size_t>(p.left.width) * num));
+  std::vector<std::vector<uint16_t>> rows(pool.size(),
+                                          std::vector<uint16_t>(static_cast<std::size_t>(p.left.width) * num));
   auto band = [&](int b, int w) {
     for (int y = p.left.height * b / pool.size(); y < p.left.height * (b + 1) / pool.size(); ++y) {
       census.row(y, 0, 1, p.left.width, rows[w].data());
@@ -166,8 +171,8 @@ BENCHMARK(BM_OpenCV_StereoBM)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_OpenCV_SGBM_3WAY(benchmark::State& state) {
   cv::setNumThreads(1);
   const auto& p = pair();
-  auto sgbm = cv::StereoSGBM::create(kMinDisparity, 64, 5, 8 * 25, 32 * 25, 1, 63, 10, 100, 2,
-                                     cv::StereoSGBM::MODE_SGBM_3WAY);
+  auto sgbm =
+      cv::StereoSGBM::create(kMinDisparity, 64, 5, 8 * 25, 32 * 25, 1, 63, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
   cv::Mat out;
   for (auto _ : state) sgbm->compute(as_mat(p.left_grey), as_mat(p.right_grey), out);
   report(state, frame_de(64));
@@ -197,8 +202,8 @@ int main(int argc, char** argv) {
     for (const char* peer : {"BM_OpenCV_SGBM_3WAY/real_time", "BM_OpenCV_StereoBM/real_time"}) {
       const auto it = s.find(peer);
       if (ours != s.end() && it != s.end())
-        std::printf("%s (grey guide, 64 disparities, 1 thread) vs %s: %.2fx the speed\n", ours_name,
-                    peer, it->second / ours->second);
+        std::printf("%s (grey guide, 64 disparities, 1 thread) vs %s: %.2fx the speed\n", ours_name, peer,
+                    it->second / ours->second);
     }
   }
   benchmark::Shutdown();

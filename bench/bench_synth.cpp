@@ -23,10 +23,7 @@ void BM_SynthFrame(benchmark::State& state) {
   }
   state.SetLabel(o.sequence_name());
 }
-BENCHMARK(BM_SynthFrame)
-    ->ArgsProduct({{1, 2, 3, 4, 5, 6}, {0, 1}})
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0);
+BENCHMARK(BM_SynthFrame)->ArgsProduct({{1, 2, 3, 4, 5, 6}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Scene set-up (textures) per sequence.
 void BM_SynthSequenceSetup(benchmark::State& state) {

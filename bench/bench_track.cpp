@@ -52,7 +52,9 @@ void step(benchmark::State& state, const TrackerConfig& config) {
   state.counters["cost_evaluations"] = static_cast<double>(evaluations);
 }
 
-void BM_TrackIcpPso(benchmark::State& state) { step(state, TrackerConfig{}); }
+void BM_TrackIcpPso(benchmark::State& state) {
+  step(state, TrackerConfig{});
+}
 BENCHMARK(BM_TrackIcpPso)->Unit(benchmark::kMillisecond);
 
 void BM_TrackPsoSameEvaluations(benchmark::State& state) {

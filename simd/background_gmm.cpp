@@ -78,7 +78,9 @@ struct Lanes {
   float32x4_t weight, variance, mean[3];
 };
 
-float32x4_t select(uint32x4_t mask, float32x4_t a, float32x4_t b) { return vbslq_f32(mask, a, b); }
+float32x4_t select(uint32x4_t mask, float32x4_t a, float32x4_t b) {
+  return vbslq_f32(mask, a, b);
+}
 
 Lanes select(uint32x4_t mask, const Lanes& a, const Lanes& b) {
   return {select(mask, a.weight, b.weight),
@@ -90,7 +92,9 @@ float32x4_t squared_norm(const float32x4_t d[3]) {
   return vaddq_f32(vaddq_f32(vmulq_f32(d[0], d[0]), vmulq_f32(d[1], d[1])), vmulq_f32(d[2], d[2]));
 }
 
-float32x4_t positive_or_zero(float32x4_t v, float32x4_t zero) { return select(vcgtq_f32(v, zero), v, zero); }
+float32x4_t positive_or_zero(float32x4_t v, float32x4_t zero) {
+  return select(vcgtq_f32(v, zero), v, zero);
+}
 
 struct Splat {
   float32x4_t zero, alpha, keep, prune, var_threshold, var_threshold_gen, var_init, var_min, var_max, ratio;
@@ -127,7 +131,8 @@ uint32x4_t update_four(const float32x4_t x[3], const Splat& k, float* block) {
     float32x4_t d[3];
     for (int f = 0; f < 3; ++f) d[f] = vsubq_f32(x[f], c[m].mean[f]);
     const float32x4_t dist2 = squared_norm(d);
-    const uint32x4_t matches = vandq_u32(vcltq_f32(share, k.ratio), vcltq_f32(dist2, vmulq_f32(k.var_threshold, c[m].variance)));
+    const uint32x4_t matches =
+        vandq_u32(vcltq_f32(share, k.ratio), vcltq_f32(dist2, vmulq_f32(k.var_threshold, c[m].variance)));
     background = vorrq_u32(background, vandq_u32(live, matches));
     share = vaddq_f32(share, c[m].weight);
     c[m].weight = vsubq_f32(vmulq_f32(c[m].weight, k.keep), k.prune);
@@ -149,7 +154,8 @@ uint32x4_t update_four(const float32x4_t x[3], const Splat& k, float* block) {
   const float32x4_t owner_weight = vaddq_f32(owner.weight, k.alpha);
   const float32x4_t rate = divide(k.alpha, owner_weight);
   moved.weight = select(owned, owner_weight, k.alpha);
-  for (int f = 0; f < 3; ++f) moved.mean[f] = select(owned, vaddq_f32(owner.mean[f], vmulq_f32(rate, owner_d[f])), x[f]);
+  for (int f = 0; f < 3; ++f)
+    moved.mean[f] = select(owned, vaddq_f32(owner.mean[f], vmulq_f32(rate, owner_d[f])), x[f]);
   const float32x4_t variance = vaddq_f32(owner.variance, vmulq_f32(rate, vsubq_f32(owner_dist2, owner.variance)));
   moved.variance = select(owned, vmaxq_f32(vminq_f32(variance, k.var_max), k.var_min), k.var_init);
   // Without an owner the new component takes the first free slot, or the weakest's.
@@ -170,7 +176,8 @@ uint32x4_t update_four(const float32x4_t x[3], const Splat& k, float* block) {
   // The totals in the scalar twin's order: over the final slots with an owner; else over
   // the survivors in their slots, less the replaced weakest, plus the new one.
   const uint32x4_t full = vcgtq_f32(c[kGmmSlots - 1].weight, k.zero);
-  const float32x4_t with_new = vaddq_f32(select(full, vsubq_f32(kept_total, c[kGmmSlots - 1].weight), kept_total), k.alpha);
+  const float32x4_t with_new =
+      vaddq_f32(select(full, vsubq_f32(kept_total, c[kGmmSlots - 1].weight), kept_total), k.alpha);
   const float32x4_t total = select(owned, moved_total, with_new);
   for (int j = 0; j < kGmmSlots; ++j) {
     vst1q_f32(block + gmm_index(0, j, kGmmWeight), divide(out[j].weight, total));

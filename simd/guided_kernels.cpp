@@ -7,7 +7,9 @@
 namespace sh::simd {
 namespace {
 
-inline std::ptrdiff_t at(int column, int num) { return static_cast<std::ptrdiff_t>(column) * num; }
+inline std::ptrdiff_t at(int column, int num) {
+  return static_cast<std::ptrdiff_t>(column) * num;
+}
 
 // Coefficients from box sums S0 = sum p, S[c+1] = sum I_c p (one disparity slot).
 template <int C>
@@ -27,8 +29,7 @@ inline void coefficients_scalar(const float* S, const float* k, float* a, float&
 }
 
 template <int C>
-inline void coefficients_neon(const float32x4_t* S, const float* k, float32x4_t* a,
-                              float32x4_t& b) {
+inline void coefficients_neon(const float32x4_t* S, const float* k, float32x4_t* a, float32x4_t& b) {
   if constexpr (C == 1) {
     const float32x4_t t = vsubq_f32(S[1], vmulq_n_f32(S[0], k[0]));
     a[0] = vmulq_n_f32(t, k[1]);
@@ -37,14 +38,13 @@ inline void coefficients_neon(const float32x4_t* S, const float* k, float32x4_t*
     float32x4_t c[3];
     for (int e = 0; e < 3; ++e) c[e] = vsubq_f32(S[e + 1], vmulq_n_f32(S[0], k[e]));
     auto dot = [&](float k0, float k1, float k2) {
-      return vaddq_f32(vaddq_f32(vmulq_n_f32(c[0], k0), vmulq_n_f32(c[1], k1)),
-                       vmulq_n_f32(c[2], k2));
+      return vaddq_f32(vaddq_f32(vmulq_n_f32(c[0], k0), vmulq_n_f32(c[1], k1)), vmulq_n_f32(c[2], k2));
     };
     a[0] = dot(k[3], k[4], k[5]);
     a[1] = dot(k[4], k[6], k[7]);
     a[2] = dot(k[5], k[7], k[8]);
-    const float32x4_t ab = vaddq_f32(vaddq_f32(vmulq_n_f32(a[0], k[9]), vmulq_n_f32(a[1], k[10])),
-                                     vmulq_n_f32(a[2], k[11]));
+    const float32x4_t ab =
+        vaddq_f32(vaddq_f32(vmulq_n_f32(a[0], k[9]), vmulq_n_f32(a[1], k[10])), vmulq_n_f32(a[2], k[11]));
     b = vsubq_f32(S[0], ab);
   }
 }
@@ -52,8 +52,8 @@ inline void coefficients_neon(const float32x4_t* S, const float* k, float32x4_t*
 }  // namespace
 
 template <int C>
-void vsum_update_scalar(const uint16_t* p_new, const uint16_t* p_old, const uint8_t* g_new,
-                        const uint8_t* g_old, int n, int num, uint32_t* const* s) {
+void vsum_update_scalar(const uint16_t* p_new, const uint16_t* p_old, const uint8_t* g_new, const uint8_t* g_old, int n,
+                        int num, uint32_t* const* s) {
   for (int i = 0; i < n; ++i) {
     const std::ptrdiff_t o = at(i, num);
     for (int k = 0; k < num; ++k) {
@@ -66,8 +66,8 @@ void vsum_update_scalar(const uint16_t* p_new, const uint16_t* p_old, const uint
 }
 
 template <int C>
-void vsum_update_neon(const uint16_t* p_new, const uint16_t* p_old, const uint8_t* g_new,
-                      const uint8_t* g_old, int n, int num, uint32_t* const* s) {
+void vsum_update_neon(const uint16_t* p_new, const uint16_t* p_old, const uint8_t* g_new, const uint8_t* g_old, int n,
+                      int num, uint32_t* const* s) {
   for (int i = 0; i < n; ++i) {
     const std::ptrdiff_t o = at(i, num);
     uint16_t wn[C], wo[C];
@@ -93,8 +93,8 @@ void vsum_update_neon(const uint16_t* p_new, const uint16_t* p_old, const uint8_
 }
 
 template <int C>
-void box_coefficients_scalar(const uint32_t* const* s, int n_out, int r, int num,
-                             const float* consts, float* const* a, float* b) {
+void box_coefficients_scalar(const uint32_t* const* s, int n_out, int r, int num, const float* consts, float* const* a,
+                             float* b) {
   constexpr int Q = C + 1;
   const int stride = guide_constant_stride(C);
   for (int k = 0; k < num; ++k) {
@@ -114,8 +114,8 @@ void box_coefficients_scalar(const uint32_t* const* s, int n_out, int r, int num
 }
 
 template <int C>
-void box_coefficients_neon(const uint32_t* const* s, int n_out, int r, int num,
-                           const float* consts, float* const* a, float* b) {
+void box_coefficients_neon(const uint32_t* const* s, int n_out, int r, int num, const float* consts, float* const* a,
+                           float* b) {
   constexpr int Q = C + 1;
   const int stride = guide_constant_stride(C);
   // Two vectors (8 slots) per pass keep two independent dependency chains per sum.
@@ -124,8 +124,7 @@ void box_coefficients_neon(const uint32_t* const* s, int n_out, int r, int num,
     for (int q = 0; q < Q; ++q) S[q][0] = S[q][1] = vdupq_n_u32(0);
     for (int t = 0; t <= 2 * r; ++t)
       for (int q = 0; q < Q; ++q)
-        for (int h = 0; h < 2; ++h)
-          S[q][h] = vaddq_u32(S[q][h], vld1q_u32(s[q] + at(t, num) + k + 4 * h));
+        for (int h = 0; h < 2; ++h) S[q][h] = vaddq_u32(S[q][h], vld1q_u32(s[q] + at(t, num) + k + 4 * h));
     for (int j = 0; j < n_out; ++j) {
       const float* kj = consts + j * stride;
       for (int h = 0; h < 2; ++h) {
@@ -159,8 +158,8 @@ void fsum_update_neon(const float* fresh, const float* stale, int count, float* 
 }
 
 template <int C>
-void box_output_scalar(const float* const* va, const float* vb, int n_out, int r, int num,
-                       const float* gain, float* q) {
+void box_output_scalar(const float* const* va, const float* vb, int n_out, int r, int num, const float* gain,
+                       float* q) {
   for (int k = 0; k < num; ++k) {
     float Sa[C] = {}, Sb = 0.0f;
     for (int t = 0; t <= 2 * r; ++t) {
@@ -182,8 +181,7 @@ void box_output_scalar(const float* const* va, const float* vb, int n_out, int r
 }
 
 template <int C>
-void box_output_neon(const float* const* va, const float* vb, int n_out, int r, int num,
-                     const float* gain, float* q) {
+void box_output_neon(const float* const* va, const float* vb, int n_out, int r, int num, const float* gain, float* q) {
   for (int k = 0; k < num; k += 8) {
     float32x4_t Sa[C][2], Sb[2];
     for (int h = 0; h < 2; ++h) {
@@ -237,8 +235,7 @@ void box_sums_neon(const float* const* v, int planes, int n_out, int r, int num,
         if (j + 1 < n_out) {
           const float* in = v[p] + at(j + 2 * r + 1, num) + k;
           const float* old = v[p] + at(j, num) + k;
-          for (int h = 0; h < 2; ++h)
-            S[h] = vaddq_f32(S[h], vsubq_f32(vld1q_f32(in + 4 * h), vld1q_f32(old + 4 * h)));
+          for (int h = 0; h < 2; ++h) S[h] = vaddq_f32(S[h], vsubq_f32(vld1q_f32(in + 4 * h), vld1q_f32(old + 4 * h)));
         }
       }
     }
@@ -250,8 +247,7 @@ void midpoint_scalar(const float* a, const float* b, int count, float* out) {
 
 void midpoint_neon(const float* a, const float* b, int count, float* out) {
   int i = 0;
-  for (; i + 4 <= count; i += 4)
-    vst1q_f32(out + i, vmulq_n_f32(vaddq_f32(vld1q_f32(a + i), vld1q_f32(b + i)), 0.5f));
+  for (; i + 4 <= count; i += 4) vst1q_f32(out + i, vmulq_n_f32(vaddq_f32(vld1q_f32(a + i), vld1q_f32(b + i)), 0.5f));
   for (; i < count; ++i) out[i] = (a[i] + b[i]) * 0.5f;
 }
 
@@ -291,20 +287,17 @@ void upsample_output_neon(const float* const* t, int n, int num, const float* ga
   }
 }
 
-#define SH_INSTANTIATE(C)                                                                      \
-  template void vsum_update_neon<C>(const uint16_t*, const uint16_t*, const uint8_t*,          \
-                                    const uint8_t*, int, int, uint32_t* const*);               \
-  template void vsum_update_scalar<C>(const uint16_t*, const uint16_t*, const uint8_t*,        \
-                                      const uint8_t*, int, int, uint32_t* const*);             \
-  template void box_coefficients_neon<C>(const uint32_t* const*, int, int, int, const float*, \
-                                         float* const*, float*);                               \
-  template void box_coefficients_scalar<C>(const uint32_t* const*, int, int, int,             \
-                                           const float*, float* const*, float*);               \
-  template void box_output_neon<C>(const float* const*, const float*, int, int, int,          \
-                                   const float*, float*);                                      \
-  template void box_output_scalar<C>(const float* const*, const float*, int, int, int,        \
-                                     const float*, float*);                                    \
-  template void upsample_output_neon<C>(const float* const*, int, int, const float*, float*); \
+#define SH_INSTANTIATE(C)                                                                                             \
+  template void vsum_update_neon<C>(const uint16_t*, const uint16_t*, const uint8_t*, const uint8_t*, int, int,       \
+                                    uint32_t* const*);                                                                \
+  template void vsum_update_scalar<C>(const uint16_t*, const uint16_t*, const uint8_t*, const uint8_t*, int, int,     \
+                                      uint32_t* const*);                                                              \
+  template void box_coefficients_neon<C>(const uint32_t* const*, int, int, int, const float*, float* const*, float*); \
+  template void box_coefficients_scalar<C>(const uint32_t* const*, int, int, int, const float*, float* const*,        \
+                                           float*);                                                                   \
+  template void box_output_neon<C>(const float* const*, const float*, int, int, int, const float*, float*);           \
+  template void box_output_scalar<C>(const float* const*, const float*, int, int, int, const float*, float*);         \
+  template void upsample_output_neon<C>(const float* const*, int, int, const float*, float*);                         \
   template void upsample_output_scalar<C>(const float* const*, int, int, const float*, float*);
 SH_INSTANTIATE(1)
 SH_INSTANTIATE(3)

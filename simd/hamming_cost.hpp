@@ -9,18 +9,14 @@ namespace sh::simd {
 // `right_rev[i]` holds the right census word of column width - 1 - i; it must be readable
 // for i in [dmin, width - 1 + dmin + num - 1] (pad it where that leaves [0, width)).
 // Where the right column x - d falls outside the image the cost is `invalid_cost`.
-void hamming_cost_row_u32_neon(const uint32_t* left, const uint32_t* right_rev, int width,
-                               int x0, int step, int n, int dmin, int num, uint16_t invalid_cost,
-                               uint16_t* out);
-void hamming_cost_row_u32_scalar(const uint32_t* left, const uint32_t* right_rev, int width,
-                                 int x0, int step, int n, int dmin, int num, uint16_t invalid_cost,
-                                 uint16_t* out);
-void hamming_cost_row_u64_neon(const uint64_t* left, const uint64_t* right_rev, int width,
-                               int x0, int step, int n, int dmin, int num, uint16_t invalid_cost,
-                               uint16_t* out);
-void hamming_cost_row_u64_scalar(const uint64_t* left, const uint64_t* right_rev, int width,
-                                 int x0, int step, int n, int dmin, int num, uint16_t invalid_cost,
-                                 uint16_t* out);
+void hamming_cost_row_u32_neon(const uint32_t* left, const uint32_t* right_rev, int width, int x0, int step, int n,
+                               int dmin, int num, uint16_t invalid_cost, uint16_t* out);
+void hamming_cost_row_u32_scalar(const uint32_t* left, const uint32_t* right_rev, int width, int x0, int step, int n,
+                                 int dmin, int num, uint16_t invalid_cost, uint16_t* out);
+void hamming_cost_row_u64_neon(const uint64_t* left, const uint64_t* right_rev, int width, int x0, int step, int n,
+                               int dmin, int num, uint16_t invalid_cost, uint16_t* out);
+void hamming_cost_row_u64_scalar(const uint64_t* left, const uint64_t* right_rev, int width, int x0, int step, int n,
+                                 int dmin, int num, uint16_t invalid_cost, uint16_t* out);
 
 }  // namespace sh::simd
 

@@ -18,8 +18,7 @@ inline uint8x16_t pairwise_add(uint8x16_t a, uint8x16_t b) {
 #if defined(__aarch64__) || !(defined(__ARM_NEON) || defined(__ARM_NEON__))
   return vpaddq_u8(a, b);
 #else
-  return vcombine_u8(vpadd_u8(vget_low_u8(a), vget_high_u8(a)),
-                     vpadd_u8(vget_low_u8(b), vget_high_u8(b)));
+  return vcombine_u8(vpadd_u8(vget_low_u8(a), vget_high_u8(a)), vpadd_u8(vget_low_u8(b), vget_high_u8(b)));
 #endif
 }
 

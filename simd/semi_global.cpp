@@ -61,8 +61,7 @@ uint16_t sgm_step_neon(const uint16_t* cost, const uint16_t* prev, int num, uint
     lowest = vminq_u16(lowest, value);
     before = here, here = after;
   }
-  return std::min(lowest_lane(lowest),
-                  step_range(cost, prev, num, body, num, prev_lowest, p1, p2, out, sums_in, sums));
+  return std::min(lowest_lane(lowest), step_range(cost, prev, num, body, num, prev_lowest, p1, p2, out, sums_in, sums));
 }
 
 uint16_t sgm_start_scalar(const uint16_t* cost, int num, uint16_t* out, const uint16_t* sums_in, uint16_t* sums) {

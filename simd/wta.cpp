@@ -56,8 +56,7 @@ void wta_right_update_scalar(const float* q, int n, int num, uint32_t* keys) {
   }
 }
 
-void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
-                uint32_t* keys) {
+void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second, uint32_t* keys) {
   wta_row_scalar(q, n, num, best_k, best, second);
   wta_right_update_scalar(q, n, num, keys);
 }
@@ -67,8 +66,7 @@ void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, fl
 // the first index of the minimum is then searched in the lanes that hold it. The winner's
 // flanks k1 - 1, k1, k1 + 1 fall in three different lanes: a flank lane whose best sits on
 // the flank offers its second best to M2, every other lane its best. Right: the key minimum.
-void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
-              uint32_t* keys) {
+void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second, uint32_t* keys) {
   const uint32_t lane_k[8] = {0, 1, 2, 3, 4, 5, 6, 7};
   const uint32x4_t step = vdupq_n_u32(8), high = vdupq_n_u32(~0xffu);
   const float32x4_t zero = vdupq_n_f32(0.0f);

@@ -17,10 +17,8 @@ namespace sh::simd {
 // minimum keeps the best cost and its slot; costs closer than 2^-15 relative tie and the
 // smaller k wins. num <= 256; start keys at kNoRightMatch.
 constexpr uint32_t kNoRightMatch = 0xffffffffu;
-void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
-              uint32_t* keys);
-void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second,
-                uint32_t* keys);
+void wta_neon(const float* q, int n, int num, int16_t* best_k, float* best, float* second, uint32_t* keys);
+void wta_scalar(const float* q, int n, int num, int16_t* best_k, float* best, float* second, uint32_t* keys);
 
 // The first k of the minimum of c[0, len), len >= 1: the left view's winner alone, over
 // the disparities whose match lies in the image.

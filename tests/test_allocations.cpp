@@ -7,13 +7,13 @@
 #include <new>
 
 #include "eval/scene.hpp"
-#include "stereo/stereo.hpp"
+#include "pipeline/hand_pipeline.hpp"
 #include "segment/hand_segmenter.hpp"
-#include "stereo/constrained_stereo.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
+#include "stereo/constrained_stereo.hpp"
+#include "stereo/stereo.hpp"
 #include "synth/synth_source.hpp"
-#include "pipeline/hand_pipeline.hpp"
 #include "track/tracker.hpp"
 
 namespace {
@@ -32,17 +32,31 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
 void* operator new(std::size_t n, std::align_val_t a) {
   note();
-  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) & ~(static_cast<std::size_t>(a) - 1))) return p;
+  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a),
+                                   (n + static_cast<std::size_t>(a) - 1) & ~(static_cast<std::size_t>(a) - 1)))
+    return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 #if defined(__SANITIZE_ADDRESS__)
 // ASan owns malloc: only operator new is counted there.
@@ -126,8 +140,12 @@ void expect_no_frame_allocation(int threads) {
   EXPECT_EQ(allocations_during([&] { stereo.compute(scene.left, scene.right); }), 0) << "semi-global region";
 }
 
-TEST(Allocations, StereoFrameDoesNotAllocate) { expect_no_frame_allocation(1); }
-TEST(Allocations, ThreadedStereoFrameDoesNotAllocate) { expect_no_frame_allocation(2); }
+TEST(Allocations, StereoFrameDoesNotAllocate) {
+  expect_no_frame_allocation(1);
+}
+TEST(Allocations, ThreadedStereoFrameDoesNotAllocate) {
+  expect_no_frame_allocation(2);
+}
 
 TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
   const auto scene = sh::make_layered_scene(160, 120, 2);

@@ -52,7 +52,8 @@ const std::string tsukuba = kData + "/middlebury/tsukuba/";
 const std::string teddy = kData + "/middlebury/teddy/";
 
 TEST_F(Cli, StereoWritesColourAndSixteenBitPngs) {
-  const Outcome r = run("stereo " + tsukuba + "left.png " + tsukuba + "right.png -o " + path("d.png") + " --num-disp 16");
+  const Outcome r =
+      run("stereo " + tsukuba + "left.png " + tsukuba + "right.png -o " + path("d.png") + " --num-disp 16");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(path("d.png")));
   EXPECT_TRUE(std::filesystem::exists(path("d.x16.png")));
@@ -145,7 +146,9 @@ TEST_F(Cli, SynthSameSeedSameBytes) {
     const Outcome r = run("synth" + opts + " -o " + path(d));
     ASSERT_EQ(r.status, 0) << r.output;
   }
-  ASSERT_EQ(run("synth --background B3 --poses random --frames 2 --no-training --rig rpi --seed 6 -o " + path("c")).status, 0);
+  ASSERT_EQ(
+      run("synth --background B3 --poses random --frames 2 --no-training --rig rpi --seed 6 -o " + path("c")).status,
+      0);
   int files = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "a")) {
     if (!e.is_regular_file()) continue;
@@ -284,8 +287,8 @@ TEST_F(Cli, SegFigureDrawsARowOfSevenPanelsPerSequence) {
 
 TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   // Half-size images (and focal length) keep it quick under the sanitizers.
-  const Outcome r = run("run --frames 3 --training-frames 10 --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " +
-                        path("o.png"));
+  const Outcome r = run(
+      "run --frames 3 --training-frames 10 --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " + path("o.png"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("3 frames,"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("mean joint error"), std::string::npos) << r.output;
@@ -314,9 +317,9 @@ TEST_F(Cli, RunKeepsTheMainJobsHandWithinTenMillimetres) {
 
 // A board trains once per scene; a corrupt saved model is reported and trained anew.
 TEST_F(Cli, RunSavesLoadsAndReplacesACorruptSkinModel) {
-  const std::string model = " --skin-model " + path("skin.bin") +
-                            " --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " +
-                            path("o.png");
+  const std::string model =
+      " --skin-model " + path("skin.bin") +
+      " --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " + path("o.png");
   const Outcome first = run("run" + model);
   ASSERT_EQ(first.status, 0) << first.output;
   EXPECT_NE(first.output.find("skin model saved"), std::string::npos) << first.output;

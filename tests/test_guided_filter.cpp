@@ -16,7 +16,8 @@ namespace {
 
 class RandomCosts final : public sh::CostSource {
  public:
-  RandomCosts(int w, int h, int num, unsigned seed) : w_(w), h_(h), num_(num), v_(static_cast<std::size_t>(w) * h * num) {
+  RandomCosts(int w, int h, int num, unsigned seed)
+      : w_(w), h_(h), num_(num), v_(static_cast<std::size_t>(w) * h * num) {
     std::mt19937 rng(seed);
     std::uniform_int_distribution<int> d(0, 63);
     for (auto& c : v_) c = static_cast<uint16_t>(d(rng));
@@ -41,8 +42,7 @@ class VolumeSink final : public sh::AggregatedRowSink {
   VolumeSink(int w, int h, int num, double scale)
       : w_(w), num_(num), scale_(scale), v_(static_cast<std::size_t>(w) * h * num) {}
   void consume(int y, int x0, int n, const float* q) override {
-    for (int i = 0; i < n * num_; ++i)
-      v_[(static_cast<std::size_t>(y) * w_ + x0) * num_ + i] = q[i] / scale_;
+    for (int i = 0; i < n * num_; ++i) v_[(static_cast<std::size_t>(y) * w_ + x0) * num_ + i] = q[i] / scale_;
   }
   double at(int x, int y, int k) const { return v_[(static_cast<std::size_t>(y) * w_ + x) * num_ + k]; }
 
@@ -61,8 +61,7 @@ Plane box(const Plane& p, int w, int h, int r) {
     for (int x = 0; x < w; ++x) {
       double s = 0;
       for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx)
-          s += p[std::clamp(y + dy, 0, h - 1) * w + std::clamp(x + dx, 0, w - 1)];
+        for (int dx = -r; dx <= r; ++dx) s += p[std::clamp(y + dy, 0, h - 1) * w + std::clamp(x + dx, 0, w - 1)];
       out[y * w + x] = s / ((2 * r + 1) * (2 * r + 1));
     }
   return out;
@@ -70,8 +69,8 @@ Plane box(const Plane& p, int w, int h, int r) {
 
 // He et al. Algorithm 1 (grey) / the colour form with the 3x3 covariance, up to the box
 // means of a (C planes) and b.
-std::vector<Plane> naive_mean_coefficients(const std::vector<Plane>& I, const Plane& p, int w, int h,
-                                           int r, double eps) {
+std::vector<Plane> naive_mean_coefficients(const std::vector<Plane>& I, const Plane& p, int w, int h, int r,
+                                           double eps) {
   const int C = static_cast<int>(I.size());
   const std::size_t n = p.size();
   std::vector<Plane> mI(C), mIp(C);
@@ -102,8 +101,7 @@ std::vector<Plane> naive_mean_coefficients(const std::vector<Plane>& I, const Pl
     } else {
       // Solve S a = v by Cramer's rule.
       auto det3 = [](double m[3][3]) {
-        return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+        return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
                m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
       };
       const double d = det3(S);
@@ -220,9 +218,9 @@ TEST(GuidedAggregation, RejectsAVolumeWiderThanBuilt) {
 
 std::string case_name(const ::testing::TestParamInfo<Case>& p) {
   const Case& c = p.param;
-  return (c.channels == 1 ? std::string("grey_") : std::string("rgb_")) + std::to_string(c.width) +
-         "x" + std::to_string(c.height) + "_r" + std::to_string(c.radius) + "_t" +
-         std::to_string(c.threads) + "_b" + std::to_string(c.budget) + "_s" + std::to_string(c.subsample);
+  return (c.channels == 1 ? std::string("grey_") : std::string("rgb_")) + std::to_string(c.width) + "x" +
+         std::to_string(c.height) + "_r" + std::to_string(c.radius) + "_t" + std::to_string(c.threads) + "_b" +
+         std::to_string(c.budget) + "_s" + std::to_string(c.subsample);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, GuidedFilter,

@@ -80,12 +80,11 @@ TEST_P(CensusKernel, NeonMatchesScalar) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Windows, CensusKernel,
-                         ::testing::Values(CensusCase{37, 5, 5}, CensusCase{64, 7, 7},
-                                           CensusCase{71, 9, 7}, CensusCase{9, 9, 7},
-                                           CensusCase{16, 3, 3}, CensusCase{50, 5, 3}),
+                         ::testing::Values(CensusCase{37, 5, 5}, CensusCase{64, 7, 7}, CensusCase{71, 9, 7},
+                                           CensusCase{9, 9, 7}, CensusCase{16, 3, 3}, CensusCase{50, 5, 3}),
                          [](const auto& p) {
-                           return std::string("w") + std::to_string(p.param.width) + "_" + std::to_string(p.param.win_w) +
-                                  "x" + std::to_string(p.param.win_h);
+                           return std::string("w") + std::to_string(p.param.width) + "_" +
+                                  std::to_string(p.param.win_w) + "x" + std::to_string(p.param.win_h);
                          });
 
 TEST(CensusKernel, ScalarBitsFollowTheDocumentedOrder) {
@@ -112,11 +111,15 @@ TEST_P(HammingKernel, NeonMatchesScalar) {
   std::vector<uint32_t> left32(left.begin(), left.end()), right32(right.begin(), right.end());
   const std::size_t n = static_cast<std::size_t>(x1 - x0) * num;
   std::vector<uint16_t> a(n), b(n);
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, x0, 1, x1 - x0, dmin, num, 62, a.data());
-  sh::simd::hamming_cost_row_u64_scalar(left.data(), right.data() + front, width, x0, 1, x1 - x0, dmin, num, 62, b.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, x0, 1, x1 - x0, dmin, num, 62,
+                                      a.data());
+  sh::simd::hamming_cost_row_u64_scalar(left.data(), right.data() + front, width, x0, 1, x1 - x0, dmin, num, 62,
+                                        b.data());
   ASSERT_EQ(a, b);
-  sh::simd::hamming_cost_row_u32_neon(left32.data(), right32.data() + front, width, x0, 1, x1 - x0, dmin, num, 24, a.data());
-  sh::simd::hamming_cost_row_u32_scalar(left32.data(), right32.data() + front, width, x0, 1, x1 - x0, dmin, num, 24, b.data());
+  sh::simd::hamming_cost_row_u32_neon(left32.data(), right32.data() + front, width, x0, 1, x1 - x0, dmin, num, 24,
+                                      a.data());
+  sh::simd::hamming_cost_row_u32_scalar(left32.data(), right32.data() + front, width, x0, 1, x1 - x0, dmin, num, 24,
+                                        b.data());
   ASSERT_EQ(a, b);
   // Spot check against the definition.
   const int x = x1 - 1, k = std::min(num - 1, x - dmin);
@@ -141,8 +144,10 @@ TEST(HammingKernel, SteppedColumnsAreTheDenseOnes) {
   for (auto& w : left) w = bits(rng) >> 2;
   for (auto& w : right) w = bits(rng) >> 2;
   std::vector<uint16_t> dense(static_cast<std::size_t>(width) * num), stepped(static_cast<std::size_t>(30) * num);
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 0, 1, width, dmin, num, 31, dense.data());
-  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 1, 3, 30, dmin, num, 31, stepped.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 0, 1, width, dmin, num, 31,
+                                      dense.data());
+  sh::simd::hamming_cost_row_u64_neon(left.data(), right.data() + front, width, 1, 3, 30, dmin, num, 31,
+                                      stepped.data());
   for (int i = 0; i < 30; ++i)
     for (int k = 0; k < num; ++k) ASSERT_EQ(stepped[i * num + k], dense[(1 + 3 * i) * num + k]);
 }
@@ -153,8 +158,7 @@ TEST(HammingKernel, OutOfImageDisparitiesGetTheInvalidCost) {
   std::vector<uint16_t> c(static_cast<std::size_t>(width) * num);
   sh::simd::hamming_cost_row_u64_neon(left.data(), right.data(), width, 0, 1, width, 0, num, 99, c.data());
   for (int x = 0; x < width; ++x)
-    for (int k = 0; k < num; ++k)
-      EXPECT_EQ(c[x * num + k], k <= x ? 64 : 99) << x << " " << k;
+    for (int k = 0; k < num; ++k) EXPECT_EQ(c[x * num + k], k <= x ? 64 : 99) << x << " " << k;
 }
 
 template <int C>
@@ -249,10 +253,18 @@ void check_subsampled_kernels() {
   EXPECT_NEAR(q2[3 * num + 5], expect, 1e-3f * (1.0f + std::abs(expect)));
 }
 
-TEST(GuidedKernels, GreyNeonMatchesScalar) { check_guided_kernels<1>(); }
-TEST(GuidedKernels, SubsampledGreyNeonMatchesScalar) { check_subsampled_kernels<1>(); }
-TEST(GuidedKernels, SubsampledRgbNeonMatchesScalar) { check_subsampled_kernels<3>(); }
-TEST(GuidedKernels, RgbNeonMatchesScalar) { check_guided_kernels<3>(); }
+TEST(GuidedKernels, GreyNeonMatchesScalar) {
+  check_guided_kernels<1>();
+}
+TEST(GuidedKernels, SubsampledGreyNeonMatchesScalar) {
+  check_subsampled_kernels<1>();
+}
+TEST(GuidedKernels, SubsampledRgbNeonMatchesScalar) {
+  check_subsampled_kernels<3>();
+}
+TEST(GuidedKernels, RgbNeonMatchesScalar) {
+  check_guided_kernels<3>();
+}
 
 TEST(WtaKernels, NeonMatchesScalar) {
   const int n = 37, num = 64;
@@ -362,9 +374,9 @@ TEST(ConstrainedPullKernel, NeonMatchesScalar) {
   EXPECT_EQ(top, std::vector<uint16_t>(16, 65535));  // saturated, not wrapped
   std::vector<uint16_t> one(16, 10);
   sh::simd::pull_costs_neon(one.data(), 16, 100, 104.25f, 2.0f, 5.0f, true);
-  EXPECT_EQ(one[4], 11);   // 10 + 0.5
-  EXPECT_EQ(one[2], 15);   // 10 + min(5, 4.5), rounded
-  EXPECT_EQ(one[0], 15);   // the cap
+  EXPECT_EQ(one[4], 11);  // 10 + 0.5
+  EXPECT_EQ(one[2], 15);  // 10 + min(5, 4.5), rounded
+  EXPECT_EQ(one[0], 15);  // the cap
 }
 
 // Path steps from previous values near their minimum (the P1 and P2 choices both win)

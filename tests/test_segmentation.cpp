@@ -101,8 +101,7 @@ TEST(BackgroundGmm, BadConfigurationsAndSizesNameTheProblem) {
   expect_error([&] { sh::BackgroundGmm(8, 8, with([](auto& c) { c.complexity = -0.1f; })); }, "complexity c_T");
   expect_error([&] { sh::BackgroundGmm(8, 8, with([](auto& c) { c.var_init = 100; })); }, "var_init <= var_max");
   expect_error([&] { sh::BackgroundGmm(8, 8, with([](auto& c) { c.var_threshold = 0; })); }, "var_threshold");
-  expect_error([&] { sh::BackgroundGmm(8, 8, with([](auto& c) { c.background_ratio = 1.5f; })); },
-               "background_ratio");
+  expect_error([&] { sh::BackgroundGmm(8, 8, with([](auto& c) { c.background_ratio = 1.5f; })); }, "background_ratio");
   sh::BackgroundGmm gmm(8, 8);
   sh::ImageU8 frame(8, 8, 3), small(8, 7);
   expect_error([&] { gmm.apply(frame, small); }, "foreground image is not one channel of 8x8");
@@ -155,9 +154,9 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
       for (int x = x0; x < x1; ++x) skin.at(x, y) = p, disparity.at(x, y) = d;
   };
   const float fb = 822.79f * 120.054f;
-  rect(10, 20, 50, 70, 200, fb / 1000.0f);   // a face at 1 m: larger than the hand
-  rect(90, 30, 120, 60, 160, fb / 550.0f);   // the hand at 550 mm
-  rect(90, 60, 120, 110, 10, fb / 560.0f);   // the sleeve: not skin
+  rect(10, 20, 50, 70, 200, fb / 1000.0f);  // a face at 1 m: larger than the hand
+  rect(90, 30, 120, 60, 160, fb / 550.0f);  // the hand at 550 mm
+  rect(90, 60, 120, 110, 10, fb / 560.0f);  // the sleeve: not skin
   sh::HandSegmenter seg(w, h, fb);
   const sh::ImageU8& mask = seg.segment(skin, disparity);
   ASSERT_TRUE(seg.found());
@@ -228,8 +227,8 @@ TEST(HandSegmenter, JoinsTouchingPartsNearItsDepthAndInFrontOfIt) {
   rect(100, 40, 115, 60, 500);  // thumb: 18 px nearer, a step that splits regions
   rect(60, 70, 100, 90, 650);   // something behind, touching the palm
   rect(115, 45, 125, 55, 580);  // the thumb's tip, read a step farther: touches the thumb only
-  rect(60, 50, 63, 53, 500);     // a speck at the thumb's depth: below the mask's resolution
-  rect(52, 40, 60, 50, 450);     // a finger towards the camera: 100 mm nearer, joins
+  rect(60, 50, 63, 53, 500);    // a speck at the thumb's depth: below the mask's resolution
+  rect(52, 40, 60, 50, 450);    // a finger towards the camera: 100 mm nearer, joins
   sh::HandSegmenter seg(w, h, fb);
   const sh::ImageU8& mask = seg.segment(skin, disparity);
   ASSERT_TRUE(seg.found());
@@ -612,8 +611,8 @@ TEST(ConstrainedStereo, ColourEdgesGuideTheLastPass) {
 // at 60, in a window of [48, 112)) fails the left-right check at most of its pixels, and
 // its D^N there is chance matches spread over the skin. A fifth of it (x86) is
 // unsupported (the bar: a sixth), none of the hand is, and the segmenter takes a
-// quarter less of the face into the hand (the bar: an eighth). Random dots, so that a match 44 px off is as likely anywhere in the
-// window. With min_support 0 nothing is unsupported.
+// quarter less of the face into the hand (the bar: an eighth). Random dots, so that a match 44 px off is as likely
+// anywhere in the window. With min_support 0 nothing is unsupported.
 TEST(ConstrainedStereo, SkinBeyondTheSearchWindowIsUnsupported) {
   const int w = 320, h = 240;
   const sh::Rect hand{200, 80, 280, 160}, face{40, 40, 200, 200};

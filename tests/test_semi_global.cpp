@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <random>
 #include <utility>
 #include <vector>
@@ -27,8 +27,7 @@ class RandomCost final : public sh::CostSource {
   int min_disparity() const override { return 0; }
   int num_disparities() const override { return num_; }
   void row(int y, int x0, int step, int n, std::uint16_t* out) const override {
-    for (int i = 0; i < n; ++i)
-      std::copy_n(&at(x0 + i * step, y, 0), num_, out + i * num_);
+    for (int i = 0; i < n; ++i) std::copy_n(&at(x0 + i * step, y, 0), num_, out + i * num_);
   }
   const std::uint16_t& at(int x, int y, int k) const { return costs_[(std::size_t(y) * w_ + x) * num_ + k]; }
 
@@ -69,8 +68,8 @@ std::vector<int> reference(const RandomCost& c, const sh::SemiGlobalConfig& s, c
       for (int k = 0; k < D; ++k)
         for (int dy = -b; dy <= b; ++dy)
           for (int dx = -b; dx <= b; ++dx)
-            box[index(x, y, k)] += std::min<int>(
-                128, c.at(std::clamp(r.x0 + x + dx, 0, W - 1), std::clamp(r.y0 + y + dy, 0, H - 1), k));
+            box[index(x, y, k)] +=
+                std::min<int>(128, c.at(std::clamp(r.x0 + x + dx, 0, W - 1), std::clamp(r.y0 + y + dy, 0, H - 1), k));
   const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   for (const auto& step : steps) {
     std::vector<int> L(box.size());

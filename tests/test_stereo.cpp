@@ -214,8 +214,7 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
         traditional.set_window(d, width);
         ADD_FAILURE() << "accepted window [" << d << ", " << d + width << ")";
       } catch (const sh::Error& e) {
-        EXPECT_NE(std::string(e.what()).find("disparity window [" + std::to_string(d)), std::string::npos)
-            << e.what();
+        EXPECT_NE(std::string(e.what()).find("disparity window [" + std::to_string(d)), std::string::npos) << e.what();
       }
     }
   }
@@ -282,12 +281,12 @@ TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
   // spread below near, and the window ends 32 (the default guard) above it.
   sh::DisparityWindow narrow(c, sh::WindowFit::narrow);
   EXPECT_EQ(narrow.configured(), configured);
-  EXPECT_EQ(hand(narrow, 150, 100, 5000), (sh::SearchWindow{96, 96}));   // 149 + 32 - 96 = 85: six steps
-  EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, 240}));  // 298 + 32 - 96 = 234
-  EXPECT_EQ(hand(narrow, 380, 250, 5000), (sh::SearchWindow{153, 256}));  // 377 + 32: wider than 256, slides
+  EXPECT_EQ(hand(narrow, 150, 100, 5000), (sh::SearchWindow{96, 96}));          // 149 + 32 - 96 = 85: six steps
+  EXPECT_EQ(hand(narrow, 300, 200, 5000), (sh::SearchWindow{96, 240}));         // 298 + 32 - 96 = 234
+  EXPECT_EQ(hand(narrow, 380, 250, 5000), (sh::SearchWindow{153, 256}));        // 377 + 32: wider than 256, slides
   EXPECT_EQ(hand(narrow, 700, 400, 5000), (sh::SearchWindow{548 - 256, 256}));  // nearer than the buffers allow
-  hand(narrow, 300, 200, 5000);  // again, for its far end
-  EXPECT_EQ(narrow.hand_floor(), 201);  // its 2nd percentile: the 100th pixel, at 201.98
+  hand(narrow, 300, 200, 5000);                                                 // again, for its far end
+  EXPECT_EQ(narrow.hand_floor(), 201);                // its 2nd percentile: the 100th pixel, at 201.98
   EXPECT_EQ(hand(narrow, 340, 200, 10), configured);  // too few pixels to be a hand
   EXPECT_EQ(narrow.hand_floor(), -1);
   EXPECT_EQ(hand(narrow, 90, 60, 5000), (sh::SearchWindow{96, 32}));  // behind the window: its bottom
@@ -322,7 +321,9 @@ long differing(const sh::ImageF32& a, const sh::ImageF32& b, const sh::Rect& inn
   return n;
 }
 
-bool inside(const sh::Rect& r, int x, int y) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; }
+bool inside(const sh::Rect& r, int x, int y) {
+  return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1;
+}
 
 // `region` without `margin` px along each side that lies inside the image.
 sh::Rect away_from_edges(const sh::Rect& region, int margin, int width, int height) {
@@ -393,8 +394,12 @@ void expect_region_matches_whole_image(int threads) {
     }
 }
 
-TEST(TraditionalStereo, ARegionMatchesAsTheWholeImageInsideIt) { expect_region_matches_whole_image(1); }
-TEST(TraditionalStereo, ThreadedRegionMatchesAsTheWholeImageInsideIt) { expect_region_matches_whole_image(3); }
+TEST(TraditionalStereo, ARegionMatchesAsTheWholeImageInsideIt) {
+  expect_region_matches_whole_image(1);
+}
+TEST(TraditionalStereo, ThreadedRegionMatchesAsTheWholeImageInsideIt) {
+  expect_region_matches_whole_image(3);
+}
 
 // Rows of `r` whose occluded run at the region's left or right edge (inside the image)
 // starts there; `filled` counts that runs' pixels with a disparity.
@@ -455,8 +460,8 @@ TEST(TraditionalStereo, AnOcclusionCutByTheRegionStaysInvalid) {
 TEST(TraditionalStereo, ABadRegionIsAnError) {
   const auto scene = sh::make_layered_scene(192, 144, 4);
   sh::TraditionalStereo stereo(small_config(scene));
-  for (const sh::Rect bad : {sh::Rect{10, 10, 10, 50}, sh::Rect{-1, 0, 50, 50}, sh::Rect{0, 0, 193, 144},
-                             sh::Rect{0, 100, 50, 145}}) {
+  for (const sh::Rect bad :
+       {sh::Rect{10, 10, 10, 50}, sh::Rect{-1, 0, 50, 50}, sh::Rect{0, 0, 193, 144}, sh::Rect{0, 100, 50, 145}}) {
     try {
       stereo.set_region(bad);
       ADD_FAILURE() << "accepted [" << bad.x0 << ", " << bad.x1 << ") x [" << bad.y0 << ", " << bad.y1 << ")";

@@ -8,8 +8,8 @@
 
 #include "core/error.hpp"
 #include "expect_error.hpp"
-#include "synth/synth_source.hpp"
 #include "synth/rng.hpp"
+#include "synth/synth_source.hpp"
 
 namespace {
 
@@ -311,8 +311,7 @@ Consistency check_frame(const SynthSequence& seq, int frame) {
   for (int y = 3; y < h - 3; ++y)
     for (int x = 3; x < w - 3; ++x) {
       bool interior = true;
-      for (int d = -3; d <= 3 && interior; ++d)
-        interior = f.mask.at(x + d, y) && f.mask.at(x, y + d);
+      for (int d = -3; d <= 3 && interior; ++d) interior = f.mask.at(x + d, y) && f.mask.at(x, y + d);
       if (!interior) continue;
       const float d = f.disparity.at(x, y);
       const float xr = x - d;
@@ -401,8 +400,8 @@ TEST(SynthTruth, HandMaskEndsAtTheWristPlane) {
             if (std::abs(beyond) < 0.01f) continue;  // rounding decides on the plane itself
             const bool before_wrist = beyond < 0;
             (before_wrist ? hand_side : arm_side)++;
-            ASSERT_EQ(f.mask.pixels[i], before_wrist ? 255 : 0) << seq.options().sequence_name() << " frame " << frame
-                                                                << " at " << x << "," << y;
+            ASSERT_EQ(f.mask.pixels[i], before_wrist ? 255 : 0)
+                << seq.options().sequence_name() << " frame " << frame << " at " << x << "," << y;
           }
       }
     }

@@ -19,7 +19,9 @@ namespace {
 using namespace sh::track;
 namespace synth = sh::synth;
 
-Handedness to_track(synth::Handedness s) { return s == synth::Handedness::left ? Handedness::left : Handedness::right; }
+Handedness to_track(synth::Handedness s) {
+  return s == synth::Handedness::left ? Handedness::left : Handedness::right;
+}
 
 float distance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
@@ -151,7 +153,9 @@ sh::StereoRig small_rig() {
   return r;
 }
 
-CameraModel camera_of(const sh::StereoRig& r) { return {r.width, r.height, r.fx, r.fy, r.cx, r.cy}; }
+CameraModel camera_of(const sh::StereoRig& r) {
+  return {r.width, r.height, r.fx, r.fy, r.cx, r.cy};
+}
 
 synth::SynthOptions counting_options(int frames) {
   synth::SynthOptions o;
@@ -175,8 +179,11 @@ struct Frames {
   sh::ImageF32 depth;
   Observation obs;
   explicit Frames(const synth::SynthOptions& o)
-      : sequence(o), renderer(o.rig, o.render), frame(synth::make_rendered_frame(o.rig)),
-        depth(o.rig.width, o.rig.height), obs(camera_of(o.rig), 256) {}
+      : sequence(o),
+        renderer(o.rig, o.render),
+        frame(synth::make_rendered_frame(o.rig)),
+        depth(o.rig.width, o.rig.height),
+        obs(camera_of(o.rig), 256) {}
   synth::SynthTruth render(int i) {
     const synth::SynthTruth t = sequence.render(i, renderer, frame);
     to_float(frame.depth_mm, depth);
@@ -307,8 +314,8 @@ TEST(TrackCost, GradientMatchesFiniteDifferences) {
   Matrix26 h;
   Vector26 g;
   cost.linearise(obs, p, shape, h, g);
-  for (int dof : {static_cast<int>(tx), static_cast<int>(ty), static_cast<int>(tz), static_cast<int>(rz),
-                  finger_dof(2, 0)}) {
+  for (int dof :
+       {static_cast<int>(tx), static_cast<int>(ty), static_cast<int>(tz), static_cast<int>(rz), finger_dof(2, 0)}) {
     const float step = dof < 3 ? 0.05f : 2e-4f;
     Pose a = p, b = p;
     a[dof] += step;
@@ -399,8 +406,8 @@ Pose perturbed(const Pose& p, float mm, float deg, std::uint64_t seed) {
   dir = mm * dir.normalized();
   Pose q = p;
   for (int d = 0; d < 3; ++d) q[tx + d] += dir[d];
-  const Eigen::Matrix3f r =
-      Eigen::AngleAxisf(deg * 3.14159265f / 180, axis.normalized()).toRotationMatrix() * hand_rotation(p[rx], p[ry], p[rz]);
+  const Eigen::Matrix3f r = Eigen::AngleAxisf(deg * 3.14159265f / 180, axis.normalized()).toRotationMatrix() *
+                            hand_rotation(p[rx], p[ry], p[rz]);
   const auto a = rotation_angles(r);
   for (int d = 0; d < 3; ++d) q[rx + d] = a[d];
   return q;
@@ -535,7 +542,7 @@ TEST(TrackTracker, BadInputIsReportedAndRecovered) {
   }
   std::printf("re-entered at frame 20, tracking again from frame %d; frames 35-39: error %.1f mm, palm %.1f mm\n",
               found, error, palm);
-  EXPECT_GE(found, 20);  // measured: from frame 21
+  EXPECT_GE(found, 20);   // measured: from frame 21
   EXPECT_LT(palm, 8.0f);  // measured 1.9 mm (all joints 3.2 mm)
   EXPECT_LT(error, 8.0f);
   // reset() goes back to searching.
@@ -590,18 +597,16 @@ TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
     // Moving by up to margin - edge keeps to a region; coming nearer than `edge` to any of
     // the four sides gives the whole image.
     const int step = m - e;
-    for (const sh::Rect moved : {sh::Rect{box.x0 - step, box.y0, box.x1, box.y1},
-                                 sh::Rect{box.x0, box.y0 - step, box.x1, box.y1},
-                                 sh::Rect{box.x0, box.y0, box.x1 + step, box.y1},
-                                 sh::Rect{box.x0, box.y0, box.x1, box.y1 + step}}) {
+    for (const sh::Rect moved :
+         {sh::Rect{box.x0 - step, box.y0, box.x1, box.y1}, sh::Rect{box.x0, box.y0 - step, box.x1, box.y1},
+          sh::Rect{box.x0, box.y0, box.x1 + step, box.y1}, sh::Rect{box.x0, box.y0, box.x1, box.y1 + step}}) {
       pipeline.follow_hand(hand(box), disparity);
       pipeline.follow_hand(hand(moved), disparity);
       EXPECT_NE(pipeline.stereo_region(), whole) << moved.x0 << " " << moved.y0 << " " << moved.x1 << " " << moved.y1;
     }
-    for (const sh::Rect moved : {sh::Rect{box.x0 - step - 1, box.y0, box.x1, box.y1},
-                                 sh::Rect{box.x0, box.y0 - step - 1, box.x1, box.y1},
-                                 sh::Rect{box.x0, box.y0, box.x1 + step + 1, box.y1},
-                                 sh::Rect{box.x0, box.y0, box.x1, box.y1 + step + 1}}) {
+    for (const sh::Rect moved :
+         {sh::Rect{box.x0 - step - 1, box.y0, box.x1, box.y1}, sh::Rect{box.x0, box.y0 - step - 1, box.x1, box.y1},
+          sh::Rect{box.x0, box.y0, box.x1 + step + 1, box.y1}, sh::Rect{box.x0, box.y0, box.x1, box.y1 + step + 1}}) {
       pipeline.follow_hand(hand(box), disparity);
       pipeline.follow_hand(hand(moved), disparity);
       EXPECT_EQ(pipeline.stereo_region(), whole) << moved.x0 << " " << moved.y0 << " " << moved.x1 << " " << moved.y1;
@@ -629,8 +634,8 @@ TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {
   sh::StereoConfig c;
   c.width = 160, c.height = 120, c.min_disparity = 16, c.num_disparities = 64;
   sh::HandPipeline paper(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
-  sh::HandPipeline free(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {},
-                        Handedness::left, {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f});
+  sh::HandPipeline free(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {}, Handedness::left,
+                        {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f});
   paper.skin(f->left);
   free.skin(f->left);
   const sh::ImageF32& a = paper.disparity(f->left, f->right);

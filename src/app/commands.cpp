@@ -38,8 +38,7 @@ struct StereoOptions {
   void add(CLI::App& cmd, bool with_range) {
     if (with_range) {
       cmd.add_option("--min-disp", min_disp, "Smallest disparity searched (px)")->capture_default_str();
-      cmd.add_option("--num-disp", num_disp, "Number of disparities (multiple of 16, <= 256)")
-          ->capture_default_str();
+      cmd.add_option("--num-disp", num_disp, "Number of disparities (multiple of 16, <= 256)")->capture_default_str();
     }
     cmd.add_option("--census", census, "Census window WxH (odd sides, <= 65 pixels)")->capture_default_str();
     cmd.add_option("--radius", radius, "Guided filter box radius (px)")->capture_default_str();
@@ -104,8 +103,7 @@ void write_disparity(const std::string& path, const ImageF32& d, const StereoCon
 }  // namespace
 
 void add_demo(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "demo", "Run the stereo on a scene the binary generates (no input files needed)");
+  auto* cmd = app.add_subcommand("demo", "Run the stereo on a scene the binary generates (no input files needed)");
   auto opts = std::make_shared<StereoOptions>();
   auto out = std::make_shared<std::string>("stereohand-demo");
   auto seed = std::make_shared<unsigned>(1);
@@ -150,16 +148,14 @@ void add_stereo(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   cmd->add_option("LEFT", *left, "Left image (PNG)")->required();
   cmd->add_option("RIGHT", *right, "Right image (PNG)")->required();
-  cmd->add_option("-o,--out", *out, "Colourised disparity PNG; OUT.x16.png gets disparity x 16")
-      ->required();
+  cmd->add_option("-o,--out", *out, "Colourised disparity PNG; OUT.x16.png gets disparity x 16")->required();
   opts->add(*cmd, true);
   cmd->callback([=] {
     const ImageU8 l = read_png_rgb(*left);
     const ImageU8 r = read_png_rgb(*right);
     if (l.width != r.width || l.height != r.height)
-      throw Error("image sizes differ: " + *left + " is " + std::to_string(l.width) + "x" +
-                  std::to_string(l.height) + ", " + *right + " is " + std::to_string(r.width) +
-                  "x" + std::to_string(r.height));
+      throw Error("image sizes differ: " + *left + " is " + std::to_string(l.width) + "x" + std::to_string(l.height) +
+                  ", " + *right + " is " + std::to_string(r.width) + "x" + std::to_string(r.height));
     const StereoConfig config = opts->config(l.width, l.height);
     TraditionalStereo stereo(config);
     const auto t0 = std::chrono::steady_clock::now();
@@ -188,8 +184,7 @@ void add_eval_stereo(CLI::App& app) {
     const MiddleburyScene scene = load_middlebury(*dir, *scale);
     StereoOptions o = *opts;
     // Default: the ground truth's range, rounded up to a multiple of 16.
-    o.num_disp = *num > 0 ? *num
-                          : std::max(16, (static_cast<int>(255.0f / scene.scale) + 1 + 15) / 16 * 16);
+    o.num_disp = *num > 0 ? *num : std::max(16, (static_cast<int>(255.0f / scene.scale) + 1 + 15) / 16 * 16);
     const StereoConfig config = o.config(scene.left.width, scene.left.height);
     TraditionalStereo stereo(config);
     const StereoResult& r = stereo.compute(scene.left, scene.right);
@@ -198,11 +193,10 @@ void add_eval_stereo(CLI::App& app) {
       std::filesystem::create_directories(*save);
       write_disparity(*save + "/" + scene.name + ".png", r.disparity, config);
     }
-    std::printf("%s: %dx%d, disparities [%d, %d), census %dx%d, radius %d, eps %g, %s guide\n",
-                scene.name.c_str(), scene.left.width, scene.left.height, config.min_disparity,
-                config.min_disparity + config.num_disparities, config.census.width,
-                config.census.height, config.radius, static_cast<double>(config.eps),
-                config.guide == GuideKind::rgb ? "rgb" : "grey");
+    std::printf("%s: %dx%d, disparities [%d, %d), census %dx%d, radius %d, eps %g, %s guide\n", scene.name.c_str(),
+                scene.left.width, scene.left.height, config.min_disparity,
+                config.min_disparity + config.num_disparities, config.census.width, config.census.height, config.radius,
+                static_cast<double>(config.eps), config.guide == GuideKind::rgb ? "rgb" : "grey");
     std::printf("nonocc=%.2f all=%.2f disc=%.2f\n", bad.nonocc, bad.all, bad.disc);
   });
 }

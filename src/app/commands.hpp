@@ -34,8 +34,7 @@ struct MaskAgreement {
 // The paper's training phase over up to `frames` frames of a source with a waving hand:
 // background subtraction, then the skin model; the foreground's F1 against the GT masks
 // where the source has them. `name` says in the error what showed no moving hand.
-sh::SkinModel train_skin_model(sh::StereoSource& source, int frames, const std::string& name,
-                               double* foreground_f1);
+sh::SkinModel train_skin_model(sh::StereoSource& source, int frames, const std::string& name, double* foreground_f1);
 // --alpha, --beta and --hold: the constrained stereo's pulls, finite and >= 0.
 void add_pull_options(CLI::App& cmd, sh::ConstrainedConfig& pulls);
 // --aggregation: guided (the paper's) or semiglobal, see sh::Aggregation; `name` holds

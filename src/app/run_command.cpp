@@ -127,7 +127,9 @@ void add_run(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--training-frames", a->training_frames, "Frames of the skin-model training phase (synth input)")
       ->capture_default_str();
-  cmd->add_option("--tracker", a->tracker, "icppso or pso")->check(CLI::IsMember({"icppso", "pso"}))->capture_default_str();
+  cmd->add_option("--tracker", a->tracker, "icppso or pso")
+      ->check(CLI::IsMember({"icppso", "pso"}))
+      ->capture_default_str();
   cmd->add_option("--stereo", a->stereo, "constrained or traditional")
       ->check(CLI::IsMember({"constrained", "traditional"}))
       ->capture_default_str();
@@ -195,8 +197,8 @@ void add_run(CLI::App& app) {
     StereoConfig stereo_config = hand_stereo_config(rig, -1, 0, a->threads, aggregation_named(a->aggregation));
     stereo_config.semi_global.edge_step = a->edge_step;
     HandPipeline pipeline(rig, stereo_config,
-                          a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin,
-                          config, side, a->pulls);
+                          a->stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained, skin, config,
+                          side, a->pulls);
     const int shown = a->overlay_frame < 0 ? frames - 1 : a->overlay_frame;
     const bool tty = isatty(STDOUT_FILENO);
     double seconds = 0, error_sum = 0, matched = 0, searched = 0;
@@ -234,9 +236,10 @@ void add_run(CLI::App& app) {
     std::printf("the stereo matched %.0f %% of the image (the hand's region) and %.0f disparities on average\n",
                 100.0 * matched / done, searched / done);
     if (with_truth)
-      std::printf("against the ground truth: mean joint error %.1f mm; max joint error < 20 mm in %.0f %%, < 50 mm in "
-                  "%.0f %% of the frames\n",
-                  error_sum / with_truth, 100.0 * below20 / with_truth, 100.0 * below50 / with_truth);
+      std::printf(
+          "against the ground truth: mean joint error %.1f mm; max joint error < 20 mm in %.0f %%, < 50 mm in "
+          "%.0f %% of the frames\n",
+          error_sum / with_truth, 100.0 * below20 / with_truth, 100.0 * below50 / with_truth);
     std::printf("overlay of frame %d: %s\n", shown, a->overlay.c_str());
   });
 }

@@ -66,7 +66,8 @@ void add_eval_seg(CLI::App& app) {
   auto edge_step = std::make_shared<int>(SemiGlobalConfig{}.edge_step);
   add_edge_step_option(*cmd, *edge_step);
   cmd->add_option("--save", *save, "Write P_skin and the hand mask of each evaluated frame here");
-  cmd->add_option("SEQ_DIR", *dir, "ROOT/images/SEQ (with mask_i.png; the skin model trains on ROOT/images/<B>Training)")
+  cmd->add_option("SEQ_DIR", *dir,
+                  "ROOT/images/SEQ (with mask_i.png; the skin model trains on ROOT/images/<B>Training)")
       ->required();
   cmd->add_option("--stereo", *stereo_kind, "traditional or constrained")
       ->check(CLI::IsMember({"traditional", "constrained"}))
@@ -94,8 +95,8 @@ void add_eval_seg(CLI::App& app) {
     if (*skin_kind == "trained") {
       double f1 = 0;
       skin = train_skin_model(training_dir(*dir), &f1);
-      std::printf("skin model trained on %s (background subtraction F1 against GT %.3f)\n",
-                  training_dir(*dir).c_str(), f1);
+      std::printf("skin model trained on %s (background subtraction F1 against GT %.3f)\n", training_dir(*dir).c_str(),
+                  f1);
     } else if (*skin_kind == "generic") {
       skin = SkinModel::generic();
     }
@@ -161,19 +162,21 @@ void add_eval_seg(CLI::App& app) {
                 mae_and_share(errors, errors.by_flag(E::Flag::occluded)).c_str(),
                 mae_and_share(errors, errors.by_flag(E::Flag::unstable)).c_str(),
                 mae_and_share(errors, errors.by_flag(E::Flag::both)).c_str());
-    std::printf("hand error by distance to the silhouette (or the image border): 1 px %s, 2-3 px %s, farther %s; "
-                "mean signed %+.2f px\n",
-                mae_and_share(errors, errors.by_band(E::Band::edge)).c_str(),
-                mae_and_share(errors, errors.by_band(E::Band::near_edge)).c_str(),
-                mae_and_share(errors, errors.by_band(E::Band::inside)).c_str(), errors.mean_signed());
+    std::printf(
+        "hand error by distance to the silhouette (or the image border): 1 px %s, 2-3 px %s, farther %s; "
+        "mean signed %+.2f px\n",
+        mae_and_share(errors, errors.by_band(E::Band::edge)).c_str(),
+        mae_and_share(errors, errors.by_band(E::Band::near_edge)).c_str(),
+        mae_and_share(errors, errors.by_band(E::Band::inside)).c_str(), errors.mean_signed());
     std::printf("iou=%.4f hand_mae_px=%.3f\n", iou_sum / evaluated, mae_sum / evaluated);
   });
 }
 
 void add_seg_figure(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "seg-figure", "The paper's Fig. 7 per sequence: colour | P_skin generic | P_skin trained | traditional "
-                    "disparity | constrained disparity | P_hand | segmented hand disparity");
+  auto* cmd =
+      app.add_subcommand("seg-figure",
+                         "The paper's Fig. 7 per sequence: colour | P_skin generic | P_skin trained | traditional "
+                         "disparity | constrained disparity | P_hand | segmented hand disparity");
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto frame = std::make_shared<int>(0);
@@ -205,7 +208,8 @@ void add_seg_figure(CLI::App& app) {
         if (!f) throw Error("'" + dir + "' has no frame " + std::to_string(*frame));
         trained.lookup(f->left, p_trained);
         const ImageF32& disparity = constrained.compute(f->left, f->right, p_trained);
-        const SearchWindow next = window.follow(segmenter.segment(p_trained, disparity, &constrained.unsupported()), disparity);
+        const SearchWindow next =
+            window.follow(segmenter.segment(p_trained, disparity, &constrained.unsupported()), disparity);
         if (n == *frame) break;  // the figure's frame keeps the window it was matched in
         constrained.set_window(next.min_disparity, next.num_disparities);
         constrained.set_hand_floor(window.hand_floor());

@@ -31,8 +31,7 @@ using namespace sh::synth;
 // Depth as colour over the hand range (near = red), 0 = no reading = black.
 ImageU8 colour_depth(const ImageU16& depth) {
   ImageF32 d(depth.width, depth.height);
-  for (std::size_t i = 0; i < d.pixels.size(); ++i)
-    d.pixels[i] = depth.pixels[i] ? 1.0f / depth.pixels[i] : -1.0f;
+  for (std::size_t i = 0; i < d.pixels.size(); ++i) d.pixels[i] = depth.pixels[i] ? 1.0f / depth.pixels[i] : -1.0f;
   return colourise_disparity(d, 1.0f / 2500.0f, 1.0f / 300.0f);
 }
 
@@ -112,7 +111,8 @@ void add_synth(CLI::App& app) {
 #endif
 
 void add_synth_sheet(CLI::App& app) {
-  auto* cmd = app.add_subcommand("synth-sheet", "Contact sheet of the synthetic backgrounds: left, right, active depth, GT mask");
+  auto* cmd = app.add_subcommand("synth-sheet",
+                                 "Contact sheet of the synthetic backgrounds: left, right, active depth, GT mask");
   auto args = std::make_shared<SynthArgs>();
   auto out = std::make_shared<std::string>();
   auto frame = std::make_shared<int>(45);
@@ -200,10 +200,11 @@ void add_eval_hand_stereo(CLI::App& app) {
     // pixels of error are expected there; gross errors (> 10 px) are matching failures.
     std::sort(joint_errors.begin(), joint_errors.end());
     const double joint_median = joint_errors.empty() ? NAN : joint_errors[joint_errors.size() / 2];
-    const double gross = joint_errors.empty() ? NAN
-                                              : 100.0 * (joint_errors.end() - std::upper_bound(joint_errors.begin(),
-                                                                                                joint_errors.end(), 10.0f)) /
-                                                    joint_errors.size();
+    const double gross =
+        joint_errors.empty()
+            ? NAN
+            : 100.0 * (joint_errors.end() - std::upper_bound(joint_errors.begin(), joint_errors.end(), 10.0f)) /
+                  joint_errors.size();
     std::printf("%s: %ld frames, disparities [%d, %d)\n", dir->c_str(), evaluated, config.min_disparity,
                 config.min_disparity + config.num_disparities);
     if (pixels)

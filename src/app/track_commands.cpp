@@ -31,8 +31,8 @@ struct RunErrors {
   void add(const HandJoints& estimate, const HandJoints& truth) {
     float worst = 0, sum = 0;
     for (int j = 0; j < track::kJoints; ++j) {
-      const float e = std::hypot(estimate[j][0] - truth[j][0], estimate[j][1] - truth[j][1],
-                                 estimate[j][2] - truth[j][2]);
+      const float e =
+          std::hypot(estimate[j][0] - truth[j][0], estimate[j][1] - truth[j][1], estimate[j][2] - truth[j][2]);
       worst = std::max(worst, e), sum += e;
       joint_mm.push_back(e);
     }
@@ -40,7 +40,9 @@ struct RunErrors {
     mean_mm.push_back(sum / track::kJoints);
   }
   static double below(const std::vector<float>& v, double x) {
-    return v.empty() ? 0.0 : static_cast<double>(std::count_if(v.begin(), v.end(), [x](float e) { return e < x; })) / v.size();
+    return v.empty()
+               ? 0.0
+               : static_cast<double>(std::count_if(v.begin(), v.end(), [x](float e) { return e < x; })) / v.size();
   }
   double frames_below(double x) const { return below(max_mm, x); }
   double pck(double x) const { return below(joint_mm, x); }
@@ -102,7 +104,9 @@ void add_eval_track(CLI::App& app) {
   cmd->add_option("--mask", a->mask, "gt (manual), proposed (trained skin model) or generic (Jones & Rehg)")
       ->check(CLI::IsMember({"gt", "proposed", "generic"}))
       ->capture_default_str();
-  cmd->add_option("--tracker", a->tracker, "icppso or pso")->check(CLI::IsMember({"icppso", "pso"}))->capture_default_str();
+  cmd->add_option("--tracker", a->tracker, "icppso or pso")
+      ->check(CLI::IsMember({"icppso", "pso"}))
+      ->capture_default_str();
   cmd->add_option("--start", a->start, "labels (the first frame's labelled pose) or search (from the segmented hand)")
       ->check(CLI::IsMember({"labels", "search"}))
       ->capture_default_str();
@@ -110,9 +114,10 @@ void add_eval_track(CLI::App& app) {
   cmd->add_option("--runs", a->runs, "Runs with different seeds")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed of the first run")->capture_default_str();
   cmd->add_option("--frames", a->frames, "Frames to track (0 = all)");
-  cmd->add_option("--restart-every", a->restart_every,
-                  "With --start search: the tracker searches afresh every N frames (0 = never), to measure the search at "
-                  "many starts; the segmentation and stereo window keep following the hand");
+  cmd->add_option(
+      "--restart-every", a->restart_every,
+      "With --start search: the tracker searches afresh every N frames (0 = never), to measure the search at "
+      "many starts; the segmentation and stereo window keep following the hand");
   cmd->add_option("--threads", a->threads, "Stereo worker threads")->capture_default_str();
   add_aggregation_option(*cmd, a->aggregation);
   add_edge_step_option(*cmd, a->edge_step);
@@ -198,17 +203,18 @@ void add_eval_track(CLI::App& app) {
     const double per_frame = (shared_seconds + track_seconds / a->runs) / frames;
     const std::string restarts = a->restart_every > 0 ? " every " + std::to_string(a->restart_every) + " frames" : "";
     std::printf("%s%s: %d frames, depth %s, mask %s, %s, start %s%s, %d runs, %.0f cost evaluations per frame\n",
-                a->dirs[0].c_str(), a->dirs.size() > 1 ? " and others" : "", frames, a->depth.c_str(),
-                a->mask.c_str(), a->tracker.c_str(), a->start.c_str(), restarts.c_str(), a->runs,
+                a->dirs[0].c_str(), a->dirs.size() > 1 ? " and others" : "", frames, a->depth.c_str(), a->mask.c_str(),
+                a->tracker.c_str(), a->start.c_str(), restarts.c_str(), a->runs,
                 static_cast<double>(evaluations) / frames / a->runs);
     auto report = [&](const char* name, const std::vector<RunErrors>& runs) {
       const Spread auc = spread(runs, [](const RunErrors& r) { return r.pck_auc(); });
       const Spread b20 = spread(runs, [](const RunErrors& r) { return r.frames_below(kLowMm); });
       const Spread b50 = spread(runs, [](const RunErrors& r) { return r.frames_below(kHighMm); });
       const Spread mean = spread(runs, [](const RunErrors& r) { return r.mean(); });
-      std::printf("%-9s PCK AUC(20-50) %.3f +- %.3f; frames with max error < 20 mm %.3f +- %.3f, < 50 mm %.3f +- %.3f; "
-                  "mean joint error %.1f +- %.1f mm\n",
-                  name, auc.mean, auc.sd, b20.mean, b20.sd, b50.mean, b50.sd, mean.mean, mean.sd);
+      std::printf(
+          "%-9s PCK AUC(20-50) %.3f +- %.3f; frames with max error < 20 mm %.3f +- %.3f, < 50 mm %.3f +- %.3f; "
+          "mean joint error %.1f +- %.1f mm\n",
+          name, auc.mean, auc.sd, b20.mean, b20.sd, b50.mean, b50.sd, mean.mean, mean.sd);
     };
     report("raw", raw);
     if (!a->no_smoothing) report("smoothed", smoothed);
@@ -232,15 +238,15 @@ void add_eval_track(CLI::App& app) {
                 spread(output, [](const RunErrors& r) { return r.pck_auc(); }).mean,
                 spread(output, [](const RunErrors& r) { return r.frames_below(kLowMm); }).mean,
                 spread(output, [](const RunErrors& r) { return r.frames_below(kHighMm); }).mean,
-                spread(output, [](const RunErrors& r) { return r.mean(); }).mean,
-                1.0 / per_frame);
+                spread(output, [](const RunErrors& r) { return r.mean(); }).mean, 1.0 / per_frame);
   });
 }
 
 void add_track_plot(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "track-plot", "The paper's Fig. 8 as SVG: fraction of frames whose maximum joint error is below x mm, one "
-                    "curve per eval-track CSV");
+  auto* cmd =
+      app.add_subcommand("track-plot",
+                         "The paper's Fig. 8 as SVG: fraction of frames whose maximum joint error is below x mm, one "
+                         "curve per eval-track CSV");
   auto csvs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto title = std::make_shared<std::string>();
@@ -269,7 +275,8 @@ void add_track_plot(CLI::App& app) {
     svg << "<text x='" << left + pw / 2 - 80 << "' y='" << h - 12 << "'>maximum joint error threshold (mm)</text>\n";
     svg << "<text x='14' y='" << top + ph / 2 + 60 << "' transform='rotate(-90 14 " << top + ph / 2 + 60
         << ")'>fraction of frames</text>\n";
-    static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+    static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                    "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
     for (std::size_t c = 0; c < csvs->size(); ++c) {
       std::ifstream in((*csvs)[c]);
       if (!in) throw Error("cannot read '" + (*csvs)[c] + "'");
@@ -282,8 +289,7 @@ void add_track_plot(CLI::App& app) {
         double x = 0, y = 0;
         char comma = 0;
         std::istringstream row(line);
-        if (!(row >> x >> comma >> y) || comma != ',')
-          throw Error("'" + (*csvs)[c] + "': bad row '" + line + "'");
+        if (!(row >> x >> comma >> y) || comma != ',') throw Error("'" + (*csvs)[c] + "': bad row '" + line + "'");
         points << px(x) << ',' << py(y) << ' ';
         ++count;
       }
@@ -291,8 +297,8 @@ void add_track_plot(CLI::App& app) {
       const char* colour = colours[c % 8];
       svg << "<polyline fill='none' stroke-width='2' stroke='" << colour << "' points='" << points.str() << "'/>\n";
       svg << "<line x1='" << w - right + 10 << "' y1='" << top + 10 + 20 * c << "' x2='" << w - right + 30 << "' y2='"
-          << top + 10 + 20 * c << "' stroke-width='2' stroke='" << colour << "'/><text x='" << w - right + 36
-          << "' y='" << top + 14 + 20 * c << "'>" << fs::path((*csvs)[c]).stem().string() << "</text>\n";
+          << top + 10 + 20 * c << "' stroke-width='2' stroke='" << colour << "'/><text x='" << w - right + 36 << "' y='"
+          << top + 14 + 20 * c << "'>" << fs::path((*csvs)[c]).stem().string() << "</text>\n";
     }
     svg << "</svg>\n";
     std::ofstream file(*out);

@@ -23,7 +23,8 @@ class ThreadPool {
 
   template <typename F>
   void run(int tasks, F& f) {
-    run(tasks, [](void* c, int t, int w) { (*static_cast<F*>(c))(t, w); }, &f);
+    run(
+        tasks, [](void* c, int t, int w) { (*static_cast<F*>(c))(t, w); }, &f);
   }
 
  private:

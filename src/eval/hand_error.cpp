@@ -15,19 +15,21 @@ double HandDisparityError::add(const ImageF32& disparity, const ImageF32& truth,
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if (hand.at(x, y))
-        distance_[y * w + x] = std::min({kFar, at(x - 1, y) + 1, at(x - 1, y - 1) + 1, at(x, y - 1) + 1, at(x + 1, y - 1) + 1});
+        distance_[y * w + x] =
+            std::min({kFar, at(x - 1, y) + 1, at(x - 1, y - 1) + 1, at(x, y - 1) + 1, at(x + 1, y - 1) + 1});
   for (int y = h - 1; y >= 0; --y)
     for (int x = w - 1; x >= 0; --x)
       if (distance_[y * w + x])
-        distance_[y * w + x] = std::min({distance_[y * w + x], at(x + 1, y) + 1, at(x + 1, y + 1) + 1,
-                                         at(x, y + 1) + 1, at(x - 1, y + 1) + 1});
+        distance_[y * w + x] = std::min(
+            {distance_[y * w + x], at(x + 1, y) + 1, at(x + 1, y + 1) + 1, at(x, y + 1) + 1, at(x - 1, y + 1) + 1});
   Group frame;
   for (std::size_t i = 0; i < distance_.size(); ++i) {
     if (!distance_[i] || disparity.pixels[i] < 0) continue;
     const double e = disparity.pixels[i] - truth.pixels[i];
     const int flag = (occluded.pixels[i] ? 1 : 0) + (unstable.pixels[i] ? 2 : 0);  // Flag's order
-    const int band = distance_[i] == 1 ? 0 : distance_[i] <= 3 ? 1 : 2;  // Band's order
-    for (Group* g : {&by_flag_[flag], &by_band_[band], &all_, &frame}) g->sum += e, g->abs_sum += std::abs(e), ++g->pixels;
+    const int band = distance_[i] == 1 ? 0 : distance_[i] <= 3 ? 1 : 2;            // Band's order
+    for (Group* g : {&by_flag_[flag], &by_band_[band], &all_, &frame})
+      g->sum += e, g->abs_sum += std::abs(e), ++g->pixels;
     bad2_ += std::abs(e) > 2;
   }
   return frame.mae();

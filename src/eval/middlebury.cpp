@@ -39,21 +39,18 @@ MiddleburyScene load_middlebury(const std::string& dir, float scale) {
                                                           {"mask_disc.png", &s.disc}};
   for (const auto& [name, image] : parts)
     if (image->width != s.left.width || image->height != s.left.height)
-      throw Error(file(name) + " is " + std::to_string(image->width) + "x" +
-                  std::to_string(image->height) + " but left.png is " +
-                  std::to_string(s.left.width) + "x" + std::to_string(s.left.height));
+      throw Error(file(name) + " is " + std::to_string(image->width) + "x" + std::to_string(image->height) +
+                  " but left.png is " + std::to_string(s.left.width) + "x" + std::to_string(s.left.height));
   return s;
 }
 
-BadPixelRates bad_pixel_rates(const ImageF32& disparity, const MiddleburyScene& scene,
-                              float threshold) {
+BadPixelRates bad_pixel_rates(const ImageF32& disparity, const MiddleburyScene& scene, float threshold) {
   if (disparity.width != scene.gt.width || disparity.height != scene.gt.height)
     throw Error("disparity and ground truth differ in size");
   long bad[3] = {}, total[3] = {};
   const ImageU8* masks[3] = {&scene.nonocc, &scene.all, &scene.disc};
   for (std::size_t i = 0; i < disparity.pixels.size(); ++i) {
-    const bool wrong =
-        std::abs(disparity.pixels[i] - scene.gt.pixels[i] / scene.scale) > threshold;
+    const bool wrong = std::abs(disparity.pixels[i] - scene.gt.pixels[i] / scene.scale) > threshold;
     for (int m = 0; m < 3; ++m)
       if (masks[m]->pixels[i] == 255) {
         ++total[m];

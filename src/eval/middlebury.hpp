@@ -22,7 +22,6 @@ struct BadPixelRates {
 };
 
 // Bad pixel: |d - gt| > threshold, counted over each mask's evaluated pixels.
-BadPixelRates bad_pixel_rates(const ImageF32& disparity, const MiddleburyScene& scene,
-                              float threshold = 1.0f);
+BadPixelRates bad_pixel_rates(const ImageF32& disparity, const MiddleburyScene& scene, float threshold = 1.0f);
 
 }  // namespace sh

@@ -16,7 +16,8 @@ std::uint32_t hash(std::uint32_t x, std::uint32_t y, std::uint32_t seed) {
 }
 
 float lattice(int x, int y, std::uint32_t seed) {
-  return static_cast<float>(hash(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), seed) & 0xffff) / 65535.0f;
+  return static_cast<float>(hash(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), seed) & 0xffff) /
+         65535.0f;
 }
 
 // Bilinear value noise, several octaves: continuous, so sub-pixel shifts are exact.
@@ -68,8 +69,8 @@ SyntheticScene make_layered_scene(int width, int height, std::uint32_t seed) {
   s.min_disparity = 0;
   s.num_disparities = std::max(16, static_cast<int>(std::ceil(48.0f * unit / 16.0f)) * 16);
 
-  auto shade = [&](const Layer& l, int index, float x, float y, float gain, float offset,
-                   std::uint32_t noise_seed, int px, int py, std::uint8_t* out) {
+  auto shade = [&](const Layer& l, int index, float x, float y, float gain, float offset, std::uint32_t noise_seed,
+                   int px, int py, std::uint8_t* out) {
     const float t = texture(x, y, seed * 7u + static_cast<std::uint32_t>(index));
     for (int c = 0; c < 3; ++c) {
       const float noise = (lattice(px * 3 + c, py, noise_seed) - 0.5f) * 6.0f;

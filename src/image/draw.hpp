@@ -35,7 +35,8 @@ inline void draw_circle(ImageU8& rgb, float cx, float cy, float r, const Rgb& c)
   const int steps = std::max(8, static_cast<int>(6.3f * r));
   for (int k = 0; k < steps; ++k) {
     const float a = 6.2831853f * k / steps;
-    plot(rgb, static_cast<int>(std::lround(cx + r * std::cos(a))), static_cast<int>(std::lround(cy + r * std::sin(a))), c);
+    plot(rgb, static_cast<int>(std::lround(cx + r * std::cos(a))), static_cast<int>(std::lround(cy + r * std::sin(a))),
+         c);
   }
 }
 

@@ -109,8 +109,7 @@ Loaded load(const std::string& path) {
   return l;
 }
 
-void write(const std::string& path, int width, int height, int channels, int bit_depth,
-           const unsigned char* data) {
+void write(const std::string& path, int width, int height, int channels, int bit_depth, const unsigned char* data) {
   if (width <= 0 || height <= 0) throw Error("cannot write '" + path + "': empty image");
   File f = open_file(path, "wb");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
@@ -120,17 +119,16 @@ void write(const std::string& path, int width, int height, int channels, int bit
     throw Error("cannot write PNG '" + path + "'");
   }
   png_init_io(png, f.get());
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
-               bit_depth, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bit_depth,
+               channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 3);
   // One fixed filter: adaptive filtering costs a third more time for little gain here.
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(png, info);
   if (bit_depth == 16) png_set_swap(png);
   const std::size_t row_bytes = static_cast<std::size_t>(width) * channels * bit_depth / 8;
-  for (int y = 0; y < height; ++y)
-    png_write_row(png, const_cast<png_bytep>(data + y * row_bytes));
+  for (int y = 0; y < height; ++y) png_write_row(png, const_cast<png_bytep>(data + y * row_bytes));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   if (std::fflush(f.get()) != 0) throw Error("cannot write '" + path + "': " + std::strerror(errno));
@@ -170,23 +168,20 @@ ImageU8 read_png_grey(const std::string& path) {
 ImageU16 read_png_u16(const std::string& path) {
   Loaded l = load(path);
   const Decoded& d = l.info;
-  if (d.bit_depth != 16 || d.channels != 1)
-    throw Error("'" + path + "' is not a 16-bit grey PNG");
+  if (d.bit_depth != 16 || d.channels != 1) throw Error("'" + path + "' is not a 16-bit grey PNG");
   ImageU16 out(d.width, d.height, 1);
   std::memcpy(out.pixels.data(), d.data, out.pixels.size() * sizeof(std::uint16_t));
   return out;
 }
 
 void write_png(const std::string& path, const ImageU8& image) {
-  if (image.channels != 1 && image.channels != 3)
-    throw Error("cannot write '" + path + "': 1 or 3 channels expected");
+  if (image.channels != 1 && image.channels != 3) throw Error("cannot write '" + path + "': 1 or 3 channels expected");
   write(path, image.width, image.height, image.channels, 8, image.pixels.data());
 }
 
 void write_png(const std::string& path, const ImageU16& image) {
   if (image.channels != 1) throw Error("cannot write '" + path + "': 16-bit PNGs are grey");
-  write(path, image.width, image.height, 1, 16,
-        reinterpret_cast<const unsigned char*>(image.pixels.data()));
+  write(path, image.width, image.height, 1, 16, reinterpret_cast<const unsigned char*>(image.pixels.data()));
 }
 
 }  // namespace sh

@@ -15,17 +15,17 @@ void StereoRig::validate() const {
                 " is out of range (16..8192 per side)");
   if (!(fx > 0.0f) || !(fy > 0.0f) || !std::isfinite(fx) || !std::isfinite(fy))
     throw Error("focal lengths must be positive; got fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy));
-  if (!std::isfinite(cx) || !std::isfinite(cy))
-    throw Error("principal point must be finite");
+  if (!std::isfinite(cx) || !std::isfinite(cy)) throw Error("principal point must be finite");
   if (!(baseline_mm > 0.0f) || !std::isfinite(baseline_mm))
     throw Error("baseline must be positive (mm); got " + std::to_string(baseline_mm));
 }
 
 std::string to_text(const StereoRig& rig) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "width = %d\nheight = %d\nfx = %.6f\nfy = %.6f\ncx = %.6f\ncy = %.6f\nbaseline_mm = %.6f\n",
-                rig.width, rig.height, static_cast<double>(rig.fx), static_cast<double>(rig.fy),
-                static_cast<double>(rig.cx), static_cast<double>(rig.cy), static_cast<double>(rig.baseline_mm));
+  std::snprintf(buf, sizeof buf,
+                "width = %d\nheight = %d\nfx = %.6f\nfy = %.6f\ncx = %.6f\ncy = %.6f\nbaseline_mm = %.6f\n", rig.width,
+                rig.height, static_cast<double>(rig.fx), static_cast<double>(rig.fy), static_cast<double>(rig.cx),
+                static_cast<double>(rig.cy), static_cast<double>(rig.baseline_mm));
   return buf;
 }
 

@@ -26,22 +26,20 @@ constexpr std::int64_t kFramePeriodNs = 1'000'000'000 / 30;
 }  // namespace
 
 std::vector<HandJoints> load_stb_labels(const std::string& mat_path) {
-  if (!std::filesystem::is_regular_file(mat_path))
-    throw Error("label file '" + mat_path + "' does not exist");
+  if (!std::filesystem::is_regular_file(mat_path)) throw Error("label file '" + mat_path + "' does not exist");
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(mat_path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw Error("'" + mat_path + "' is not a readable MATLAB file");
   std::unique_ptr<matvar_t, VarFreer> var(Mat_VarRead(mat.get(), "handPara"));
   if (!var) throw Error("'" + mat_path + "' has no variable handPara");
-  if (var->class_type != MAT_C_DOUBLE || var->rank != 3 || var->dims[0] != 3 || var->dims[1] != 21 ||
-      var->isComplex || !var->data)
+  if (var->class_type != MAT_C_DOUBLE || var->rank != 3 || var->dims[0] != 3 || var->dims[1] != 21 || var->isComplex ||
+      !var->data)
     throw Error("'" + mat_path + "': handPara must be a real 3 x 21 x N double array");
   const std::size_t frames = var->dims[2];
   const auto* data = static_cast<const double*>(var->data);
   std::vector<HandJoints> labels(frames);
   for (std::size_t n = 0; n < frames; ++n)  // column-major: (axis, joint, frame)
     for (std::size_t j = 0; j < 21; ++j)
-      for (std::size_t a = 0; a < 3; ++a)
-        labels[n][j][a] = static_cast<float>(data[a + 3 * (j + 21 * n)]);
+      for (std::size_t a = 0; a < 3; ++a) labels[n][j][a] = static_cast<float>(data[a + 3 * (j + 21 * n)]);
   return labels;
 }
 
@@ -153,9 +151,8 @@ const StereoFrame* StbReplay::next() {
   frame_.right = read_png_rgb(right);
   for (const ImageU8* im : {&frame_.left, &frame_.right})
     if (im->width != width_ || im->height != height_)
-      throw Error("STB frame " + i + " is " + std::to_string(im->width) + "x" +
-                  std::to_string(im->height) + ", the sequence is " + std::to_string(width_) + "x" +
-                  std::to_string(height_));
+      throw Error("STB frame " + i + " is " + std::to_string(im->width) + "x" + std::to_string(im->height) +
+                  ", the sequence is " + std::to_string(width_) + "x" + std::to_string(height_));
   const std::string depth = file("SK_depth_");
   frame_.has_depth = fs::is_regular_file(depth);
   if (frame_.has_depth) frame_.depth_mm = read_stb_depth(depth);

@@ -18,13 +18,13 @@ struct StereoFrame {
   bool has_joints = false;
   HandJoints joints{};
   bool has_depth = false;
-  ImageU16 depth_mm;              // active depth sensor's view, 0 = no reading
+  ImageU16 depth_mm;  // active depth sensor's view, 0 = no reading
   bool has_mask = false;
-  ImageU8 mask;                   // 255 where the left image shows the hand
+  ImageU8 mask;  // 255 where the left image shows the hand
   bool has_disparity = false;
-  ImageF32 disparity;             // exact left-view disparity (px)
+  ImageF32 disparity;  // exact left-view disparity (px)
   bool has_pose = false;
-  std::array<float, 26> pose{};   // generator's pose parameters (synth/hand.hpp)
+  std::array<float, 26> pose{};  // generator's pose parameters (synth/hand.hpp)
   float hand_scale = 1.0f;
 };
 

@@ -9,8 +9,7 @@ track::CameraModel HandPipeline::camera(const StereoRig& rig) {
 }
 
 HandPipeline::HandPipeline(const StereoRig& rig, const StereoConfig& stereo, StereoKind kind, const SkinModel& skin,
-                           const track::TrackerConfig& tracker, track::Handedness side,
-                           const ConstrainedConfig& pulls)
+                           const track::TrackerConfig& tracker, track::Handedness side, const ConstrainedConfig& pulls)
     : rig_(rig),
       skin_(skin),
       traditional_(kind == StereoKind::traditional ? std::make_unique<TraditionalStereo>(stereo) : nullptr),
@@ -59,7 +58,8 @@ Rect next_region(const Rect& hand, const Rect& region, int width, int height) {
                    (hand.x1 > region.x1 - e && region.x1 < width) || (hand.y1 > region.y1 - e && region.y1 < height);
   if (cut) return whole;
   const int m = HandPipeline::region_margin;
-  return {std::max(0, hand.x0 - m), std::max(0, hand.y0 - m), std::min(width, hand.x1 + m), std::min(height, hand.y1 + m)};
+  return {std::max(0, hand.x0 - m), std::max(0, hand.y0 - m), std::min(width, hand.x1 + m),
+          std::min(height, hand.y1 + m)};
 }
 
 }  // namespace

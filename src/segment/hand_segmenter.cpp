@@ -113,15 +113,14 @@ void HandSegmenter::distance_transform(int label) {
     for (int x = b.x0; x <= b.x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
       if (distance_[i])
-        distance_[i] =
-            std::min({kFar, at(x - 1, y) + 3, at(x, y - 1) + 3, at(x - 1, y - 1) + 4, at(x + 1, y - 1) + 4});
+        distance_[i] = std::min({kFar, at(x - 1, y) + 3, at(x, y - 1) + 3, at(x - 1, y - 1) + 4, at(x + 1, y - 1) + 4});
     }
   for (int y = b.y1; y >= b.y0; --y)
     for (int x = b.x1; x >= b.x0; --x) {
       const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
       if (distance_[i])
-        distance_[i] = std::min({distance_[i], at(x + 1, y) + 3, at(x, y + 1) + 3, at(x + 1, y + 1) + 4,
-                                 at(x - 1, y + 1) + 4});
+        distance_[i] =
+            std::min({distance_[i], at(x + 1, y) + 3, at(x, y + 1) + 3, at(x + 1, y + 1) + 4, at(x - 1, y + 1) + 4});
     }
 }
 
@@ -190,7 +189,8 @@ int HandSegmenter::pick_region(const ImageF32& disparity, float target) {
       const int x = i % width_, y = i / width_;
       for (const int j : {x > 0 ? i - 1 : -1, x + 1 < width_ ? i + 1 : -1, y > 0 ? i - width_ : -1,
                           y + 1 < height_ ? i + width_ : -1})
-        if (j >= 0 && candidate_.pixels[j] && !labels_[j] && std::abs(d[j] - d[i]) <= config_.max_step * std::max(d[i], d[j]) + 1)
+        if (j >= 0 && candidate_.pixels[j] && !labels_[j] &&
+            std::abs(d[j] - d[i]) <= config_.max_step * std::max(d[i], d[j]) + 1)
           labels_[j] = label, queue_[tail++] = j;
     }
     area_[label] = static_cast<int>(tail);
@@ -242,7 +242,8 @@ void HandSegmenter::join_touching(int label) {
           const int other = labels_[j];
           if (other == 0 || join_[other]) continue;
           const float behind = (area_median_[other] > 0 ? area_median_[other] : median_depth(other)) - depth;
-          const bool part = area_[other] >= smallest_part && behind <= config_.join_mm && -behind <= config_.join_front_mm;
+          const bool part =
+              area_[other] >= smallest_part && behind <= config_.join_mm && -behind <= config_.join_front_mm;
           join_[other] = part ? 1 : -1;
           if (!part) continue;
           queue_[tail++] = other;

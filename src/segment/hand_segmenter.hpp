@@ -34,12 +34,12 @@ struct SegmenterConfig {
   float start_skin = 0.25f;
   float min_area = 0.0015f;   // of the image, for a region to count as a hand
   float start_area = 0.005f;  // the same when there is no previous hand
-  float max_step = 0.06f;    // relative disparity (depth) jump that separates regions
-  float join_mm = 60;        // touching parts this close in median depth are one hand
+  float max_step = 0.06f;     // relative disparity (depth) jump that separates regions
+  float join_mm = 60;         // touching parts this close in median depth are one hand
   float join_front_mm = 150;  // the same for parts nearer the camera
-  int smooth_radius = 2;     // box over which P_hand is averaged
-  float finger_width = 0.5f;   // inscribed radius under which a part is a finger, in palm radii
-  float wrist_cut = 2.0f;      // palm centre to the wrist line, in palm radii
+  int smooth_radius = 2;      // box over which P_hand is averaged
+  float finger_width = 0.5f;  // inscribed radius under which a part is a finger, in palm radii
+  float wrist_cut = 2.0f;     // palm centre to the wrist line, in palm radii
 };
 
 class HandSegmenter {
@@ -92,7 +92,7 @@ class HandSegmenter {
   struct Box {
     int x0, y0, x1, y1;  // inclusive
   };
-  std::vector<Box> boxes_;  // per region
+  std::vector<Box> boxes_;          // per region
   std::vector<float> area_median_;  // per region, -1 if too small
   std::vector<std::int8_t> join_;   // per region: 0 not seen, 1 joined, -1 kept apart
   std::vector<float> scratch_;

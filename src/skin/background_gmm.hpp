@@ -16,7 +16,7 @@ struct BackgroundGmmConfig {
   float var_threshold_gen = 9;  // squared Mahalanobis distance: update an existing component
   float var_init = 15;          // variance of a new component (8-bit units squared)
   float var_min = 4, var_max = 75;
-  float complexity = 0.05f;     // c_T
+  float complexity = 0.05f;       // c_T
   float background_ratio = 0.9f;  // 1 - c_f: weight share that makes up the background
 };
 

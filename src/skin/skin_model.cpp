@@ -69,7 +69,9 @@ double mixture(const Kernel (&kernels)[16], const double c[3]) {
 constexpr char kMagic[8] = {'S', 'H', 'S', 'K', 'I', 'N', '\r', '\n'};
 constexpr std::uint32_t kVersion = 1;
 
-std::uint8_t to_u8(double p) { return static_cast<std::uint8_t>(std::lround(std::clamp(p, 0.0, 1.0) * 255.0)); }
+std::uint8_t to_u8(double p) {
+  return static_cast<std::uint8_t>(std::lround(std::clamp(p, 0.0, 1.0) * 255.0));
+}
 
 }  // namespace
 

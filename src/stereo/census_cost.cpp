@@ -11,8 +11,8 @@
 
 namespace sh {
 
-CensusCost::CensusCost(int width, int height, CensusWindow window, int min_disparity,
-                       int num_disparities, int max_disparity, int row_step)
+CensusCost::CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities,
+                       int max_disparity, int row_step)
     : width_(width),
       height_(height),
       window_(window),
@@ -57,8 +57,8 @@ void CensusCost::transform(const ImageU8& grey, bool reversed, ThreadPool& pool)
     for (int r = rows * b / pool.size(); r < rows * (b + 1) / pool.size(); ++r) {
       const int y = r * row_step_;
       const uint8_t* src = padded_.row(y + pad_y_) + pad_x_;
-      const std::size_t at = reversed ? static_cast<std::size_t>(y) * right_stride_ + right_front_
-                                      : static_cast<std::size_t>(y) * width_;
+      const std::size_t at =
+          reversed ? static_cast<std::size_t>(y) * right_stride_ + right_front_ : static_cast<std::size_t>(y) * width_;
       if (wide_) {
         uint64_t* out = (reversed ? right64_.data() : left64_.data()) + at;
         simd::census_row_u64_neon(src, pw, width_, window_.width, window_.height, out);
@@ -76,9 +76,8 @@ void CensusCost::transform(const ImageU8& grey, bool reversed, ThreadPool& pool)
 void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey, ThreadPool& pool) {
   for (const ImageU8* g : {&left_grey, &right_grey})
     if (g->width != width_ || g->height != height_ || g->channels != 1)
-      throw Error("census: expected a " + std::to_string(width_) + "x" + std::to_string(height_) +
-                  " grey image, got " + std::to_string(g->width) + "x" +
-                  std::to_string(g->height) + "x" + std::to_string(g->channels));
+      throw Error("census: expected a " + std::to_string(width_) + "x" + std::to_string(height_) + " grey image, got " +
+                  std::to_string(g->width) + "x" + std::to_string(g->height) + "x" + std::to_string(g->channels));
   transform(left_grey, false, pool);
   transform(right_grey, true, pool);
 }
@@ -99,11 +98,11 @@ void CensusCost::row(int y, int x0, int step, int n, std::uint16_t* out) const {
   const std::size_t left_at = static_cast<std::size_t>(y) * width_;
   const std::size_t right_at = static_cast<std::size_t>(y) * right_stride_ + right_front_;
   if (wide_)
-    simd::hamming_cost_row_u64(left64_.data() + left_at, right64_.data() + right_at, width_,
-                                    x0, step, n, min_disparity_, num_, invalid_cost(), out);
+    simd::hamming_cost_row_u64(left64_.data() + left_at, right64_.data() + right_at, width_, x0, step, n,
+                               min_disparity_, num_, invalid_cost(), out);
   else
-    simd::hamming_cost_row_u32(left32_.data() + left_at, right32_.data() + right_at, width_,
-                                    x0, step, n, min_disparity_, num_, invalid_cost(), out);
+    simd::hamming_cost_row_u32(left32_.data() + left_at, right32_.data() + right_at, width_, x0, step, n,
+                               min_disparity_, num_, invalid_cost(), out);
 }
 
 std::uint16_t CensusCost::cost(int x, int y, int d) const {

@@ -21,8 +21,8 @@ struct CensusWindow {
 class CensusCost final : public CostSource {
  public:
   // The right buffers are padded for windows up to max_disparity (at least the first).
-  CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities,
-             int max_disparity, int row_step);
+  CensusCost(int width, int height, CensusWindow window, int min_disparity, int num_disparities, int max_disparity,
+             int row_step);
 
   // Rows are spread over the pool's workers.
   void compute(const ImageU8& left_grey, const ImageU8& right_grey, ThreadPool& pool);

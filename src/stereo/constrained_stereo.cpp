@@ -58,8 +58,8 @@ class ConstrainedStereo::MaskedCost final : public DerivedCost {
 // M with the step 3 constraints towards D^N or the first pass.
 class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
  public:
-  ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& targets,
-                  const int& hand_floor, const ConstrainedConfig& config)
+  ConstrainedCost(const CensusCost& inner, const StereoResult& first, const ImageF32& targets, const int& hand_floor,
+                  const ConstrainedConfig& config)
       : DerivedCost(inner),
         first_(first),
         targets_(targets),
@@ -78,8 +78,7 @@ class ConstrainedStereo::ConstrainedCost final : public DerivedCost {
       // A consistent pixel is held only within the hand's depth, where its target is its
       // own disparity.
       const bool consistent = !(occluded[x] || unstable[x]);
-      if (target[x] < 0 || (consistent && (config_.hold == 0 || hand_floor_ < 0 || fill[x] < hand_floor_)))
-        continue;
+      if (target[x] < 0 || (consistent && (config_.hold == 0 || hand_floor_ < 0 || fill[x] < hand_floor_))) continue;
       const float weight = occluded[x] ? config_.alpha : unstable[x] ? config_.beta : config_.hold;
       simd::pull_costs_neon(out + i * num, num, d0, target[x], weight, cap_, !occluded[x]);
     }
@@ -139,8 +138,8 @@ ConstrainedStereo::ConstrainedStereo(const StereoConfig& stereo, const Constrain
       unsupported_(stereo.width, stereo.height),
       support_sample_(static_cast<std::size_t>((stereo.width + 1) / 2) * ((stereo.height + 1) / 2)),
       masked_(std::make_unique<MaskedCost>(traditional_.matching_cost(), traditional_.result().occluded)),
-      constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(),
-                                                          targets_, hand_floor_, constrained)),
+      constrained_cost_(std::make_unique<ConstrainedCost>(traditional_.matching_cost(), traditional_.result(), targets_,
+                                                          hand_floor_, constrained)),
       skin_winner_(std::make_unique<WinnerSink>(skin_disparity_, traditional_.config(),
                                                 constrained.min_support > 0 ? &support_ : nullptr)),
       winner_(std::make_unique<WinnerSink>(disparity_, traditional_.config())) {

@@ -61,7 +61,7 @@ class ConstrainedStereo {
 
   const StereoResult& traditional() const { return traditional_.result(); }
   const ImageF32& skin_disparity() const { return skin_disparity_; }  // D^N
-  const ImageF32& targets() const { return targets_; }  // step 3's, D^N or the first pass's
+  const ImageF32& targets() const { return targets_; }                // step 3's, D^N or the first pass's
   const ImageF32& disparity() const { return disparity_; }
   // 255 at occluded pixels whose D^N rests on too few consistent pixels (min_support).
   const ImageU8& unsupported() const { return unsupported_; }

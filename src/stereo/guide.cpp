@@ -8,8 +8,7 @@
 
 namespace sh {
 
-GuideStatistics::GuideStatistics(int width, int height, int channels, int radius, float eps,
-                                 int subsample)
+GuideStatistics::GuideStatistics(int width, int height, int channels, int radius, float eps, int subsample)
     : width_(width),
       height_(height),
       channels_(channels),

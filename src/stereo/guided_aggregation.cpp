@@ -11,11 +11,11 @@ namespace sh {
 
 struct GuidedAggregation::Worker {
   std::vector<std::vector<std::uint16_t>> cost_ring;  // ring row -> [n1][num]
-  std::vector<int> cost_ring_row;                      // image row held, -1 for none
-  std::vector<std::vector<std::uint32_t>> sums;             // C + 1 planes [n1][num]
-  std::vector<std::vector<std::vector<float>>> ring;        // ring row, plane -> [n2][num]
-  std::vector<std::vector<float>> column_sums;              // C + 1 planes [n2][num]
-  std::vector<float> output;                                // [full-resolution tile][num]
+  std::vector<int> cost_ring_row;                     // image row held, -1 for none
+  std::vector<std::vector<std::uint32_t>> sums;       // C + 1 planes [n1][num]
+  std::vector<std::vector<std::vector<float>>> ring;  // ring row, plane -> [n2][num]
+  std::vector<std::vector<float>> column_sums;        // C + 1 planes [n2][num]
+  std::vector<float> output;                          // [full-resolution tile][num]
   // Subsampled filter: box sums of the previous and current grid row, and their midpoint.
   std::vector<std::vector<float>> box_previous, box_current, box_midpoint;  // C + 1 planes
 };
@@ -75,8 +75,8 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
     w->cost_ring.assign(ring_rows_, std::vector<std::uint16_t>(static_cast<std::size_t>(n1) * num));
     w->cost_ring_row.assign(ring_rows_, -1);
     w->sums.assign(C + 1, std::vector<std::uint32_t>(static_cast<std::size_t>(n1) * num));
-    w->ring.assign(ring_rows_, std::vector<std::vector<float>>(
-                                   C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num)));
+    w->ring.assign(ring_rows_,
+                   std::vector<std::vector<float>>(C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num)));
     w->column_sums.assign(C + 1, std::vector<float>(static_cast<std::size_t>(n2) * num));
     w->output.assign(static_cast<std::size_t>(tile_width_) * s * num, 0.0f);
     if (s > 1)
@@ -88,8 +88,7 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
 
 GuidedAggregation::~GuidedAggregation() = default;
 
-void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide,
-                            AggregatedRowSink& sink) {
+void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink) {
   run(costs, guide, sink, Rect::whole(config_.width, config_.height));
 }
 
@@ -98,12 +97,10 @@ void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guid
   const AggregationConfig& c = config_;
   check_region(region, c.width, c.height, "aggregation");
   const int num = costs.num_disparities();
-  if (costs.width() != c.width || costs.height() != c.height || num <= 0 || num % 16 != 0 ||
-      num > c.num_disparities)
+  if (costs.width() != c.width || costs.height() != c.height || num <= 0 || num % 16 != 0 || num > c.num_disparities)
     throw Error("aggregation: cost volume does not match the configuration");
-  if (guide.width() != c.width || guide.height() != c.height ||
-      guide.channels() != c.guide_channels || guide.radius() != c.radius ||
-      guide.subsample() != c.subsample)
+  if (guide.width() != c.width || guide.height() != c.height || guide.channels() != c.guide_channels ||
+      guide.radius() != c.radius || guide.subsample() != c.subsample)
     throw Error("aggregation: guide statistics do not match the configuration");
   const Pass pass{&costs, &guide, &sink, region};
   // The grid cells that cover the region.
@@ -188,8 +185,7 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
     // Outside the image the coefficients repeat the border column's.
     const int lo = std::max(0, -c2_first), hi = std::min(n2, W - c2_first);
     for (int q = 0; q <= C; ++q) {
-      for (int j = 0; j < lo; ++j)
-        std::memcpy(planes[q] + j * slot, planes[q] + lo * slot, slot * sizeof(float));
+      for (int j = 0; j < lo; ++j) std::memcpy(planes[q] + j * slot, planes[q] + lo * slot, slot * sizeof(float));
       for (int j = hi; j < n2; ++j)
         std::memcpy(planes[q] + j * slot, planes[q] + (hi - 1) * slot, slot * sizeof(float));
     }
@@ -235,8 +231,7 @@ void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x
       for (int q = 0; q <= C; ++q) std::fill_n(column_sums[q], count, 0.0f);
       for (int t = -r; t <= r; ++t) {
         ring_planes(clamp_row(yo + t), fresh);
-        for (int q = 0; q <= C; ++q)
-          simd::fsum_update_neon(fresh[q], zero_coefficients_.data(), count, column_sums[q]);
+        for (int q = 0; q <= C; ++q) simd::fsum_update_neon(fresh[q], zero_coefficients_.data(), count, column_sums[q]);
       }
     } else {
       ring_planes(clamp_row(yo + r), fresh);

@@ -66,7 +66,7 @@ class GuidedAggregation {
   AggregationConfig config_;
   int grid_width_, grid_height_;
   int tile_width_;  // grid columns
-  int ring_rows_;  // coefficient rows and cost rows kept per tile: 2r + 2
+  int ring_rows_;   // coefficient rows and cost rows kept per tile: 2r + 2
   std::vector<std::uint16_t> zero_costs_;
   std::vector<float> zero_coefficients_;
   std::vector<std::unique_ptr<Worker>> workers_;

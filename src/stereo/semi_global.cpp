@@ -33,13 +33,12 @@ void SemiGlobalConfig::validate() const {
          "], got " + std::to_string(p2_edge) + " (edge_step 0 leaves the edges out)");
   if (p2 > kMaxPathValue || box_area() * (kMaxPixelCost + p2) > kMaxPathValue)
     fail("p2 " + std::to_string(p2) + " with box radius " + std::to_string(box_radius) +
-         " overflows the 16-bit path sums (box area x (128 + p2) must stay <= " + std::to_string(kMaxPathValue) +
-         ")");
+         " overflows the 16-bit path sums (box area x (128 + p2) must stay <= " + std::to_string(kMaxPathValue) + ")");
 }
 
 struct SemiGlobalAggregation::Worker {
-  std::vector<std::uint16_t> read, ring;       // cost rows as read, and summed along them
-  std::vector<std::uint16_t> previous, current;  // path values of the last and this pixel (or row)
+  std::vector<std::uint16_t> read, ring;                       // cost rows as read, and summed along them
+  std::vector<std::uint16_t> previous, current;                // path values of the last and this pixel (or row)
   std::vector<std::uint16_t> previous_lowest, current_lowest;  // their minima, per column
   std::vector<float> output;
 };
@@ -114,8 +113,7 @@ void SemiGlobalAggregation::rows(const CostSource& costs, const Rect& region, in
       auto target = [&](int x) { return out + static_cast<std::size_t>(x - region.x0) * num; };
       for (int x = region.x0; x < inside0; ++x) term(column(0), num, kMaxPixelCost, target(x));
       if (inside1 > inside0)  // a region narrower than the box at the border may have none
-        term(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num, kMaxPixelCost,
-             target(inside0));
+        term(column(inside0 + dx), static_cast<std::size_t>(inside1 - inside0) * num, kMaxPixelCost, target(inside0));
       for (int x = inside1; x < region.x1; ++x) term(column(W - 1), num, kMaxPixelCost, target(x));
     }
   };
@@ -157,10 +155,10 @@ void SemiGlobalAggregation::columns(int x0, int x1, Worker& w) {
         std::uint16_t* sums = sums_.data() + row + at;
         w.current_lowest[x - x0] =
             i == 0 ? simd::sgm_start_neon(cost, num_, w.current.data() + band, sums, sums)
-                   : simd::sgm_step_neon(cost, w.previous.data() + band, num_, w.previous_lowest[x - x0], p1_,
-                                         guide_ ? p2_into(region_.x0 + x, region_.y0 + (dy > 0 ? i : height_ - 1 - i), 0, dy)
-                                                : p2_,
-                                         w.current.data() + band, sums, sums);
+                   : simd::sgm_step_neon(
+                         cost, w.previous.data() + band, num_, w.previous_lowest[x - x0], p1_,
+                         guide_ ? p2_into(region_.x0 + x, region_.y0 + (dy > 0 ? i : height_ - 1 - i), 0, dy) : p2_,
+                         w.current.data() + band, sums, sums);
       }
       std::swap(w.previous, w.current);
       std::swap(w.previous_lowest, w.current_lowest);
@@ -168,8 +166,8 @@ void SemiGlobalAggregation::columns(int x0, int x1, Worker& w) {
   }
 }
 
-void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region,
-                                ThreadPool& pool, const ImageU8* guide) {
+void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region, ThreadPool& pool,
+                                const ImageU8* guide) {
   check_region(region, config_.width, config_.height, "semi-global aggregation");
   if (costs.width() != config_.width || costs.height() != config_.height ||
       costs.num_disparities() > config_.num_disparities)

@@ -76,14 +76,14 @@ class SemiGlobalAggregation {
 
   SemiGlobalConfig config_;
   std::uint16_t p1_, p2_, p2_edge_;  // scaled by the box's area
-  const ImageU8* guide_ = nullptr;  // this run's
+  const ImageU8* guide_ = nullptr;   // this run's
   // Per image pixel of the region: bit 0 set where the guide steps from its left
   // neighbour, bit 1 from the one above.
   ImageU8 edges_;
-  Rect region_;  // this run's
-  int width_ = 0, height_ = 0, num_ = 0;  // its size, and the disparities
+  Rect region_;                             // this run's
+  int width_ = 0, height_ = 0, num_ = 0;    // its size, and the disparities
   std::vector<std::uint16_t> cost_, sums_;  // region volume, (y * width_ + x) * num_ + k
-  std::vector<std::uint16_t> zeros_;  // num_disparities zeros: sums_in of each row's first path
+  std::vector<std::uint16_t> zeros_;        // num_disparities zeros: sums_in of each row's first path
   std::vector<std::unique_ptr<Worker>> workers_;
 };
 

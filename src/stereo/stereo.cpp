@@ -16,16 +16,14 @@ void StereoConfig::validate() const {
     fail("num-disp must be a multiple of 16 in [16, 256], got " + std::to_string(num_disparities));
   if (min_disparity < 0) fail("min-disp must be >= 0, got " + std::to_string(min_disparity));
   if (min_disparity + num_disparities > width)
-    fail("disparity range [" + std::to_string(min_disparity) + ", " +
-         std::to_string(min_disparity + num_disparities) + ") is wider than the image (" +
-         std::to_string(width) + " px)");
+    fail("disparity range [" + std::to_string(min_disparity) + ", " + std::to_string(min_disparity + num_disparities) +
+         ") is wider than the image (" + std::to_string(width) + " px)");
   if (max_disparity != 0 && (max_disparity < min_disparity + num_disparities || max_disparity > width))
-    fail("max-disp must be 0 or in [" + std::to_string(min_disparity + num_disparities) + ", " +
-         std::to_string(width) + "], got " + std::to_string(max_disparity));
-  if (census.width % 2 == 0 || census.height % 2 == 0 || census.width < 3 || census.height < 3 ||
-      census.bits() > 64)
-    fail("census window must have odd sides >= 3 and at most 65 pixels, got " +
-         std::to_string(census.width) + "x" + std::to_string(census.height));
+    fail("max-disp must be 0 or in [" + std::to_string(min_disparity + num_disparities) + ", " + std::to_string(width) +
+         "], got " + std::to_string(max_disparity));
+  if (census.width % 2 == 0 || census.height % 2 == 0 || census.width < 3 || census.height < 3 || census.bits() > 64)
+    fail("census window must have odd sides >= 3 and at most 65 pixels, got " + std::to_string(census.width) + "x" +
+         std::to_string(census.height));
   if (radius < 1 || 2 * radius + 1 > std::min(width, height))
     fail("radius must be in [1, " + std::to_string((std::min(width, height) - 1) / 2) + "], got " +
          std::to_string(radius));
@@ -47,7 +45,9 @@ SemiGlobalConfig StereoConfig::semi_global_config() const {
   return s;
 }
 
-int grid_radius(const StereoConfig& c) { return std::max(1, (c.radius + c.subsample / 2) / c.subsample); }
+int grid_radius(const StereoConfig& c) {
+  return std::max(1, (c.radius + c.subsample / 2) / c.subsample);
+}
 
 AggregationConfig aggregation_config(const StereoConfig& c, int guide_channels) {
   AggregationConfig a;
@@ -109,11 +109,10 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
       region_(Rect::whole(config.width, config.height)),
       left_grey_(config.width, config.height, 1),
       right_grey_(config.width, config.height, 1),
-      census_(config.width, config.height, config.census, config.min_disparity,
-              config.num_disparities, config.reach(),
+      census_(config.width, config.height, config.census, config.min_disparity, config.num_disparities, config.reach(),
               config.aggregation == Aggregation::semiglobal ? 1 : config.subsample),
-      guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config),
-             config.eps, config.subsample),
+      guide_(config.width, config.height, config.guide == GuideKind::rgb ? 3 : 1, grid_radius(config), config.eps,
+             config.subsample),
       aggregation_(aggregation_config(config, config.guide == GuideKind::rgb ? 3 : 1)),
       best_k_(config.width, config.height, 1),
       best_cost_(config.width, config.height, 1),
@@ -135,8 +134,7 @@ TraditionalStereo::TraditionalStereo(const StereoConfig& config)
           std::exp(-float(dx * dx + dy * dy) / (config.median_sigma_space * config.median_sigma_space));
   const float sc = config.median_sigma_colour * 255.0f;
   colour_weight_.resize(3 * 255 + 1);
-  for (std::size_t d = 0; d < colour_weight_.size(); ++d)
-    colour_weight_[d] = std::exp(-float(d * d) / (sc * sc));
+  for (std::size_t d = 0; d < colour_weight_.size(); ++d) colour_weight_[d] = std::exp(-float(d * d) / (sc * sc));
   result_.disparity = ImageF32(w, h, 1);
   result_.raw_disparity = ImageF32(w, h, 1);
   result_.occluded = ImageU8(w, h, 1);
@@ -171,14 +169,12 @@ const StereoResult& TraditionalStereo::compute(const ImageU8& left, const ImageU
   const StereoConfig& c = config_;
   for (const ImageU8* im : {&left, &right}) {
     if (im->width != c.width || im->height != c.height)
-      throw Error("stereo: expected " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                  " images, got " + std::to_string(im->width) + "x" + std::to_string(im->height));
-    if (im->channels != 1 && im->channels != 3)
-      throw Error("stereo: images must be grey or RGB");
+      throw Error("stereo: expected " + std::to_string(c.width) + "x" + std::to_string(c.height) + " images, got " +
+                  std::to_string(im->width) + "x" + std::to_string(im->height));
+    if (im->channels != 1 && im->channels != 3) throw Error("stereo: images must be grey or RGB");
   }
   if (left.channels != right.channels) throw Error("stereo: left and right differ in channels");
-  if (c.guide == GuideKind::rgb && left.channels != 3)
-    throw Error("stereo: an RGB guide needs colour images");
+  if (c.guide == GuideKind::rgb && left.channels != 3) throw Error("stereo: an RGB guide needs colour images");
   to_grey(left, left_grey_);
   to_grey(right, right_grey_);
   census_.compute(left_grey_, right_grey_, aggregation_.pool());

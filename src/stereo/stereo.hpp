@@ -28,23 +28,23 @@ struct StereoConfig {
   // 0: the window does not move (min_disparity + num_disparities).
   int max_disparity = 0;
   CensusWindow census{9, 7};
-  int radius = 11;           // guided filter box radius (full-resolution pixels)
+  int radius = 11;  // guided filter box radius (full-resolution pixels)
   // 2: fast guided filter on every second pixel and row (box radius (radius + 1) / 2 on
   // that grid); 1: the exact filter at every pixel.
   int subsample = 2;
-  float eps = 0.001f;        // guided filter regulariser, intensity in [0, 1]
+  float eps = 0.001f;  // guided filter regulariser, intensity in [0, 1]
   Aggregation aggregation = Aggregation::guided;
   SemiGlobalConfig semi_global;  // its size and disparities are this configuration's
   GuideKind guide = GuideKind::rgb;
-  int lr_tolerance = 1;      // left-right check, pixels
+  int lr_tolerance = 1;          // left-right check, pixels
   float unstable_below = 0.04f;  // cost confidence under which a pixel is unstable
   bool fill_holes = true;
   // Weighted median over the filled pixels (bilateral weights on the left image), as in
   // cost-volume filtering (Rhemann et al. 2011). Its cost grows with the filled area, so
   // the live path leaves it off (0); the Middlebury evaluation uses 5.
   int median_radius = 0;
-  float median_sigma_space = 9.0f;     // pixels
-  float median_sigma_colour = 0.1f;    // intensity in [0, 1]
+  float median_sigma_space = 9.0f;   // pixels
+  float median_sigma_colour = 0.1f;  // intensity in [0, 1]
   int threads = 1;
   std::size_t cache_budget = STEREOHAND_CACHE_BUDGET;  // from the board file
 
@@ -64,11 +64,11 @@ AggregationConfig aggregation_config(const StereoConfig& c, int guide_channels);
 // The outputs of one frame, sized once. Disparities are in pixels; an invalid disparity
 // is -1 (no right pixel: the search range leaves the image).
 struct StereoResult {
-  ImageF32 disparity;      // after the left-right check and hole filling
-  ImageF32 raw_disparity;  // winner-take-all with sub-pixel refinement
-  ImageU8 occluded;        // 255 where the left-right check fails
-  ImageU8 unstable;        // 255 where confidence < unstable_below
-  ImageF32 confidence;     // |(M1 - M2) / M2|
+  ImageF32 disparity;        // after the left-right check and hole filling
+  ImageF32 raw_disparity;    // winner-take-all with sub-pixel refinement
+  ImageU8 occluded;          // 255 where the left-right check fails
+  ImageU8 unstable;          // 255 where confidence < unstable_below
+  ImageF32 confidence;       // |(M1 - M2) / M2|
   ImageF32 right_disparity;  // integer winner of the right view (from the left volume)
 };
 

@@ -43,7 +43,9 @@ const Vector3f kForearm = Vector3f(0, -0.75f, -0.66f).normalized();
 constexpr float kForearmLength = 300, kWristRadius = 23, kElbowRadius = 32;
 const Vector3f kPalmCentre(2, 6, 0), kPalmAxes(36, 36, 12.5f);
 
-constexpr float deg(float d) { return d * std::numbers::pi_v<float> / 180.0f; }
+constexpr float deg(float d) {
+  return d * std::numbers::pi_v<float> / 180.0f;
+}
 
 }  // namespace
 
@@ -140,7 +142,8 @@ HandGeometry pose_hand(const HandPose& pose, const HandShape& shape) {
     add(chain[1], chain[2], spec.radius[1], spec.radius[2], HandPart::finger, bones[1]);
     add(chain[2], tip_centre, spec.radius[2], spec.radius[3], HandPart::finger, bones[2]);
     if (f < 4)
-      add(Vector3f(0.45f * spec.base.x(), -26, 0), spec.base, 11.0f, spec.radius[0] + 0.5f, HandPart::palm, hand_surface);
+      add(Vector3f(0.45f * spec.base.x(), -26, 0), spec.base, 11.0f, spec.radius[0] + 0.5f, HandPart::palm,
+          hand_surface);
     else
       add(Vector3f(-8, -28, 2), spec.base, 15.0f, spec.radius[0], HandPart::palm, hand_surface);
   }

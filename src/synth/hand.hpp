@@ -14,7 +14,9 @@ namespace sh::synth {
 enum Dof : int { tx, ty, tz, rx, ry, rz, first_finger_dof };
 constexpr int kDofs = 26;
 constexpr int kFingers = 5;
-constexpr int finger_dof(int finger, int angle) { return first_finger_dof + 4 * finger + angle; }
+constexpr int finger_dof(int finger, int angle) {
+  return first_finger_dof + 4 * finger + angle;
+}
 using HandPose = std::array<float, kDofs>;
 
 struct DofLimits {
@@ -54,8 +56,8 @@ struct HandGeometry {
   std::array<Capsule, kCapsules> capsules;
   std::array<HandPart, kCapsules> parts;
   std::array<SurfaceFrame, kCapsules> surfaces;  // finger bones: the bone's frame; others: the hand's
-  Eigen::Vector3f palm_centre, palm_axes;  // ellipsoid half-axes (mm)
-  Eigen::Matrix3f palm_rotation;           // hand frame -> camera
+  Eigen::Vector3f palm_centre, palm_axes;        // ellipsoid half-axes (mm)
+  Eigen::Matrix3f palm_rotation;                 // hand frame -> camera
   SurfaceFrame palm_surface;
   Eigen::Vector3f wrist, forearm_direction;
 };

@@ -15,7 +15,9 @@ constexpr float kFps = 30;
 constexpr float kRigCentreMm = 60;
 constexpr float kTwoPi = 2 * std::numbers::pi_v<float>;
 
-float smooth(float t) { return t * t * (3 - 2 * t); }
+float smooth(float t) {
+  return t * t * (3 - 2 * t);
+}
 
 // A slow wobble: two sines with frequencies and phases drawn from the key.
 float wobble(std::uint64_t k, float seconds, float amplitude, float base_hz) {
@@ -92,7 +94,8 @@ HandPose PoseSequence::counting(int frame) const {
   HandPose a{}, b{};
   set_count(a, kCounts[(k + offset) % 8], key(seed_, k));
   set_count(b, kCounts[(k + 1 + offset) % 8], key(seed_, k + 1));
-  const float blend = into < kPeriod - kChange ? 0.0f : smooth(static_cast<float>(into - (kPeriod - kChange)) / kChange);
+  const float blend =
+      into < kPeriod - kChange ? 0.0f : smooth(static_cast<float>(into - (kPeriod - kChange)) / kChange);
   HandPose p{};
   const float t = frame / kFps;
   for (int i = first_finger_dof; i < kDofs; ++i)

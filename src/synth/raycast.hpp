@@ -21,7 +21,8 @@ inline float hit_sphere(const Eigen::Vector3f& o, const Eigen::Vector3f& v, cons
 
 // The convex hull of two spheres: their caps and the cone tangent to both. Every entry
 // point of a sphere lies at or behind the hull's, so the nearest of the three is the hull's.
-inline float hit_capsule(const Eigen::Vector3f& o, const Eigen::Vector3f& v, const Capsule& c, Eigen::Vector3f* normal) {
+inline float hit_capsule(const Eigen::Vector3f& o, const Eigen::Vector3f& v, const Capsule& c,
+                         Eigen::Vector3f* normal) {
   float best = hit_sphere(o, v, c.a, c.ra);
   bool on_a = true;
   const float sb = hit_sphere(o, v, c.b, c.rb);

@@ -14,7 +14,9 @@ constexpr int kLutSize = 4096;
 constexpr float kDepthMin = 200, kDepthMax = 2500;  // the active sensor's range (mm)
 
 // One division instead of Eigen's three.
-Vector3f unit(const Vector3f& v) { return v * (1.0f / std::sqrt(v.squaredNorm())); }
+Vector3f unit(const Vector3f& v) {
+  return v * (1.0f / std::sqrt(v.squaredNorm()));
+}
 
 float power(float x, int n) {  // by squaring
   float result = 1;
@@ -30,8 +32,9 @@ float small_gaussian(std::uint32_t bits) {
 }
 
 float lattice(std::uint64_t seed, int x, int y, int z) {
-  const std::uint64_t h = key(seed, (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
-                                        static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z));
+  const std::uint64_t h =
+      key(seed, (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y),
+          static_cast<std::uint32_t>(z));
   return static_cast<float>(h >> 40) * (2.0f / 16777216.0f) - 1.0f;
 }
 
@@ -64,7 +67,9 @@ float CameraResponse::encode(float linear) const {
   return 255.0f * std::pow(x, 1.0f / gamma);
 }
 
-float active_depth_sigma(float depth_mm) { return 0.5f + 1.5e-6f * depth_mm * depth_mm; }
+float active_depth_sigma(float depth_mm) {
+  return 0.5f + 1.5e-6f * depth_mm * depth_mm;
+}
 
 Renderer::Renderer(const StereoRig& rig, const RenderOptions& options) : rig_(rig), options_(options) {
   for (View& v : views_) {
@@ -115,7 +120,7 @@ void Renderer::cast(const FrameScene& scene, int camera) {
         const Vector3f ray((x - rig_.cx) * inv_fx, ray_y, 1.0f);  // s = depth
         Vector3f normal;
         const float s = shape.kind == Shape::Kind::capsule ? hit_capsule(origin, ray, shape.capsule, &normal)
-                                                     : hit_ellipsoid(origin, ray, shape.ellipsoid, &normal);
+                                                           : hit_ellipsoid(origin, ray, shape.ellipsoid, &normal);
         if (s < z[x]) {
           z[x] = s;
           n[3 * x] = normal.x(), n[3 * x + 1] = normal.y(), n[3 * x + 2] = normal.z();
@@ -161,7 +166,8 @@ void Renderer::shade(const FrameScene& scene, int camera) {
         // Below nh = 1 - 7 / shininess the lobe is under 0.1 % of its peak.
         if (nh > 1 - 7.0f / shininess) lobe = specular * power(nh, shininess);
       }
-      const Vector3f c = light.intensity * ((light.ambient + light.diffuse * diffuse) * albedo + Vector3f::Constant(lobe));
+      const Vector3f c =
+          light.intensity * ((light.ambient + light.diffuse * diffuse) * albedo + Vector3f::Constant(lobe));
       float* out = view.radiance.pixels.data() + 3 * i;
       out[0] = c.x(), out[1] = c.y(), out[2] = c.z();
       view.part.pixels[i] = static_cast<std::uint8_t>(part);

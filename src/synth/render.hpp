@@ -17,23 +17,23 @@ struct CameraResponse {
   float offset = 0;
   float gamma = 2.2f;
   float read_noise = 1.5f;
-  float shot_noise = 0.04f;  // variance per unit of value
+  float shot_noise = 0.04f;          // variance per unit of value
   float encode(float linear) const;  // noise-free 8-bit value (not rounded)
 };
 
 struct RenderOptions {
-  bool noise = true;       // sensor noise in the colour images and the active depth
-  bool blur = true;        // slight optical blur (3x3 binomial)
-  float misalign_px = 0;   // the right camera's rows sit this much lower (sub-pixel)
+  bool noise = true;      // sensor noise in the colour images and the active depth
+  bool blur = true;       // slight optical blur (3x3 binomial)
+  float misalign_px = 0;  // the right camera's rows sit this much lower (sub-pixel)
 };
 
 // One frame as both cameras and the depth sensor see it, with the ground truth.
 struct RenderedFrame {
-  ImageU8 left, right;   // RGB
-  ImageU16 depth_mm;     // "active" depth from the left camera, 0 = no reading
-  ImageF32 disparity;    // exact left-view disparity (px) of every pixel
-  ImageU8 parts;         // Part per left pixel
-  ImageU8 mask;          // 255 where the left pixel shows the hand
+  ImageU8 left, right;  // RGB
+  ImageU16 depth_mm;    // "active" depth from the left camera, 0 = no reading
+  ImageF32 disparity;   // exact left-view disparity (px) of every pixel
+  ImageU8 parts;        // Part per left pixel
+  ImageU8 mask;         // 255 where the left pixel shows the hand
 };
 
 // Ray casts the scene for each camera in buffers sized at construction.

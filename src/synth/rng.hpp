@@ -11,12 +11,20 @@ constexpr std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
 }
-constexpr std::uint64_t key(std::uint64_t a, std::uint64_t b) { return mix(a ^ mix(b)); }
-constexpr std::uint64_t key(std::uint64_t a, std::uint64_t b, std::uint64_t c) { return key(key(a, b), c); }
+constexpr std::uint64_t key(std::uint64_t a, std::uint64_t b) {
+  return mix(a ^ mix(b));
+}
+constexpr std::uint64_t key(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  return key(key(a, b), c);
+}
 
 // Uniform in [0, 1).
-inline float uniform(std::uint64_t k) { return static_cast<float>(mix(k) >> 40) * (1.0f / 16777216.0f); }
-inline float uniform(std::uint64_t k, float lo, float hi) { return lo + (hi - lo) * uniform(k); }
+inline float uniform(std::uint64_t k) {
+  return static_cast<float>(mix(k) >> 40) * (1.0f / 16777216.0f);
+}
+inline float uniform(std::uint64_t k, float lo, float hi) {
+  return lo + (hi - lo) * uniform(k);
+}
 
 // Approximately standard normal: the sum of four 16-bit uniforms (Irwin-Hall), cheap
 // enough for per-pixel sensor noise.

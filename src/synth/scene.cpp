@@ -13,7 +13,9 @@ namespace {
 using Eigen::Matrix3f;
 using Eigen::Vector3f;
 
-float smooth(float t) { return t * t * (3 - 2 * t); }
+float smooth(float t) {
+  return t * t * (3 - 2 * t);
+}
 
 // Value noise on an integer lattice, smoothly interpolated; about [0, 1].
 float value_noise(std::uint64_t seed, float x, float y) {
@@ -210,9 +212,7 @@ Backdrop::Backdrop(Background kind, const StereoRig& rig, float plane_z, std::ui
     : kind_(kind), static_(is_static), seed_(seed), base_(make_texture(rig, plane_z, 0.1f * plane_z)) {
   Random rng(key(seed, 0xBAC));
   switch (kind) {
-    case Background::b1:
-      paint_floral(base_, rng, seed);
-      break;
+    case Background::b1: paint_floral(base_, rng, seed); break;
     case Background::b2:  // a far, plain wall
       fill(base_, [&](float x, float y) -> Vector3f {
         return Vector3f(0.50f, 0.49f, 0.46f) * (0.97f + 0.06f * fbm(seed, x / 400, y / 400, 2));
@@ -304,12 +304,12 @@ Vector3f Backdrop::albedo(float x, float y, const FrameScene::BackdropFrame& f) 
       for (int i = 0; i < f.blob_count; ++i) {
         const auto& b = f.blobs[i];
         const float d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
-        if (d2 < b.radius * b.radius) c = Vector3f(b.rgb[0], b.rgb[1], b.rgb[2]) * (1.0f - 0.3f * std::sqrt(d2) / b.radius);
+        if (d2 < b.radius * b.radius)
+          c = Vector3f(b.rgb[0], b.rgb[1], b.rgb[2]) * (1.0f - 0.3f * std::sqrt(d2) / b.radius);
       }
       return c;
     }
-    default:
-      return base_.sample(x, y);
+    default: return base_.sample(x, y);
   }
 }
 

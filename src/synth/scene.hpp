@@ -17,7 +17,7 @@ enum class Part : std::uint8_t { background, hand, forearm, sleeve, face, person
 struct Material {
   Eigen::Vector3f albedo;
   float specular = 0;  // white Blinn-Phong lobe
-  int shininess = 1;  // Blinn-Phong exponent
+  int shininess = 1;   // Blinn-Phong exponent
   Part part = Part::background;
   float texture = 0;  // the skin's solid texture: relative albedo variation (0: plain)
 };
@@ -99,8 +99,8 @@ class Backdrop {
   bool static_;
   std::uint64_t seed_;
   Texture base_;
-  std::vector<Texture> slides_;          // B4
-  float screen_[4] = {0, 0, 0, 0};        // B4: x0, y0, x1, y1 of the projection screen
+  std::vector<Texture> slides_;     // B4
+  float screen_[4] = {0, 0, 0, 0};  // B4: x0, y0, x1, y1 of the projection screen
 };
 
 // One recorded session: a background, its user (face, shoulders, skin tone, sleeve) and

@@ -11,7 +11,9 @@ namespace {
 
 constexpr std::int64_t kFramePeriodNs = 1'000'000'000 / 30;
 
-std::uint64_t session_key(const SynthOptions& o) { return key(o.seed, static_cast<std::uint64_t>(o.background)); }
+std::uint64_t session_key(const SynthOptions& o) {
+  return key(o.seed, static_cast<std::uint64_t>(o.background));
+}
 
 // The two sensors respond differently (paper, Sec. 3): gains, white balance, offset and
 // gamma drawn per session.
@@ -57,9 +59,10 @@ SynthSequence::SynthSequence(const SynthOptions& options)
   shape_.scale = options.hand_scale > 0 ? options.hand_scale : rng.uniform(0.9f, 1.1f);
   response_[0] = draw_response(rng, false);
   response_[1] = draw_response(rng, true);
-  skin_shift_ = options.motion == Motion::training
-                    ? 0.0f
-                    : uniform(key(session_key(options), 0x5C1, static_cast<std::uint64_t>(options.motion)), -0.05f, 0.05f);
+  skin_shift_ =
+      options.motion == Motion::training
+          ? 0.0f
+          : uniform(key(session_key(options), 0x5C1, static_cast<std::uint64_t>(options.motion)), -0.05f, 0.05f);
 }
 
 SynthTruth SynthSequence::truth(int frame) const {

@@ -15,14 +15,14 @@ struct SynthOptions {
   Motion motion = Motion::counting;
   int frames = 1500;
   std::uint64_t seed = 1;
-  StereoRig rig;                         // STB's Bumblebee2 unless given
-  Handedness side = Handedness::left;    // STB's subjects show the left hand
-  float hand_scale = 0;                  // 0: drawn per session, 0.9 .. 1.1
-  bool sleeve = true;                    // dark sleeve from the wrist, else a bare forearm
+  StereoRig rig;                       // STB's Bumblebee2 unless given
+  Handedness side = Handedness::left;  // STB's subjects show the left hand
+  float hand_scale = 0;                // 0: drawn per session, 0.9 .. 1.1
+  bool sleeve = true;                  // dark sleeve from the wrist, else a bare forearm
   // The skin's texture (relative albedo variation): at 0.18 the palm's texture matches
   // the real STB frame's (docs/PERFORMANCE.md, "The skin's texture"); 0 is plain skin.
   float skin_texture = 0.18f;
-  int training_frames = 100;             // the skin-model training sequence's length
+  int training_frames = 100;  // the skin-model training sequence's length
   RenderOptions render;
 
   void validate() const;  // throws sh::Error naming the bad option

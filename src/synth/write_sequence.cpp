@@ -33,9 +33,9 @@ void write_sequence(const SynthOptions& options, const std::string& root, Thread
   };
   std::vector<std::unique_ptr<Worker>> workers;
   for (int w = 0; w < pool.size(); ++w)
-    workers.push_back(std::make_unique<Worker>(Worker{Renderer(options.rig, options.render),
-                                                      make_rendered_frame(options.rig),
-                                                      ImageU16(options.rig.width, options.rig.height)}));
+    workers.push_back(
+        std::make_unique<Worker>(Worker{Renderer(options.rig, options.render), make_rendered_frame(options.rig),
+                                        ImageU16(options.rig.width, options.rig.height)}));
   std::atomic<int> done{0};
   std::mutex report;
   std::string failure;
@@ -53,8 +53,8 @@ void write_sequence(const SynthOptions& options, const std::string& root, Thread
       write_stb_depth(path("SK_depth_"), w.frame.depth_mm);
       write_png(path("mask_"), w.frame.mask);
       for (std::size_t k = 0; k < w.disparity.pixels.size(); ++k)
-        w.disparity.pixels[k] = static_cast<std::uint16_t>(
-            std::min(65535.0f, w.frame.disparity.pixels[k] * kDisparityPngScale + 0.5f));
+        w.disparity.pixels[k] =
+            static_cast<std::uint16_t>(std::min(65535.0f, w.frame.disparity.pixels[k] * kDisparityPngScale + 0.5f));
       write_png(path("BB_disp_"), w.disparity);
       const int n = ++done;
       std::lock_guard lock(report);

@@ -25,7 +25,9 @@ void add_row(Matrix26& h, Vector26& g, const PointDofs& d, const Row& row, float
 }  // namespace
 
 Cost::Cost(int max_points, const CostWeights& weights)
-    : weights_(weights), max_points_(max_points), distance_(max_points > 0 ? max_points : 0),
+    : weights_(weights),
+      max_points_(max_points),
+      distance_(max_points > 0 ? max_points : 0),
       nearest_(max_points > 0 ? max_points : 0) {
   if (max_points < 1) {
     std::string m = "cost: max_points must be at least 1; got ";
@@ -192,8 +194,7 @@ CostTerms Cost::evaluate(const Observation& obs, const Pose& pose, const HandSha
   return terms(obs, s, nullptr, nullptr, nullptr);
 }
 
-CostTerms Cost::linearise(const Observation& obs, const Pose& pose, const HandShape& shape, Matrix26& h,
-                          Vector26& g) {
+CostTerms Cost::linearise(const Observation& obs, const Pose& pose, const HandShape& shape, Matrix26& h, Vector26& g) {
   SphereJacobians jac;
   const SphereSet s = pose_model(clamp_to_limits(pose), shape, nullptr, &jac);
   h.setZero();

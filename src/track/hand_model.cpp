@@ -131,7 +131,9 @@ void point_jacobian(const Posed& k, int f, int b, const Vector3f& q, const Vecto
   for (int i = 0; i <= b; ++i) j.col(7 + i) = k.direction_to_camera(k.flex_axis[f].cross(q - k.chain[f][i]));
 }
 
-constexpr float deg(float d) { return d * std::numbers::pi_v<float> / 180.0f; }
+constexpr float deg(float d) {
+  return d * std::numbers::pi_v<float> / 180.0f;
+}
 
 struct Limits {
   Pose lo, hi;
@@ -163,8 +165,12 @@ const Limits& limits() {
 
 }  // namespace
 
-const Pose& pose_lower() { return limits().lo; }
-const Pose& pose_upper() { return limits().hi; }
+const Pose& pose_lower() {
+  return limits().lo;
+}
+const Pose& pose_upper() {
+  return limits().hi;
+}
 
 Pose clamp_to_limits(Pose pose) {
   for (int i = 0; i < kDofs; ++i) pose[i] = std::clamp(pose[i], limits().lo[i], limits().hi[i]);
@@ -211,8 +217,12 @@ SphereSet pose_model(const Pose& pose, const HandShape& shape, HandJoints* joint
   return s;
 }
 
-int joint_finger(int joint) { return joint == 0 ? -1 : (joint - 1) / 4; }
-int joint_bone(int joint) { return joint == 0 ? -1 : (joint - 1) % 4 - 1; }
+int joint_finger(int joint) {
+  return joint == 0 ? -1 : (joint - 1) / 4;
+}
+int joint_bone(int joint) {
+  return joint == 0 ? -1 : (joint - 1) % 4 - 1;
+}
 
 HandJoints pose_joints(const Pose& pose, const HandShape& shape, JointJacobians* jacobians) {
   const Posed k = solve(pose, shape);

@@ -16,7 +16,9 @@ enum Dof : int { tx, ty, tz, rx, ry, rz, first_finger_dof };
 constexpr int kDofs = 26;
 constexpr int kFingers = 5;
 constexpr int kJoints = 21;
-constexpr int finger_dof(int finger, int angle) { return first_finger_dof + 4 * finger + angle; }
+constexpr int finger_dof(int finger, int angle) {
+  return first_finger_dof + 4 * finger + angle;
+}
 using Pose = std::array<float, kDofs>;
 
 enum class Handedness { left, right };

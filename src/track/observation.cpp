@@ -222,9 +222,9 @@ void Observation::estimate_palm() {
 
 void Observation::estimate_finger_direction() {
   float ux = 0, uy = 0;
-  has_finger_direction_ = sh::finger_direction(inside_.data(), camera_.width, x0_, y0_, x1_, y1_,
-                                               static_cast<float>(palm_u_), static_cast<float>(palm_v_),
-                                               palm_radius_px_, 1.0f, 0.5f, ux, uy);
+  has_finger_direction_ =
+      sh::finger_direction(inside_.data(), camera_.width, x0_, y0_, x1_, y1_, static_cast<float>(palm_u_),
+                           static_cast<float>(palm_v_), palm_radius_px_, 1.0f, 0.5f, ux, uy);
   finger_direction_ = has_finger_direction_ ? Eigen::Vector2f(ux, uy) : Eigen::Vector2f::Zero();
 }
 

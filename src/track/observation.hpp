@@ -61,7 +61,7 @@ class Observation {
   const ImageU8* mask_ = nullptr;
   const ImageF32* depth_ = nullptr;
   std::vector<float> x_, y_, z_;
-  std::vector<float> outside_, inside_;  // full-image layout, valid inside the region
+  std::vector<float> outside_, inside_;    // full-image layout, valid inside the region
   int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0;  // region: the mask's box plus a margin, [x0, x1)
   int count_ = 0, valid_ = 0;
   Eigen::Vector3f palm_surface_ = Eigen::Vector3f::Zero(), centroid_ = Eigen::Vector3f::Zero();

@@ -40,7 +40,9 @@ void require(bool ok, const char* what, double value) {
   throw Error(m);
 }
 
-Eigen::Vector3f palm_of(const Pose& p) { return {p[tx], p[ty], p[tz]}; }
+Eigen::Vector3f palm_of(const Pose& p) {
+  return {p[tx], p[ty], p[tz]};
+}
 
 // Finger shapes the search tries one finger at a time (base, middle, distal flexion;
 // the thumb base flexion, abduction, middle, distal): extended, half bent, curled into
@@ -155,8 +157,11 @@ float OneEuroFilter::operator()(float x) {
 }
 
 Tracker::Tracker(const CameraModel& camera, const TrackerConfig& config, Handedness side)
-    : camera_(camera), config_((config.validate(), config)), shape_{config.start_scale, side},
-      obs_(camera, config.max_points), cost_(config.max_points, config.weights) {
+    : camera_(camera),
+      config_((config.validate(), config)),
+      shape_{config.start_scale, side},
+      obs_(camera, config.max_points),
+      cost_(config.max_points, config.weights) {
   filters_.fill(OneEuroFilter(config.min_cutoff_hz, config.beta, config.derivative_cutoff_hz, config.frame_rate));
 }
 
@@ -321,17 +326,17 @@ void Tracker::search() {
     }
   // Two rounds: the palm moves once the fingers fit, which can change their best shapes.
   for (int round = 0; round < 2; ++round)
-  for (int i = 0; i < keep; ++i) {
-    Pose& p = hypotheses_[i];
-    float cost = hypothesis_cost_[i];
-    for (int f = 0; f < kFingers; ++f)
-      for (int state = 0; state < kFingerStates; ++state) {
-        Pose q = p;
-        set_finger(q, f, state);
-        if (const float c = evaluate(q); c < cost) cost = c, p = q;
-      }
-    hypothesis_cost_[i] = refine(p, config_.search_full_steps, false);
-  }
+    for (int i = 0; i < keep; ++i) {
+      Pose& p = hypotheses_[i];
+      float cost = hypothesis_cost_[i];
+      for (int f = 0; f < kFingers; ++f)
+        for (int state = 0; state < kFingerStates; ++state) {
+          Pose q = p;
+          set_finger(q, f, state);
+          if (const float c = evaluate(q); c < cost) cost = c, p = q;
+        }
+      hypothesis_cost_[i] = refine(p, config_.search_full_steps, false);
+    }
   // The hand's size: the best hypothesis refitted at a few sizes around the current one;
   // a wrong size alone can cost more than a wrong finger. Bounded around start_scale
   // (hands differ by about +-10 %): searching frame after frame on stereo depth drifted

@@ -93,12 +93,11 @@ class OneEuroFilter {
 
 class Tracker {
  public:
-  explicit Tracker(const CameraModel& camera, const TrackerConfig& config = {},
-                   Handedness side = Handedness::left);
+  explicit Tracker(const CameraModel& camera, const TrackerConfig& config = {}, Handedness side = Handedness::left);
   // One frame (mask 255 = hand, depth in mm, <= 0 none). Never allocates.
   const TrackResult& track(const ImageU8& mask, const ImageF32& depth_mm);
   void start_from(const Pose& pose, float scale);  // e.g. from labels
-  void reset();                                     // back to searching
+  void reset();                                    // back to searching
   const TrackResult& result() const { return result_; }
   const TrackerConfig& config() const { return config_; }
 
@@ -112,7 +111,7 @@ class Tracker {
   // A damped Gauss-Newton step from normal equations h, g (rigid: position and rotation
   // only); false if it failed.
   bool step(Pose& p, Matrix26 h, const Vector26& g, float damping, bool rigid) const;
-  float gauss_newton(Pose& p);  // one step; the cost before it
+  float gauss_newton(Pose& p);                   // one step; the cost before it
   float refine(Pose& p, int steps, bool rigid);  // Levenberg-Marquardt; the cost at the end
   void pso_move();
   int particle_count() const;
