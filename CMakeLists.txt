@@ -55,63 +55,91 @@ if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm)")
   target_include_directories(sh_simd SYSTEM PUBLIC ${SIMDE_INCLUDE_DIR})
 endif()
 
-# The pipeline: fixed-memory stages over buffers sized at start-up. No I/O here.
-add_library(sh_pipeline STATIC
-  src/core/thread_pool.cpp
-  src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp
-  src/stereo/stereo.cpp src/stereo/constrained_stereo.cpp src/stereo/disparity_window.cpp
-  src/stereo/semi_global.cpp
-  src/skin/background_gmm.cpp src/skin/skin_model.cpp
-  src/segment/hand_segmenter.cpp src/segment/region_holes.cpp)
+# One library per src/ folder, in the pipeline's order. The stages work on buffers sized
+# at start-up and do no I/O; image/ reads and writes PNG files.
 find_package(ZLIB REQUIRED)  # CRC-32 of model files
-target_include_directories(sh_pipeline PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(sh_pipeline PUBLIC sh_simd Threads::Threads PRIVATE ZLIB::ZLIB)
-target_compile_definitions(sh_pipeline PUBLIC STEREOHAND_CACHE_BUDGET=${STEREOHAND_CACHE_BUDGET})
-
-# Synthetic stereo hand scenes with ground truth (emulated input; no I/O here).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-add_library(sh_synth STATIC
-  src/input/rig.cpp
-  src/synth/hand.cpp src/synth/motion.cpp src/synth/scene.cpp src/synth/render.cpp
-  src/synth/synth_source.cpp)
-target_include_directories(sh_synth PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(sh_synth PUBLIC Eigen3::Eigen)
+
+add_library(sh_core STATIC src/core/thread_pool.cpp)
+target_include_directories(sh_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
+target_link_libraries(sh_core PUBLIC Threads::Threads)
+
+add_library(sh_image STATIC src/image/png_io.cpp)
+target_link_libraries(sh_image PUBLIC sh_core sh_simd PRIVATE PNG::PNG)
+
+# Frame sources and the stereo rig; STB replay (sh_stb, below) needs libmatio.
+add_library(sh_input STATIC src/input/rig.cpp)
+target_link_libraries(sh_input PUBLIC sh_image)
+
+add_library(sh_stereo STATIC
+  src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp src/stereo/stereo.cpp
+  src/stereo/constrained_stereo.cpp src/stereo/disparity_window.cpp src/stereo/semi_global.cpp
+  src/stereo/hand_stereo.cpp)
+target_link_libraries(sh_stereo PUBLIC sh_input sh_simd)
+target_compile_definitions(sh_stereo PUBLIC STEREOHAND_CACHE_BUDGET=${STEREOHAND_CACHE_BUDGET})
+
+add_library(sh_skin STATIC src/skin/background_gmm.cpp src/skin/skin_model.cpp src/skin/skin_training.cpp)
+target_link_libraries(sh_skin PUBLIC sh_input sh_simd PRIVATE ZLIB::ZLIB)
+
+add_library(sh_segment STATIC src/segment/hand_segmenter.cpp src/segment/region_holes.cpp)
+target_link_libraries(sh_segment PUBLIC sh_image)
 
 # Hand tracking: a sphere model fitted by PSO / ICPPSO. Its own hand geometry: it does
 # not link the generator's.
 add_library(sh_track STATIC
   src/track/hand_model.cpp src/track/observation.cpp src/track/cost.cpp src/track/tracker.cpp)
-target_include_directories(sh_track PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(sh_track PUBLIC sh_pipeline Eigen3::Eigen)
+target_link_libraries(sh_track PUBLIC sh_segment Eigen3::Eigen)
 # sqrt without errno lets the cost's point-to-sphere loop vectorise.
 target_compile_options(sh_track PRIVATE -fno-math-errno)
 
-# The whole per-frame path after capture: skin, stereo, hand mask, tracking.
-add_library(sh_hand STATIC src/pipeline/hand_pipeline.cpp)
-target_link_libraries(sh_hand PUBLIC sh_track)
+# The whole per-frame path after capture, and the frame loop with its sinks.
+add_library(sh_pipeline STATIC
+  src/pipeline/hand_pipeline.cpp src/pipeline/runner.cpp src/pipeline/status_line.cpp src/pipeline/overlay.cpp)
+target_link_libraries(sh_pipeline PUBLIC sh_stereo sh_skin sh_segment sh_track)
 
-# Files and evaluation.
-add_library(sh_io STATIC src/image/png_io.cpp src/eval/middlebury.cpp src/eval/scene.cpp
-                         src/eval/colormap.cpp src/eval/hand_error.cpp src/eval/texture.cpp)
-target_link_libraries(sh_io PUBLIC sh_pipeline PNG::PNG)
+# Synthetic stereo hand scenes with ground truth: the emulated input.
+add_library(sh_synth STATIC
+  src/synth/hand.cpp src/synth/motion.cpp src/synth/scene.cpp src/synth/render.cpp src/synth/synth_source.cpp)
+target_link_libraries(sh_synth PUBLIC sh_input Eigen3::Eigen)
 
-# STB replay needs libmatio (host builds; the cross builds leave it out).
+# Scoring against ground truth, generated test scenes, colour maps.
+add_library(sh_eval STATIC
+  src/eval/middlebury.cpp src/eval/scene.cpp src/eval/colormap.cpp src/eval/hand_error.cpp src/eval/texture.cpp)
+target_link_libraries(sh_eval PUBLIC sh_image)
+
+# STB-layout files need libmatio (host builds; the cross builds leave it out).
 find_library(MATIO_LIBRARY matio)
 find_path(MATIO_INCLUDE_DIR matio.h)
 if(MATIO_LIBRARY AND MATIO_INCLUDE_DIR)
-  add_library(sh_stb STATIC src/input/stb.cpp src/synth/write_sequence.cpp)
+  add_library(sh_stb STATIC src/input/stb.cpp)
   target_include_directories(sh_stb SYSTEM PRIVATE ${MATIO_INCLUDE_DIR})
-  target_link_libraries(sh_stb PUBLIC sh_io sh_synth PRIVATE ${MATIO_LIBRARY})
+  target_link_libraries(sh_stb PUBLIC sh_input PRIVATE ${MATIO_LIBRARY})
+  add_library(sh_synth_files STATIC src/synth/write_sequence.cpp)
+  target_link_libraries(sh_synth_files PUBLIC sh_synth sh_stb)
 endif()
 
-add_executable(stereohand src/app/main.cpp src/app/commands.cpp src/app/synth_commands.cpp src/app/run_command.cpp)
-target_link_libraries(stereohand PRIVATE sh_io sh_synth sh_hand)
+# The options both binaries share.
+add_library(sh_cli STATIC src/app/options.cpp)
+target_link_libraries(sh_cli PUBLIC sh_stereo sh_eval sh_synth)
+
+# The product: the main job and the stereo core; builds for every preset.
+add_executable(stereohand
+  src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp)
+target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_synth sh_eval)
 if(TARGET sh_stb)
-  target_sources(stereohand PRIVATE src/app/seg_commands.cpp src/app/track_commands.cpp)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)
 endif()
 install(TARGETS stereohand)
+
+# The research tools: synthetic sequences, evaluations, figures (host, with libmatio).
+if(TARGET sh_stb)
+  add_executable(stereohand-lab
+    tools/lab/main.cpp tools/lab/stereo_commands.cpp tools/lab/synth_commands.cpp tools/lab/seg_commands.cpp
+    tools/lab/track_commands.cpp tools/lab/track_plot.cpp)
+  target_include_directories(stereohand-lab PRIVATE ${CMAKE_SOURCE_DIR}/tools)
+  target_link_libraries(stereohand-lab PRIVATE sh_cli sh_pipeline sh_synth_files sh_eval)
+endif()
 
 if(STEREOHAND_TESTS)
   enable_testing()

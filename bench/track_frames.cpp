@@ -13,27 +13,13 @@
 #include <string>
 
 #include "pipeline/hand_pipeline.hpp"
+#include "stereo/hand_stereo.hpp"
 #include "synth/synth_source.hpp"
-
-namespace {
 
 using namespace sh;
 
-// What hand_stereo_config (src/app) picks for the STB rig: hands from 280 mm to 1 m.
-// One thread: the counter is not atomic.
-StereoConfig hand_range(const StereoRig& rig, Aggregation aggregation) {
-  StereoConfig c;
-  c.aggregation = aggregation;
-  c.width = rig.width;
-  c.height = rig.height;
-  c.min_disparity = 96;
-  c.num_disparities = 256;
-  c.threads = 1;
-  c.validate();
-  return c;
-}
-
-}  // namespace
+// One stereo thread: the instruction counter is not atomic.
+constexpr int kThreads = 1;
 
 int main(int argc, char** argv) {
   const std::string mode = argc == 3 ? argv[1] : "";
@@ -65,7 +51,7 @@ int main(int argc, char** argv) {
   };
   if (mode == "pipeline" || mode == "pipeline-guided") {
     const Aggregation aggregation = mode == "pipeline" ? Aggregation::semiglobal : Aggregation::guided;
-    HandPipeline pipeline(rig, hand_range(rig, aggregation), StereoKind::constrained, SkinModel::generic(), config);
+    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, kThreads, aggregation), StereoKind::constrained, SkinModel::generic(), config);
     // Every frame, the first included, tracks: the search is measured on its own.
     pipeline.tracker().start_from(f.pose, f.hand_scale);
     for (int s = 0; s < steps; ++s) tally(pipeline.process(f.left, f.right));

@@ -9,7 +9,7 @@ namespace sh {
 struct StereoRig {
   int width = 640;
   int height = 480;
-  float fx = 822.79041f;  // STB's Bumblebee2 (FACTS.md)
+  float fx = 822.79041f;  // STB's Bumblebee2 (docs/DATA.md)
   float fy = 822.79041f;
   float cx = 318.47345f;
   float cy = 250.31296f;

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <array>
 
-#include "input/stereo_source.hpp"
+#include "core/hand_joints.hpp"
 
 namespace sh::synth {
 

@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdint>
 
-#include "input/stereo_source.hpp"
+#include "core/hand_joints.hpp"
 
 namespace sh::track {
 

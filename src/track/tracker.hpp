@@ -2,7 +2,7 @@
 #include <array>
 #include <cstdint>
 
-#include "input/stereo_source.hpp"
+#include "core/hand_joints.hpp"
 #include "track/cost.hpp"
 #include "track/hand_model.hpp"
 #include "track/observation.hpp"

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-namespace sh::app {
+namespace sh::lab {
 
 // A one-line progress bar on a terminal; silent otherwise (logs stay clean).
 class ProgressBar {
@@ -28,4 +28,4 @@ class ProgressBar {
   std::chrono::steady_clock::time_point t0_;
 };
 
-}  // namespace sh::app
+}  // namespace sh::lab

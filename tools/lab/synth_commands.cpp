@@ -11,22 +11,25 @@
 #include <thread>
 #include <vector>
 
-#include "app/commands.hpp"
-#include "app/progress.hpp"
+#include "lab/commands.hpp"
+#include "lab/progress.hpp"
 #include "app/synth_args.hpp"
+#include "core/thread_pool.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
 #include "image/contact_sheet.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
+#include "stereo/hand_stereo.hpp"
 #include "stereo/stereo.hpp"
 #include "synth/synth_source.hpp"
 #include "synth/write_sequence.hpp"
 
-namespace sh::app {
+namespace sh::lab {
 namespace {
 
 using namespace sh::synth;
+using app::SynthArgs;
 
 // Depth as colour over the hand range (near = red), 0 = no reading = black.
 ImageU8 colour_depth(const ImageU16& depth) {
@@ -35,7 +38,6 @@ ImageU8 colour_depth(const ImageU16& depth) {
   return colourise_disparity(d, 1.0f / 2500.0f, 1.0f / 300.0f);
 }
 
-#ifdef STEREOHAND_HAVE_STB
 // Median of the valid disparities in a (2r+1)^2 window; -1 if none.
 float window_median(const ImageF32& d, int cx, int cy, int r) {
   float values[121];
@@ -48,28 +50,7 @@ float window_median(const ImageF32& d, int cx, int cy, int r) {
   return values[n / 2];
 }
 
-#endif
 }  // namespace
-
-StereoConfig hand_stereo_config(const StereoRig& rig, int min_disp, int num_disp, int threads,
-                                Aggregation aggregation) {
-  StereoConfig config;
-  config.aggregation = aggregation;
-  config.width = rig.width;
-  config.height = rig.height;
-  config.min_disparity = min_disp >= 0 ? min_disp : static_cast<int>(rig.disparity(1000.0f)) / 16 * 16;
-  config.num_disparities =
-      num_disp > 0 ? num_disp
-                   : std::min(256, (static_cast<int>(rig.disparity(280.0f)) - config.min_disparity + 15) / 16 * 16);
-  // Room for the window to follow a hand up to 180 mm from the camera.
-  config.max_disparity = std::max(config.min_disparity + config.num_disparities,
-                                  std::min(static_cast<int>(rig.disparity(180.0f)), rig.width));
-  config.threads = threads;
-  config.validate();
-  return config;
-}
-
-#ifdef STEREOHAND_HAVE_STB
 
 void add_synth(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "Write synthetic stereo hand sequences in the STB layout, with ground truth");
@@ -108,7 +89,6 @@ void add_synth(CLI::App& app) {
   });
 }
 
-#endif
 
 void add_synth_sheet(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth-sheet",
@@ -147,7 +127,6 @@ void add_synth_sheet(CLI::App& app) {
   });
 }
 
-#ifdef STEREOHAND_HAVE_STB
 void add_eval_hand_stereo(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval-hand-stereo",
                                  "Stereo accuracy on the hand of an STB-layout sequence (real or synthetic)");
@@ -214,6 +193,5 @@ void add_eval_hand_stereo(CLI::App& app) {
       std::printf("hand_mae_px=n/a hand_bad1=n/a joint_median_px=%.3f joint_gross=%.2f\n", joint_median, gross);
   });
 }
-#endif
 
-}  // namespace sh::app
+}  // namespace sh::lab

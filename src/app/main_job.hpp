@@ -1,0 +1,31 @@
+#pragma once
+#include <string>
+
+#include "app/options.hpp"
+#include "app/synth_args.hpp"
+#include "stereo/constrained_stereo.hpp"
+#include "stereo/semi_global.hpp"
+
+namespace sh::app {
+
+// The main job's settings, as `stereohand run` takes them.
+struct MainJobOptions {
+  std::string input = "synth";  // or stb:ROOT/images/SEQ
+  std::string tracker = "icppso";
+  std::string stereo = "constrained";
+  std::string overlay = "stereohand-run.png";
+  std::string skin_model;  // file: loaded instead of training, written after it
+  int training_frames = 60;
+  int overlay_frame = -1;  // -1: the last
+  int threads = 2;
+  SynthArgs synth;
+  ConstrainedConfig pulls;
+  std::string aggregation = kHandAggregation;
+  int edge_step = SemiGlobalConfig{}.edge_step;
+};
+
+// Skin-model training (or a saved model), then hand tracking frame by frame with the
+// status line and the overlay PNG as its sinks. Throws sh::Error on bad settings or input.
+void run_main_job(const MainJobOptions& options);
+
+}  // namespace sh::app

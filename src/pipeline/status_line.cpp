@@ -1,0 +1,76 @@
+#include "pipeline/status_line.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sh {
+namespace {
+
+const char* state_name(track::TrackState s) {
+  switch (s) {
+    case track::TrackState::tracking: return "tracking";
+    case track::TrackState::lost: return "lost";
+    case track::TrackState::searching: break;
+  }
+  return "searching";
+}
+
+struct JointError {
+  float mean = 0;  // mm over the 21 joints
+  float max = 0;
+};
+
+JointError joint_error(const HandJoints& a, const HandJoints& b) {
+  JointError e;
+  for (int j = 0; j < track::kJoints; ++j) {
+    const float d = std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]);
+    e.mean += d / track::kJoints;
+    e.max = std::max(e.max, d);
+  }
+  return e;
+}
+
+}  // namespace
+
+StatusLine::StatusLine(std::FILE* out, int frames, bool terminal) : out_(out), frames_(frames), terminal_(terminal) {}
+
+void StatusLine::frame(const FrameOutcome& o) {
+  stereo_share_ += o.stereo_share;
+  disparities_ += o.disparities;
+  seconds_ += o.seconds;
+  ++done_;
+  tracking_ += o.result.state == track::TrackState::tracking;
+  float error = -1;
+  if (o.frame.has_joints) {
+    const JointError e = joint_error(o.result.smoothed, o.frame.joints);
+    error = e.mean;
+    error_sum_ += e.mean;
+    ++with_truth_;
+    below20_ += e.max < 20;
+    below50_ += e.max < 50;
+  }
+  if (terminal_ || o.number % 30 == 29 || o.number + 1 == frames_) print_frame(o, error);
+}
+
+void StatusLine::print_frame(const FrameOutcome& o, float error_mm) {
+  std::fprintf(out_, "%sframe %4d/%d  %5.1f fps  %-9s  confidence %.2f", terminal_ ? "\r" : "", o.number + 1, frames_,
+               done_ / seconds_, state_name(o.result.state), o.result.confidence);
+  if (error_mm >= 0) std::fprintf(out_, "  error %6.1f mm", error_mm);
+  std::fprintf(out_, terminal_ ? "   " : "\n");
+  std::fflush(out_);
+}
+
+void StatusLine::finish() {
+  if (terminal_) std::fprintf(out_, "\n");
+  std::fprintf(out_, "%d frames, %.1f frames/s (%.0f ms per frame), tracking in %.0f %% of them\n", done_,
+               done_ / seconds_, 1000 * seconds_ / done_, 100.0 * tracking_ / done_);
+  std::fprintf(out_, "the stereo matched %.0f %% of the image (the hand's region) and %.0f disparities on average\n",
+               100.0 * stereo_share_ / done_, disparities_ / done_);
+  if (with_truth_)
+    std::fprintf(out_,
+                 "against the ground truth: mean joint error %.1f mm; max joint error < 20 mm in %.0f %%, < 50 mm in "
+                 "%.0f %% of the frames\n",
+                 error_sum_ / with_truth_, 100.0 * below20_ / with_truth_, 100.0 * below50_ / with_truth_);
+}
+
+}  // namespace sh
