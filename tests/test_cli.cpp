@@ -1,4 +1,4 @@
-// The binary on bad input: a clear message naming the problem and a non-zero exit.
+// The binaries on bad input: a clear message naming the problem and a non-zero exit.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -11,6 +11,7 @@
 namespace {
 
 const std::string kBin = STEREOHAND_BINARY;
+const std::string kLab = STEREOHAND_LAB_BINARY;  // empty where the lab tools are not built
 const std::string kData = STEREOHAND_DATA_DIR;
 
 struct Outcome {
@@ -18,8 +19,8 @@ struct Outcome {
   std::string output;
 };
 
-Outcome run(const std::string& args) {
-  const std::string cmd = kBin + " " + args + " 2>&1";
+Outcome run_binary(const std::string& binary, const std::string& args) {
+  const std::string cmd = binary + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   Outcome r{-1, ""};
   if (!p) return r;
@@ -29,6 +30,10 @@ Outcome run(const std::string& args) {
   r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
   return r;
 }
+
+// stereohand, the product, and stereohand-lab, the research tools.
+Outcome run(const std::string& args) { return run_binary(kBin, args); }
+Outcome lab(const std::string& args) { return run_binary(kLab, args); }
 
 class Cli : public ::testing::Test {
  protected:
@@ -60,7 +65,7 @@ TEST_F(Cli, StereoWritesColourAndSixteenBitPngs) {
 }
 
 TEST_F(Cli, EvalStereoEndsWithTheScriptLine) {
-  const Outcome r = run("eval-stereo " + tsukuba + " --guide grey --radius 4");
+  const Outcome r = lab("eval-stereo " + tsukuba + " --guide grey --radius 4");
   ASSERT_EQ(r.status, 0) << r.output;
   const auto last = r.output.substr(r.output.rfind("nonocc="));
   double a, b, c;
@@ -102,20 +107,31 @@ TEST_F(Cli, BadOptionValues) {
   expect_failure(run(pair + " --eps 0"), "eps");
   expect_failure(run(pair + " --guide purple"), "guide");
   expect_failure(run(pair + " --radius abc"), "radius");
-  expect_failure(run("eval-stereo " + path("nowhere")), "does not exist");
+  expect_failure(lab("eval-stereo " + path("nowhere")), "does not exist");
 }
 
 TEST_F(Cli, UnknownSceneNeedsAScale) {
   std::filesystem::create_directories(path("mystery"));
-  expect_failure(run("eval-stereo " + path("mystery")), "--scale");
+  expect_failure(lab("eval-stereo " + path("mystery")), "--scale");
 }
 
 TEST_F(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"demo", "stereo", "eval-stereo"}) {
+  for (const char* sub : {"run", "demo", "stereo"}) {
     const Outcome r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
   }
+  for (const char* sub : {"synth", "synth-sheet", "eval-stereo", "eval-hand-stereo", "eval-seg", "seg-figure",
+                          "eval-track", "track-plot"}) {
+    const Outcome r = lab(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
+  }
+}
+
+TEST_F(Cli, TheProductLeavesTheLabToolsOut) {
+  expect_failure(run("eval-seg " + path("s")), "A subcommand is required");
+  expect_failure(lab("run --frames 3"), "A subcommand is required");
 }
 
 }  // namespace
@@ -129,25 +145,25 @@ std::string slurp(const std::filesystem::path& p) {
 
 TEST_F(Cli, SynthBadOptions) {
   const std::string out = " -o " + path("synth");
-  expect_failure(run("synth --background B7" + out), "unknown background 'B7'");
-  expect_failure(run("synth --poses dancing" + out), "unknown pose set 'dancing'");
-  expect_failure(run("synth --width 0" + out), "camera size 0x480");
-  expect_failure(run("synth --baseline -60" + out), "baseline must be positive");
-  expect_failure(run("synth --frames 0" + out), "--frames must be at least 1");
-  expect_failure(run("synth --rig kinect" + out), "unknown rig 'kinect'");
-  expect_failure(run("synth --hand both" + out), "--hand must be left or right");
-  expect_failure(run("synth-sheet --background B1,B0 -o " + path("s.png")), "unknown background 'B0'");
+  expect_failure(lab("synth --background B7" + out), "unknown background 'B7'");
+  expect_failure(lab("synth --poses dancing" + out), "unknown pose set 'dancing'");
+  expect_failure(lab("synth --width 0" + out), "camera size 0x480");
+  expect_failure(lab("synth --baseline -60" + out), "baseline must be positive");
+  expect_failure(lab("synth --frames 0" + out), "--frames must be at least 1");
+  expect_failure(lab("synth --rig kinect" + out), "unknown rig 'kinect'");
+  expect_failure(lab("synth --hand both" + out), "--hand must be left or right");
+  expect_failure(lab("synth-sheet --background B1,B0 -o " + path("s.png")), "unknown background 'B0'");
   EXPECT_FALSE(std::filesystem::exists(path("synth") + "/images"));
 }
 
 TEST_F(Cli, SynthSameSeedSameBytes) {
   const std::string opts = " --background B3 --poses random --frames 2 --training-frames 2 --rig rpi --seed 5";
   for (const char* d : {"a", "b"}) {
-    const Outcome r = run("synth" + opts + " -o " + path(d));
+    const Outcome r = lab("synth" + opts + " -o " + path(d));
     ASSERT_EQ(r.status, 0) << r.output;
   }
   ASSERT_EQ(
-      run("synth --background B3 --poses random --frames 2 --no-training --rig rpi --seed 6 -o " + path("c")).status,
+      lab("synth --background B3 --poses random --frames 2 --no-training --rig rpi --seed 6 -o " + path("c")).status,
       0);
   int files = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "a")) {
@@ -161,7 +177,7 @@ TEST_F(Cli, SynthSameSeedSameBytes) {
   EXPECT_NE(slurp(dir_ / "a" / "images" / "B3Random" / "BB_left_0.png"),
             slurp(dir_ / "c" / "images" / "B3Random" / "BB_left_0.png"));
   // The stereo evaluation reads what the generator wrote.
-  const Outcome e = run("eval-hand-stereo " + path("a") + "/images/B3Random");
+  const Outcome e = lab("eval-hand-stereo " + path("a") + "/images/B3Random");
   EXPECT_EQ(e.status, 0) << e.output;
   EXPECT_NE(e.output.find("hand_mae_px="), std::string::npos) << e.output;
 }
@@ -180,10 +196,10 @@ double field(const std::string& out, const std::string& name) {
 // and with its default semi-global last pass closer than with the paper's guided filter
 // (measured: hand MAE 1.15 against 1.30 px; 1.29 without the colour edges).
 TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
-  ASSERT_EQ(run("synth --background B1 --frames 3 --training-frames 20 -o " + path("s")).status, 0);
+  ASSERT_EQ(lab("synth --background B1 --frames 3 --training-frames 20 -o " + path("s")).status, 0);
   const std::string seq = path("s") + "/images/B1Counting";
-  const Outcome t = run("eval-seg " + seq + " --stereo traditional");
-  const Outcome c = run("eval-seg " + seq + " --stereo constrained");
+  const Outcome t = lab("eval-seg " + seq + " --stereo traditional");
+  const Outcome c = lab("eval-seg " + seq + " --stereo constrained");
   ASSERT_EQ(t.status, 0) << t.output;
   ASSERT_EQ(c.status, 0) << c.output;
   const std::string last = c.output.substr(c.output.rfind("iou="));
@@ -198,24 +214,24 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
   EXPECT_NE(c.output.find("hand error by first-pass flag: consistent "), std::string::npos) << c.output;
   EXPECT_NE(c.output.find("hand error by distance to the silhouette"), std::string::npos) << c.output;
   // The pulls reach the stereo: without them nothing constrains the last pass.
-  const Outcome free = run("eval-seg " + seq + " --alpha 0 --beta 0 --hold 0");
+  const Outcome free = lab("eval-seg " + seq + " --alpha 0 --beta 0 --hold 0");
   ASSERT_EQ(free.status, 0) << free.output;
   EXPECT_NE(field(free.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << free.output;
-  expect_failure(run("eval-seg " + seq + " --alpha -1"), "--alpha");
+  expect_failure(lab("eval-seg " + seq + " --alpha -1"), "--alpha");
   // So does the edge step of the semi-global last pass (16 by default; 0 leaves the colour out).
-  const Outcome no_edges = run("eval-seg " + seq + " --edge-step 0");
+  const Outcome no_edges = lab("eval-seg " + seq + " --edge-step 0");
   ASSERT_EQ(no_edges.status, 0) << no_edges.output;
   EXPECT_NE(field(no_edges.output, "hand_mae_px"), field(c.output, "hand_mae_px")) << no_edges.output;
-  expect_failure(run("eval-seg " + seq + " --edge-step 300"), "--edge-step");
-  const Outcome guided = run("eval-seg " + seq + " --aggregation guided");
+  expect_failure(lab("eval-seg " + seq + " --edge-step 300"), "--edge-step");
+  const Outcome guided = lab("eval-seg " + seq + " --aggregation guided");
   ASSERT_EQ(guided.status, 0) << guided.output;
   EXPECT_GE(field(guided.output, "iou"), 0.85) << guided.output;
   EXPECT_LT(field(c.output, "hand_mae_px"), field(guided.output, "hand_mae_px")) << guided.output;
-  expect_failure(run("eval-seg " + seq + " --aggregation sgm"), "--aggregation");
+  expect_failure(lab("eval-seg " + seq + " --aggregation sgm"), "--aggregation");
   // Without its training sequence beside it, the trained model cannot be made.
   std::filesystem::remove_all(path("s") + "/images/B1Training");
-  expect_failure(run("eval-seg " + seq), "B1Training");
-  expect_failure(run("eval-seg " + seq + " --skin painted"), "--skin");
+  expect_failure(lab("eval-seg " + seq), "B1Training");
+  expect_failure(lab("eval-seg " + seq + " --skin painted"), "--skin");
 }
 
 }  // namespace
@@ -223,16 +239,16 @@ TEST_F(Cli, EvalSegOnAShortSyntheticSequence) {
 namespace {
 
 TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
-  ASSERT_EQ(run("synth --background B2 --frames 6 --training-frames 20 -o " + path("s")).status, 0);
+  ASSERT_EQ(lab("synth --background B2 --frames 6 --training-frames 20 -o " + path("s")).status, 0);
   const std::string seq = path("s") + "/images/B2Counting";
-  const Outcome gt = run("eval-track " + seq + " --depth gt --mask gt --runs 2 --csv " + path("gt.csv"));
+  const Outcome gt = lab("eval-track " + seq + " --depth gt --mask gt --runs 2 --csv " + path("gt.csv"));
   ASSERT_EQ(gt.status, 0) << gt.output;
   const std::string last = gt.output.substr(gt.output.rfind("auc20_50="));
   for (const char* key : {"auc20_50=", " below20=", " below50=", " mean_mm=", " fps="})
     EXPECT_NE(last.find(key), std::string::npos) << key << ": " << last;
   EXPECT_GE(field(gt.output, "auc20_50"), 0.95) << gt.output;
   EXPECT_LT(field(gt.output, "mean_mm"), 10.0) << gt.output;
-  const Outcome proposed = run("eval-track " + seq + " --runs 1");
+  const Outcome proposed = lab("eval-track " + seq + " --runs 1");
   ASSERT_EQ(proposed.status, 0) << proposed.output;
   EXPECT_GE(field(proposed.output, "below50"), 0.8) << proposed.output;
   // 31 thresholds, 20..50 mm, and a plot of them.
@@ -240,14 +256,14 @@ TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, 32);
-  const Outcome plot = run("track-plot " + path("gt.csv") + " -o " + path("fig.svg"));
+  const Outcome plot = lab("track-plot " + path("gt.csv") + " -o " + path("fig.svg"));
   ASSERT_EQ(plot.status, 0) << plot.output;
   EXPECT_NE(slurp(path("fig.svg")).find("<polyline"), std::string::npos);
-  expect_failure(run("track-plot " + path("fig.svg") + " -o " + path("x.svg")), "not an eval-track CSV");
-  expect_failure(run("eval-track " + seq + " --tracker sgd"), "--tracker");
-  expect_failure(run("eval-track " + seq + " --runs 0"), "--runs");
+  expect_failure(lab("track-plot " + path("fig.svg") + " -o " + path("x.svg")), "not an eval-track CSV");
+  expect_failure(lab("eval-track " + seq + " --tracker sgd"), "--tracker");
+  expect_failure(lab("eval-track " + seq + " --runs 0"), "--runs");
   // The edge step reaches the tracked depth (2.82 mm against 2.88 without the edges).
-  const Outcome no_edges = run("eval-track " + seq + " --runs 1 --edge-step 0");
+  const Outcome no_edges = lab("eval-track " + seq + " --runs 1 --edge-step 0");
   ASSERT_EQ(no_edges.status, 0) << no_edges.output;
   EXPECT_NE(field(no_edges.output, "mean_mm"), field(proposed.output, "mean_mm")) << no_edges.output;
   // Searching afresh every 2 frames costs more evaluations than searching once.
@@ -257,32 +273,33 @@ TEST_F(Cli, EvalTrackOnAShortSyntheticSequence) {
     return end == std::string::npos ? 0.0 : std::stod(out.substr(out.rfind(' ', end - 1) + 1));
   };
   const std::string search = "eval-track " + seq + " --depth gt --mask gt --runs 1 --start search";
-  const Outcome once = run(search), restarted = run(search + " --restart-every 2");
+  const Outcome once = lab(search);
+  const Outcome restarted = lab(search + " --restart-every 2");
   ASSERT_EQ(once.status, 0) << once.output;
   ASSERT_EQ(restarted.status, 0) << restarted.output;
   EXPECT_NE(restarted.output.find("start search every 2 frames"), std::string::npos) << restarted.output;
   EXPECT_GT(evaluations(once.output), 0);
   EXPECT_GT(evaluations(restarted.output), 1.5 * evaluations(once.output)) << once.output << restarted.output;
-  expect_failure(run("eval-track " + seq + " --restart-every 2"), "--restart-every");
-  expect_failure(run(search + " --restart-every -1"), "--restart-every");
+  expect_failure(lab("eval-track " + seq + " --restart-every 2"), "--restart-every");
+  expect_failure(lab(search + " --restart-every -1"), "--restart-every");
 }
 
 // The paper's Fig. 7: a row of seven half-size panels per sequence; the edge step reaches
 // its constrained stereo.
 TEST_F(Cli, SegFigureDrawsARowOfSevenPanelsPerSequence) {
   const std::string quarter = " --width 320 --height 240 --fx 411.4 --fy 411.4";
-  ASSERT_EQ(run("synth --background B1 --frames 1 --training-frames 20" + quarter + " -o " + path("s")).status, 0);
+  ASSERT_EQ(lab("synth --background B1 --frames 1 --training-frames 20" + quarter + " -o " + path("s")).status, 0);
   const std::string seq = path("s") + "/images/B1Counting";
   const std::string figure = "seg-figure " + seq + " " + seq + " --frame 0";
-  const Outcome r = run(figure + " -o " + path("f.png"));
+  const Outcome r = lab(figure + " -o " + path("f.png"));
   ASSERT_EQ(r.status, 0) << r.output;
   const sh::ImageU8 image = sh::read_png_rgb(path("f.png"));
   EXPECT_EQ(image.width, 7 * 160);
   EXPECT_EQ(image.height, 2 * 120);
-  ASSERT_EQ(run(figure + " --edge-step 0 -o " + path("f0.png")).status, 0);
+  ASSERT_EQ(lab(figure + " --edge-step 0 -o " + path("f0.png")).status, 0);
   EXPECT_NE(slurp(path("f.png")), slurp(path("f0.png")));
-  expect_failure(run(figure + " --edge-step 300 -o " + path("x.png")), "--edge-step");
-  expect_failure(run("seg-figure " + seq + " --frame 9 -o " + path("x.png")), "has no frame 9");
+  expect_failure(lab(figure + " --edge-step 300 -o " + path("x.png")), "--edge-step");
+  expect_failure(lab("seg-figure " + seq + " --frame 9 -o " + path("x.png")), "has no frame 9");
 }
 
 TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
