@@ -61,12 +61,20 @@ struct SynthArgs {
     synth::SynthOptions o;
     if (rig == "rpi") {
       o.rig.fx = o.rig.fy = 500.0f;
-      o.rig.cx = 319.5f, o.rig.cy = 239.5f, o.rig.baseline_mm = 60.0f;
+      o.rig.cx = 319.5f;
+      o.rig.cy = 239.5f;
+      o.rig.baseline_mm = 60.0f;
     } else if (rig != "stb") {
       throw Error("unknown rig '" + rig + "': expected stb or rpi");
     }
-    if (width != -1) o.rig.width = width, o.rig.cx = 0.5f * (width - 1);
-    if (height != -1) o.rig.height = height, o.rig.cy = 0.5f * (height - 1);
+    if (width != -1) {
+      o.rig.width = width;
+      o.rig.cx = 0.5f * (width - 1);
+    }
+    if (height != -1) {
+      o.rig.height = height;
+      o.rig.cy = 0.5f * (height - 1);
+    }
     for (auto [given, field] : {std::pair{fx, &o.rig.fx}, std::pair{fy, &o.rig.fy}, std::pair{cx, &o.rig.cx},
                                 std::pair{cy, &o.rig.cy}, std::pair{baseline, &o.rig.baseline_mm}})
       if (!std::isnan(given)) *field = given;

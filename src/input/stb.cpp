@@ -176,7 +176,10 @@ const StereoFrame* StbReplay::next() {
   check_size(frame_.has_mask, frame_.mask, "mask_");
   check_size(frame_.has_disparity, frame_.disparity, "BB_disp_");
   frame_.has_pose = !poses_.empty();
-  if (frame_.has_pose) frame_.pose = poses_[next_], frame_.hand_scale = hand_scale_[next_];
+  if (frame_.has_pose) {
+    frame_.pose = poses_[next_];
+    frame_.hand_scale = hand_scale_[next_];
+  }
   frame_.index = next_;
   frame_.timestamp_ns = next_ * kFramePeriodNs;
   frame_.has_joints = true;

@@ -43,8 +43,10 @@ Rect mask_box(const ImageU8& mask) {
     const std::uint8_t* row = mask.row(y);
     for (int x = 0; x < mask.width; ++x)
       if (row[x]) {
-        box.x0 = std::min(box.x0, x), box.x1 = std::max(box.x1, x + 1);
-        box.y0 = std::min(box.y0, y), box.y1 = y + 1;
+        box.x0 = std::min(box.x0, x);
+        box.x1 = std::max(box.x1, x + 1);
+        box.y0 = std::min(box.y0, y);
+        box.y1 = y + 1;
       }
   }
   return box;

@@ -163,7 +163,9 @@ void add_eval_hand_stereo(CLI::App& app) {
         for (std::size_t i = 0; i < f->mask.pixels.size(); ++i) {
           if (!f->mask.pixels[i]) continue;
           const float e = std::abs(r.disparity.pixels[i] - f->disparity.pixels[i]);
-          abs_sum += e, ++pixels, bad += e > 1.0f;
+          abs_sum += e;
+          ++pixels;
+          bad += e > 1.0f;
         }
       // The same measure on real and synthetic data: disparity at each labelled joint.
       for (const auto& j : f->joints) {
