@@ -126,140 +126,223 @@ void GuidedAggregation::run_band(const Pass& pass, int y0, int y1, int x0, int x
 // borders follow from clamping every row and column index. Subsampled, grid row y gives
 // full-resolution rows 2y and 2y + 1; the latter needs grid row y + 1, so one more grid
 // row (and column) is filtered.
-void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
-  const int s = config_.subsample, W = grid_width_, H = grid_height_, r = config_.radius;
-  const int num = pass.costs->num_disparities(), C = config_.guide_channels;
-  const int tw = x1 - x0 + (s > 1 ? 1 : 0);  // grid columns filtered
-  const int n1 = tw + 4 * r, n2 = tw + 2 * r;
-  const int c1_first = x0 - 2 * r;  // image column of sums column 0
-  const int c2_first = x0 - r;      // image column of coefficient column 0
-  const std::ptrdiff_t slot = num;
-  auto clamp_row = [&](int y) { return std::clamp(y, 0, H - 1); };
+class GuidedAggregation::TileSweep {
+ public:
+  TileSweep(const GuidedAggregation& aggregation, const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
+  void run();
 
-  // Each cost row is computed once per tile and kept while the window needs it.
-  std::fill(w.cost_ring_row.begin(), w.cost_ring_row.end(), -1);
-  auto cost_row = [&](int y) {
-    const int at = y % ring_rows_;
-    std::uint16_t* out = w.cost_ring[at].data();
-    if (w.cost_ring_row[at] == y) return out;
-    w.cost_ring_row[at] = y;
-    const int lo = std::max(0, c1_first), hi = std::min(W, x0 + tw + 2 * r);
-    pass.costs->row(s * y, s * lo, s, hi - lo, out + (lo - c1_first) * slot);
-    for (int i = 0; i < lo - c1_first; ++i)
-      std::memcpy(out + i * slot, out + (lo - c1_first) * slot, slot * sizeof(std::uint16_t));
-    for (int i = hi - c1_first; i < n1; ++i)
-      std::memcpy(out + i * slot, out + (hi - 1 - c1_first) * slot, slot * sizeof(std::uint16_t));
-    return out;
-  };
-  auto guide_row = [&](int y) { return pass.guide->padded_row(y) + x0 * C; };
+ private:
+  int clamp_row(int y) const { return std::clamp(y, 0, H_ - 1); }
+  const std::uint16_t* cost_row(int y);
+  const std::uint8_t* guide_row(int y) const { return pass_.guide->padded_row(y) + x0_ * C_; }
+  void ring_planes(int y, float** planes) const;
+  void update_cost_sums(int yc, bool first);
+  void coefficient_row(int yc, bool first);
+  void update_column_sums(int yo);
+  void output_row(int yo);
+  void subsampled_rows(int yo);
+  void deliver(int y_full);
+  void emit(int y_full, const float* const* grid_sums);
 
-  std::uint32_t* sums[4];
-  for (int q = 0; q <= C; ++q) sums[q] = w.sums[q].data();
-  float* column_sums[4];
-  for (int q = 0; q <= C; ++q) column_sums[q] = w.column_sums[q].data();
-  auto ring_planes = [&](int y, float** planes) {
-    auto& row = w.ring[y % ring_rows_];
-    for (int q = 0; q <= C; ++q) planes[q] = row[q].data();
-  };
-
-  auto update = C == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>;
-  auto coefficient_row = [&](int yc, bool first) {
-    if (first) {
-      for (int q = 0; q <= C; ++q) std::fill_n(sums[q], static_cast<std::size_t>(n1) * num, 0u);
-      for (int t = -r; t <= r; ++t) {
-        const int y = clamp_row(yc + t);
-        update(cost_row(y), zero_costs_.data(), guide_row(y), guide_row(y), n1, num, sums);
-      }
-    } else {
-      const int y_in = clamp_row(yc + r), y_out = clamp_row(yc - r - 1);
-      const std::uint16_t* stale = cost_row(y_out);  // y_in - y_out < ring rows: own slots
-      update(cost_row(y_in), stale, guide_row(y_in), guide_row(y_out), n1, num, sums);
-    }
-    float* planes[4];
-    ring_planes(yc, planes);
-    const float* consts = pass.guide->constants_row(yc) + x0 * simd::guide_constant_stride(C);
-    if (C == 1)
-      simd::box_coefficients_neon<1>(sums, n2, r, num, consts, planes, planes[1]);
-    else
-      simd::box_coefficients_neon<3>(sums, n2, r, num, consts, planes, planes[3]);
-    // Outside the image the coefficients repeat the border column's.
-    const int lo = std::max(0, -c2_first), hi = std::min(n2, W - c2_first);
-    for (int q = 0; q <= C; ++q) {
-      for (int j = 0; j < lo; ++j) std::memcpy(planes[q] + j * slot, planes[q] + lo * slot, slot * sizeof(float));
-      for (int j = hi; j < n2; ++j)
-        std::memcpy(planes[q] + j * slot, planes[q] + (hi - 1) * slot, slot * sizeof(float));
-    }
-  };
-
-  const int y_end = s > 1 ? std::min(H, y1 + 1) : y1;  // grid rows filtered
-  const int ya = std::max(0, y0 - r), yz = std::min(H - 1, y_end - 1 + r);
-  const int count = n2 * num;
-  const int full_x0 = s * x0, full_n = std::min(config_.width, s * x1) - full_x0;
-  float* box_prev[4];
-  float* box_cur[4];
-  float* box_mid[4];
-  if (s > 1)
-    for (int q = 0; q <= C; ++q) {
-      box_prev[q] = w.box_previous[q].data();
-      box_cur[q] = w.box_current[q].data();
-      box_mid[q] = w.box_midpoint[q].data();
-    }
+  const GuidedAggregation& aggregation_;
+  const Pass& pass_;
+  Worker& w_;
+  const int y0_, y1_, x0_, x1_;
+  const int s_, W_, H_, r_, num_, C_;
+  const int tw_;        // grid columns filtered
+  const int n1_, n2_;   // columns of the cost sums and of the coefficients
+  const int c1_first_;  // image column of sums column 0
+  const int c2_first_;  // image column of coefficient column 0
+  const std::ptrdiff_t slot_;
+  decltype(&simd::vsum_update_neon<1>) update_;
+  std::uint32_t* sums_[4];
+  float* column_sums_[4];
+  const int y_end_;    // grid rows filtered
+  const int ya_, yz_;  // the first and last coefficient rows
+  const int count_;
+  const int full_x0_, full_n_;
   // The sink sees the region's part of each row, and no row outside it (the bands hold
   // only the region's grid rows; subsampled, their first and last may give one more).
-  const Rect& region = pass.region;
-  const int out_x0 = std::max(region.x0, s * x0), out_x1 = std::min(region.x1, s * x1);
-  auto deliver = [&](int y_full) {
-    if (out_x1 > out_x0)
-      pass.sink->consume(y_full, out_x0, out_x1 - out_x0, w.output.data() + (out_x0 - s * x0) * slot);
-  };
-  auto emit = [&](int y_full, const float* const* grid_sums) {
-    if (y_full < region.y0 || y_full >= region.y1) return;
-    const float* gains = pass.guide->gains_row(y_full) + full_x0 * C;
-    if (C == 1)
-      simd::upsample_output_neon<1>(grid_sums, full_n, num, gains, w.output.data());
-    else
-      simd::upsample_output_neon<3>(grid_sums, full_n, num, gains, w.output.data());
-    deliver(y_full);
-  };
+  const int out_x0_, out_x1_;
+  float* box_prev_[4];
+  float* box_cur_[4];
+  float* box_mid_[4];
+};
 
-  int next = ya;
-  for (int yo = y0; yo < y_end; ++yo) {
-    for (const int need = std::min(yz, yo + r); next <= need; ++next) coefficient_row(next, next == ya);
-    float* fresh[4];
-    float* stale[4];
-    if (yo == y0) {
-      for (int q = 0; q <= C; ++q) std::fill_n(column_sums[q], count, 0.0f);
-      for (int t = -r; t <= r; ++t) {
-        ring_planes(clamp_row(yo + t), fresh);
-        for (int q = 0; q <= C; ++q) simd::fsum_update_neon(fresh[q], zero_coefficients_.data(), count, column_sums[q]);
-      }
-    } else {
-      ring_planes(clamp_row(yo + r), fresh);
-      ring_planes(clamp_row(yo - r - 1), stale);
-      for (int q = 0; q <= C; ++q) simd::fsum_update_neon(fresh[q], stale[q], count, column_sums[q]);
+GuidedAggregation::TileSweep::TileSweep(const GuidedAggregation& aggregation, const Pass& pass, int y0, int y1, int x0,
+                                        int x1, Worker& w)
+    : aggregation_(aggregation),
+      pass_(pass),
+      w_(w),
+      y0_(y0),
+      y1_(y1),
+      x0_(x0),
+      x1_(x1),
+      s_(aggregation.config_.subsample),
+      W_(aggregation.grid_width_),
+      H_(aggregation.grid_height_),
+      r_(aggregation.config_.radius),
+      num_(pass.costs->num_disparities()),
+      C_(aggregation.config_.guide_channels),
+      tw_(x1 - x0 + (s_ > 1 ? 1 : 0)),
+      n1_(tw_ + 4 * r_),
+      n2_(tw_ + 2 * r_),
+      c1_first_(x0 - 2 * r_),
+      c2_first_(x0 - r_),
+      slot_(num_),
+      update_(C_ == 1 ? simd::vsum_update_neon<1> : simd::vsum_update_neon<3>),
+      y_end_(s_ > 1 ? std::min(H_, y1 + 1) : y1),
+      ya_(std::max(0, y0 - r_)),
+      yz_(std::min(H_ - 1, y_end_ - 1 + r_)),
+      count_(n2_ * num_),
+      full_x0_(s_ * x0),
+      full_n_(std::min(aggregation.config_.width, s_ * x1) - full_x0_),
+      out_x0_(std::max(pass.region.x0, s_ * x0)),
+      out_x1_(std::min(pass.region.x1, s_ * x1)) {
+  for (int q = 0; q <= C_; ++q) sums_[q] = w.sums[q].data();
+  for (int q = 0; q <= C_; ++q) column_sums_[q] = w.column_sums[q].data();
+  if (s_ > 1)
+    for (int q = 0; q <= C_; ++q) {
+      box_prev_[q] = w.box_previous[q].data();
+      box_cur_[q] = w.box_current[q].data();
+      box_mid_[q] = w.box_midpoint[q].data();
     }
-    if (s == 1) {
-      const float* gains = pass.guide->gains_row(yo) + x0 * C;
-      if (C == 1)
-        simd::box_output_neon<1>(column_sums, column_sums[1], tw, r, num, gains, w.output.data());
-      else
-        simd::box_output_neon<3>(column_sums, column_sums[3], tw, r, num, gains, w.output.data());
-      deliver(yo);
-      continue;
-    }
-    std::swap_ranges(box_prev, box_prev + C + 1, box_cur);
-    simd::box_sums_neon(column_sums, C + 1, tw, r, num, box_cur);
-    if (x1 == W)  // past the grid's last column the sums repeat it, as past its last row
-      for (int q = 0; q <= C; ++q)
-        std::memcpy(box_cur[q] + (tw - 1) * slot, box_cur[q] + (tw - 2) * slot, slot * sizeof(float));
-    if (yo > y0) {  // full row 2 yo - 1 lies halfway between grid rows yo - 1 and yo
-      for (int q = 0; q <= C; ++q) simd::midpoint_neon(box_prev[q], box_cur[q], tw * num, box_mid[q]);
-      emit(2 * yo - 1, box_mid);
-    }
-    if (yo < y1) emit(2 * yo, box_cur);
+}
+
+void GuidedAggregation::TileSweep::run() {
+  // Each cost row is computed once per tile and kept while the window needs it.
+  std::fill(w_.cost_ring_row.begin(), w_.cost_ring_row.end(), -1);
+  int next = ya_;
+  for (int yo = y0_; yo < y_end_; ++yo) {
+    for (const int need = std::min(yz_, yo + r_); next <= need; ++next) coefficient_row(next, next == ya_);
+    update_column_sums(yo);
+    if (s_ == 1)
+      output_row(yo);
+    else
+      subsampled_rows(yo);
   }
   // The last grid row has no successor: its odd full row repeats it.
-  if (s > 1 && y1 == H) emit(2 * H - 1, box_cur);
+  if (s_ > 1 && y1_ == H_) emit(2 * H_ - 1, box_cur_);
+}
+
+// Grid row y's costs, from the ring if it holds them; columns outside the image repeat
+// the border column's.
+const std::uint16_t* GuidedAggregation::TileSweep::cost_row(int y) {
+  const int at = y % aggregation_.ring_rows_;
+  std::uint16_t* out = w_.cost_ring[at].data();
+  if (w_.cost_ring_row[at] == y) return out;
+  w_.cost_ring_row[at] = y;
+  const int lo = std::max(0, c1_first_), hi = std::min(W_, x0_ + tw_ + 2 * r_);
+  pass_.costs->row(s_ * y, s_ * lo, s_, hi - lo, out + (lo - c1_first_) * slot_);
+  for (int i = 0; i < lo - c1_first_; ++i)
+    std::memcpy(out + i * slot_, out + (lo - c1_first_) * slot_, slot_ * sizeof(std::uint16_t));
+  for (int i = hi - c1_first_; i < n1_; ++i)
+    std::memcpy(out + i * slot_, out + (hi - 1 - c1_first_) * slot_, slot_ * sizeof(std::uint16_t));
+  return out;
+}
+
+// The C + 1 coefficient planes of grid row y in the ring.
+void GuidedAggregation::TileSweep::ring_planes(int y, float** planes) const {
+  auto& row = w_.ring[y % aggregation_.ring_rows_];
+  for (int q = 0; q <= C_; ++q) planes[q] = row[q].data();
+}
+
+// The vertical sums of costs (and guide times costs) over rows yc - r .. yc + r: from
+// scratch for the first row, else the row entering the window in, the one leaving out.
+void GuidedAggregation::TileSweep::update_cost_sums(int yc, bool first) {
+  if (first) {
+    for (int q = 0; q <= C_; ++q) std::fill_n(sums_[q], static_cast<std::size_t>(n1_) * num_, 0u);
+    for (int t = -r_; t <= r_; ++t) {
+      const int y = clamp_row(yc + t);
+      update_(cost_row(y), aggregation_.zero_costs_.data(), guide_row(y), guide_row(y), n1_, num_, sums_);
+    }
+  } else {
+    const int y_in = clamp_row(yc + r_), y_out = clamp_row(yc - r_ - 1);
+    const std::uint16_t* stale = cost_row(y_out);  // y_in - y_out < ring rows: own slots
+    update_(cost_row(y_in), stale, guide_row(y_in), guide_row(y_out), n1_, num_, sums_);
+  }
+}
+
+// Coefficient row yc (a, b) into the ring.
+void GuidedAggregation::TileSweep::coefficient_row(int yc, bool first) {
+  update_cost_sums(yc, first);
+  float* planes[4];
+  ring_planes(yc, planes);
+  const float* consts = pass_.guide->constants_row(yc) + x0_ * simd::guide_constant_stride(C_);
+  if (C_ == 1)
+    simd::box_coefficients_neon<1>(sums_, n2_, r_, num_, consts, planes, planes[1]);
+  else
+    simd::box_coefficients_neon<3>(sums_, n2_, r_, num_, consts, planes, planes[3]);
+  // Outside the image the coefficients repeat the border column's.
+  const int lo = std::max(0, -c2_first_), hi = std::min(n2_, W_ - c2_first_);
+  for (int q = 0; q <= C_; ++q) {
+    for (int j = 0; j < lo; ++j) std::memcpy(planes[q] + j * slot_, planes[q] + lo * slot_, slot_ * sizeof(float));
+    for (int j = hi; j < n2_; ++j)
+      std::memcpy(planes[q] + j * slot_, planes[q] + (hi - 1) * slot_, slot_ * sizeof(float));
+  }
+}
+
+// The vertical sums of the coefficients over rows yo - r .. yo + r.
+void GuidedAggregation::TileSweep::update_column_sums(int yo) {
+  float* fresh[4];
+  float* stale[4];
+  if (yo == y0_) {
+    for (int q = 0; q <= C_; ++q) std::fill_n(column_sums_[q], count_, 0.0f);
+    for (int t = -r_; t <= r_; ++t) {
+      ring_planes(clamp_row(yo + t), fresh);
+      for (int q = 0; q <= C_; ++q)
+        simd::fsum_update_neon(fresh[q], aggregation_.zero_coefficients_.data(), count_, column_sums_[q]);
+    }
+  } else {
+    ring_planes(clamp_row(yo + r_), fresh);
+    ring_planes(clamp_row(yo - r_ - 1), stale);
+    for (int q = 0; q <= C_; ++q) simd::fsum_update_neon(fresh[q], stale[q], count_, column_sums_[q]);
+  }
+}
+
+// Not subsampled: row yo's output from the column sums.
+void GuidedAggregation::TileSweep::output_row(int yo) {
+  const float* gains = pass_.guide->gains_row(yo) + x0_ * C_;
+  if (C_ == 1)
+    simd::box_output_neon<1>(column_sums_, column_sums_[1], tw_, r_, num_, gains, w_.output.data());
+  else
+    simd::box_output_neon<3>(column_sums_, column_sums_[3], tw_, r_, num_, gains, w_.output.data());
+  deliver(yo);
+}
+
+// Subsampled: grid row yo's box sums give full rows 2 yo - 1 (with grid row yo - 1) and 2 yo.
+void GuidedAggregation::TileSweep::subsampled_rows(int yo) {
+  std::swap_ranges(box_prev_, box_prev_ + C_ + 1, box_cur_);
+  simd::box_sums_neon(column_sums_, C_ + 1, tw_, r_, num_, box_cur_);
+  if (x1_ == W_)  // past the grid's last column the sums repeat it, as past its last row
+    for (int q = 0; q <= C_; ++q)
+      std::memcpy(box_cur_[q] + (tw_ - 1) * slot_, box_cur_[q] + (tw_ - 2) * slot_, slot_ * sizeof(float));
+  if (yo > y0_) {  // full row 2 yo - 1 lies halfway between grid rows yo - 1 and yo
+    for (int q = 0; q <= C_; ++q) simd::midpoint_neon(box_prev_[q], box_cur_[q], tw_ * num_, box_mid_[q]);
+    emit(2 * yo - 1, box_mid_);
+  }
+  if (yo < y1_) emit(2 * yo, box_cur_);
+}
+
+void GuidedAggregation::TileSweep::deliver(int y_full) {
+  if (out_x1_ > out_x0_)
+    pass_.sink->consume(y_full, out_x0_, out_x1_ - out_x0_, w_.output.data() + (out_x0_ - s_ * x0_) * slot_);
+}
+
+// Subsampled: full row y_full from grid sums, if it lies in the region.
+void GuidedAggregation::TileSweep::emit(int y_full, const float* const* grid_sums) {
+  const Rect& region = pass_.region;
+  if (y_full < region.y0 || y_full >= region.y1) return;
+  const float* gains = pass_.guide->gains_row(y_full) + full_x0_ * C_;
+  if (C_ == 1)
+    simd::upsample_output_neon<1>(grid_sums, full_n_, num_, gains, w_.output.data());
+  else
+    simd::upsample_output_neon<3>(grid_sums, full_n_, num_, gains, w_.output.data());
+  deliver(y_full);
+}
+
+void GuidedAggregation::run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w) {
+  TileSweep(*this, pass, y0, y1, x0, x1, w).run();
 }
 
 }  // namespace sh

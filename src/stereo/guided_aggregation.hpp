@@ -60,6 +60,7 @@ class GuidedAggregation {
  private:
   struct Worker;
   struct Pass;
+  class TileSweep;  // one tile's rows, top to bottom
   void run_band(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
   void run_tile(const Pass& pass, int y0, int y1, int x0, int x1, Worker& w);
 

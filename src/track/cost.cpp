@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 
 #include "core/error.hpp"
@@ -12,6 +13,8 @@ namespace {
 // A sphere behind the camera cannot be seen at all: a flat, large penalty (mm).
 constexpr float kBehindCamera = 1000.0f;
 
+constexpr float kPerSphere = 1.0f / kSpheres;
+
 using Row = Eigen::Matrix<float, kMaxPointDofs, 1>;
 
 // h += w row row^T, g += w e row, over a point's DOFs.
@@ -20,6 +23,143 @@ void add_row(Matrix26& h, Vector26& g, const PointDofs& d, const Row& row, float
     g[d.dof[a]] += w * e * row[a];
     for (int b = 0; b < d.count; ++b) h(d.dof[a], d.dof[b]) += w * row[a] * row[b];
   }
+}
+
+// One sphere's silhouette and depth residuals (mm, at most one of them set) and the
+// gradient of whichever is set with respect to its centre (if asked for).
+struct ImageResidual {
+  float silhouette = 0, front = 0;
+  Eigen::Vector3f grad = Eigen::Vector3f::Zero();
+};
+
+inline ImageResidual image_residual(const Observation& obs, float x, float y, float z, float r, float depth_margin_mm,
+                                    bool gradient) {
+  ImageResidual e;
+  if (z < 1.0f) {
+    e.silhouette = kBehindCamera;
+    return e;
+  }
+  const CameraModel& cam = obs.camera();
+  const int u = static_cast<int>(std::lround(cam.fx * x / z + cam.cx));
+  const int v = static_cast<int>(std::lround(cam.fy * y / z + cam.cy));
+  const float dt = obs.silhouette_distance(u, v);
+  const float mm_per_px = z / cam.fx;
+  if (dt > 0) {
+    e.silhouette = dt * mm_per_px;
+    if (gradient) {
+      const float gu = 0.5f * (obs.silhouette_distance(u + 1, v) - obs.silhouette_distance(u - 1, v));
+      const float gv = 0.5f * (obs.silhouette_distance(u, v + 1) - obs.silhouette_distance(u, v - 1));
+      e.grad = mm_per_px * (gu * Eigen::Vector3f(cam.fx / z, 0, -cam.fx * x / (z * z)) +
+                            gv * Eigen::Vector3f(0, cam.fy / z, -cam.fy * y / (z * z)));
+    }
+  } else if (const float d = obs.depth(u, v); d > 0) {
+    e.front = std::max(0.0f, d - depth_margin_mm - (z - r));
+    e.grad = Eigen::Vector3f(0, 0, -1);
+  }
+  return e;
+}
+
+// The data term's normal equations: per sphere, sum n n^T and n e over its points; then
+// J^T (.) J once per sphere.
+void add_data_normals(const Observation& obs, const SphereSet& s, std::span<const float> distance,
+                      std::span<const int> nearest, const CostWeights& w, const SphereJacobians& jac, Matrix26& h,
+                      Vector26& g) {
+  const int n = obs.size();
+  const float cap = w.data_cap_mm;
+  std::array<Eigen::Matrix3f, kSpheres> a;
+  std::array<Eigen::Vector3f, kSpheres> b;
+  std::array<bool, kSpheres> used{};
+  for (int k = 0; k < kSpheres; ++k) {
+    a[k].setZero();
+    b[k].setZero();
+  }
+  for (int i = 0; i < n; ++i) {
+    const int k = nearest[i];
+    const Eigen::Vector3f d(obs.xs()[i] - s.x[k], obs.ys()[i] - s.y[k], obs.zs()[i] - s.z[k]);
+    const float len = d.norm();
+    if (len < 1e-6f || distance[i] >= cap) continue;
+    const Eigen::Vector3f dir = d / len;
+    a[k] += dir * dir.transpose();
+    b[k] += dir * (len - s.r[k]);
+    used[k] = true;
+  }
+  const float wd = w.data / static_cast<float>(n);
+  for (int k = 0; k < kSpheres; ++k) {
+    if (!used[k]) continue;
+    const PointJacobian& j = jac[k];
+    // Coefficient-wise products: Eigen's blocked GEMM is slower at these sizes.
+    const Eigen::Matrix<float, kMaxPointDofs, 3> ja = j.transpose().lazyProduct(a[k]);
+    const Eigen::Matrix<float, kMaxPointDofs, kMaxPointDofs> hb = ja.lazyProduct(j);
+    const Row gb = -(j.transpose() * b[k]);
+    const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
+    for (int p = 0; p < d.count; ++p) {
+      g[d.dof[p]] += wd * gb[p];
+      for (int q = 0; q < d.count; ++q) h(d.dof[p], d.dof[q]) += wd * hb(p, q);
+    }
+  }
+}
+
+// Data: each point to its nearest sphere's surface (distance and nearest per point, as
+// Cost::nearest_spheres leaves them).
+float data_term(const Observation& obs, const SphereSet& s, std::span<const float> distance,
+                std::span<const int> nearest, const CostWeights& w, const SphereJacobians* jac, Matrix26* h,
+                Vector26* g) {
+  const int n = obs.size();
+  double sum = 0;
+  // Points farther than the cap from every sphere (stereo outliers, the forearm) count
+  // as the cap and pull on nothing.
+  const float cap = w.data_cap_mm;
+  for (int i = 0; i < n; ++i) {
+    const float e = std::min(distance[i], cap);
+    sum += static_cast<double>(e) * e;
+  }
+  if (h && n > 0) add_data_normals(obs, s, distance, nearest, w, *jac, *h, *g);
+  return n > 0 ? static_cast<float>(sum / n) : 0.0f;
+}
+
+// Spheres off the silhouette, or in front of the observed surface.
+void image_terms(const Observation& obs, const SphereSet& s, const CostWeights& w, const SphereJacobians* jac,
+                 Matrix26* h, Vector26* g, CostTerms& t) {
+  double sil_sum = 0, depth_sum = 0;
+  for (int k = 0; k < kSpheres; ++k) {
+    const ImageResidual e = image_residual(obs, s.x[k], s.y[k], s.z[k], s.r[k], w.depth_margin_mm, h != nullptr);
+    sil_sum += static_cast<double>(e.silhouette) * e.silhouette;
+    depth_sum += static_cast<double>(e.front) * e.front;
+    if (h && (e.silhouette > 0 || e.front > 0)) {
+      const Row row = (*jac)[k].transpose() * e.grad;
+      const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
+      if (e.silhouette > 0)
+        add_row(*h, *g, d, row, w.silhouette * kPerSphere, e.silhouette);
+      else
+        add_row(*h, *g, d, row, w.depth * kPerSphere, e.front);
+    }
+  }
+  t.silhouette = static_cast<float>(sil_sum) * kPerSphere;
+  t.depth = static_cast<float>(depth_sum) * kPerSphere;
+}
+
+// Self-collision between fingers.
+float collision_term(const SphereSet& s, std::span<const std::array<std::int8_t, 2>> pairs, const CostWeights& w,
+                     const SphereJacobians* jac, Matrix26* h, Vector26* g) {
+  double col_sum = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int i = pairs[p][0], j = pairs[p][1];
+    const Eigen::Vector3f d(s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
+    const float len = d.norm();
+    const float over = s.r[i] + s.r[j] - len;
+    if (over <= 0) continue;
+    col_sum += static_cast<double>(over) * over;
+    if (h && len > 1e-6f) {
+      const Eigen::Vector3f dir = d / len;
+      Vector26 row = Vector26::Zero();
+      const PointDofs di = point_dofs(s.finger[i], s.bone[i]), dj = point_dofs(s.finger[j], s.bone[j]);
+      for (int c = 0; c < di.count; ++c) row[di.dof[c]] -= dir.dot((*jac)[i].col(c));
+      for (int c = 0; c < dj.count; ++c) row[dj.dof[c]] += dir.dot((*jac)[j].col(c));
+      *h += (w.collision * kPerSphere) * row * row.transpose();
+      *g += (w.collision * kPerSphere * over) * row;
+    }
+  }
+  return static_cast<float>(col_sum) * kPerSphere;
 }
 
 }  // namespace
@@ -52,7 +192,10 @@ void Cost::nearest_spheres(const Observation& obs, const SphereSet& s) {
   const float* __restrict pz = obs.zs().data();
   float* __restrict best = distance_.data();
   int* __restrict arg = nearest_.data();
-  for (int i = 0; i < n; ++i) best[i] = 1e30f, arg[i] = 0;
+  for (int i = 0; i < n; ++i) {
+    best[i] = 1e30f;
+    arg[i] = 0;
+  }
   // Spheres outside, points inside: the inner loop vectorises (selects, no reduction).
   for (int k = 0; k < kSpheres; ++k) {
     const float cx = s.x[k], cy = s.y[k], cz = s.z[k], r = s.r[k];
@@ -77,114 +220,11 @@ CostTerms Cost::terms(const Observation& obs, const SphereSet& s, const SphereJa
     throw Error(m);
   }
   CostTerms t;
-  const int n = obs.size();
   const CostWeights& w = weights_;
-  constexpr float kPerSphere = 1.0f / kSpheres;
-
-  // Data: each point to its nearest sphere's surface.
   nearest_spheres(obs, s);
-  double sum = 0;
-  // Points farther than the cap from every sphere (stereo outliers, the forearm) count
-  // as the cap and pull on nothing.
-  const float cap = w.data_cap_mm;
-  for (int i = 0; i < n; ++i) {
-    const float e = std::min(distance_[i], cap);
-    sum += static_cast<double>(e) * e;
-  }
-  t.data = n > 0 ? static_cast<float>(sum / n) : 0.0f;
-  if (h && n > 0) {
-    // Per sphere, sum n n^T and n e over its points; then J^T (.) J once per sphere.
-    std::array<Eigen::Matrix3f, kSpheres> a;
-    std::array<Eigen::Vector3f, kSpheres> b;
-    std::array<bool, kSpheres> used{};
-    for (int k = 0; k < kSpheres; ++k) a[k].setZero(), b[k].setZero();
-    for (int i = 0; i < n; ++i) {
-      const int k = nearest_[i];
-      const Eigen::Vector3f d(obs.xs()[i] - s.x[k], obs.ys()[i] - s.y[k], obs.zs()[i] - s.z[k]);
-      const float len = d.norm();
-      if (len < 1e-6f || distance_[i] >= cap) continue;
-      const Eigen::Vector3f dir = d / len;
-      a[k] += dir * dir.transpose();
-      b[k] += dir * (len - s.r[k]);
-      used[k] = true;
-    }
-    const float wd = w.data / static_cast<float>(n);
-    for (int k = 0; k < kSpheres; ++k) {
-      if (!used[k]) continue;
-      const PointJacobian& j = (*jac)[k];
-      // Coefficient-wise products: Eigen's blocked GEMM is slower at these sizes.
-      const Eigen::Matrix<float, kMaxPointDofs, 3> ja = j.transpose().lazyProduct(a[k]);
-      const Eigen::Matrix<float, kMaxPointDofs, kMaxPointDofs> hb = ja.lazyProduct(j);
-      const Row gb = -(j.transpose() * b[k]);
-      const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
-      for (int p = 0; p < d.count; ++p) {
-        (*g)[d.dof[p]] += wd * gb[p];
-        for (int q = 0; q < d.count; ++q) (*h)(d.dof[p], d.dof[q]) += wd * hb(p, q);
-      }
-    }
-  }
-
-  // Spheres off the silhouette, or in front of the observed surface.
-  const CameraModel& cam = obs.camera();
-  double sil_sum = 0, depth_sum = 0;
-  for (int k = 0; k < kSpheres; ++k) {
-    const float x = s.x[k], y = s.y[k], z = s.z[k];
-    float sil = 0, front = 0;
-    Eigen::Vector3f grad = Eigen::Vector3f::Zero();  // of whichever residual is set
-    if (z < 1.0f) {
-      sil = kBehindCamera;
-    } else {
-      const int u = static_cast<int>(std::lround(cam.fx * x / z + cam.cx));
-      const int v = static_cast<int>(std::lround(cam.fy * y / z + cam.cy));
-      const float dt = obs.silhouette_distance(u, v);
-      const float mm_per_px = z / cam.fx;
-      if (dt > 0) {
-        sil = dt * mm_per_px;
-        if (h) {
-          const float gu = 0.5f * (obs.silhouette_distance(u + 1, v) - obs.silhouette_distance(u - 1, v));
-          const float gv = 0.5f * (obs.silhouette_distance(u, v + 1) - obs.silhouette_distance(u, v - 1));
-          grad = mm_per_px * (gu * Eigen::Vector3f(cam.fx / z, 0, -cam.fx * x / (z * z)) +
-                              gv * Eigen::Vector3f(0, cam.fy / z, -cam.fy * y / (z * z)));
-        }
-      } else if (const float d = obs.depth(u, v); d > 0) {
-        front = std::max(0.0f, d - w.depth_margin_mm - (z - s.r[k]));
-        grad = Eigen::Vector3f(0, 0, -1);
-      }
-    }
-    sil_sum += static_cast<double>(sil) * sil;
-    depth_sum += static_cast<double>(front) * front;
-    if (h && (sil > 0 || front > 0)) {
-      const Row row = (*jac)[k].transpose() * grad;
-      const PointDofs d = point_dofs(s.finger[k], s.bone[k]);
-      if (sil > 0)
-        add_row(*h, *g, d, row, w.silhouette * kPerSphere, sil);
-      else
-        add_row(*h, *g, d, row, w.depth * kPerSphere, front);
-    }
-  }
-  t.silhouette = static_cast<float>(sil_sum) * kPerSphere;
-  t.depth = static_cast<float>(depth_sum) * kPerSphere;
-
-  // Self-collision between fingers.
-  double col_sum = 0;
-  for (int p = 0; p < pair_count_; ++p) {
-    const int i = pairs_[p][0], j = pairs_[p][1];
-    const Eigen::Vector3f d(s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
-    const float len = d.norm();
-    const float over = s.r[i] + s.r[j] - len;
-    if (over <= 0) continue;
-    col_sum += static_cast<double>(over) * over;
-    if (h && len > 1e-6f) {
-      const Eigen::Vector3f dir = d / len;
-      Vector26 row = Vector26::Zero();
-      const PointDofs di = point_dofs(s.finger[i], s.bone[i]), dj = point_dofs(s.finger[j], s.bone[j]);
-      for (int c = 0; c < di.count; ++c) row[di.dof[c]] -= dir.dot((*jac)[i].col(c));
-      for (int c = 0; c < dj.count; ++c) row[dj.dof[c]] += dir.dot((*jac)[j].col(c));
-      *h += (w.collision * kPerSphere) * row * row.transpose();
-      *g += (w.collision * kPerSphere * over) * row;
-    }
-  }
-  t.collision = static_cast<float>(col_sum) * kPerSphere;
+  t.data = data_term(obs, s, distance_, nearest_, w, jac, h, g);
+  image_terms(obs, s, w, jac, h, g, t);
+  t.collision = collision_term(s, {pairs_.data(), static_cast<std::size_t>(pair_count_)}, w, jac, h, g);
   t.total = w.data * t.data + w.silhouette * t.silhouette + w.depth * t.depth + w.collision * t.collision;
   return t;
 }

@@ -88,6 +88,12 @@ static_assert(4 * kSearchTurns * static_cast<int>(std::size(kSearchShapes)) + 1 
 constexpr float kDistinctTurn = 0.6f;
 constexpr float kTwoPi = 2.0f * std::numbers::pi_v<float>;
 
+// Whether two poses' orientations differ by more than kDistinctTurn.
+bool turned_apart(const Pose& a, const Pose& b) {
+  const Eigen::Matrix3f r = hand_rotation(a[rx], a[ry], a[rz]).transpose() * hand_rotation(b[rx], b[ry], b[rz]);
+  return r.trace() < 1.0f + 2.0f * std::cos(kDistinctTurn);
+}
+
 }  // namespace
 
 void TrackerConfig::validate() const {
@@ -158,7 +164,7 @@ float OneEuroFilter::operator()(float x) {
 
 Tracker::Tracker(const CameraModel& camera, const TrackerConfig& config, Handedness side)
     : camera_(camera),
-      config_((config.validate(), config)),
+      config_(validated(config)),
       shape_{config.start_scale, side},
       obs_(camera, config.max_points),
       cost_(config.max_points, config.weights) {
@@ -182,8 +188,14 @@ float Tracker::evaluate(const Pose& p) {
 }
 
 void Tracker::note(int particle, const Pose& p, float cost) {
-  if (cost < best_cost_[particle]) best_cost_[particle] = cost, best_[particle] = p;
-  if (cost < global_cost_) global_cost_ = cost, global_ = p;
+  if (cost < best_cost_[particle]) {
+    best_cost_[particle] = cost;
+    best_[particle] = p;
+  }
+  if (cost < global_cost_) {
+    global_cost_ = cost;
+    global_ = p;
+  }
 }
 
 void Tracker::seed_around(const Pose& centre, int first, int count, float widen) {
@@ -235,7 +247,10 @@ float Tracker::refine(Pose& p, int steps, bool rigid) {
     ++evaluations_;
     const float c = cost_.linearise(obs_, q, shape_, h_next, g_next).total;
     if (c < cost) {
-      p = q, cost = c, h = h_next, g = g_next;
+      p = q;
+      cost = c;
+      h = h_next;
+      g = g_next;
       damping = std::max(0.5f * damping, 0.1f * config_.lm_damping);
     } else {
       damping *= 4;
@@ -263,6 +278,27 @@ bool Tracker::points_away_from_fingers(const Eigen::Vector3f& palm, const Eigen:
 }
 
 void Tracker::search() {
+  int n = orientation_hypotheses();
+  if (have_previous_) {  // the last frame's best guess competes too
+    Pose p = previous_;
+    hypothesis_cost_[n] = refine(p, config_.search_rigid_steps, false);
+    hypotheses_[n++] = p;
+  }
+  const int keep = keep_distinct(n);
+  try_hand_shapes(keep);
+  try_finger_shapes(keep);
+  if (config_.search_scales) search_scale(keep);
+  // The swarm: an equal share around each kept hypothesis.
+  const int particles = particle_count();
+  for (int k = 0; k < keep; ++k) {
+    const int first = k * particles / keep, last = (k + 1) * particles / keep;
+    seed_around(hypotheses_[k], first, last - first, 1.0f);
+  }
+}
+
+// The palm at the thickest point of the mask, its normal each of the four candidates,
+// turned about it, the fingers in each search shape: each refitted rigidly. The number made.
+int Tracker::orientation_hypotheses() {
   const Eigen::Vector3f ray = obs_.palm_surface().normalized();
   const Eigen::Vector3f palm = obs_.palm_surface() + kPalmDepth * shape_.scale * ray;
   const Eigen::Matrix3f axes = obs_.axes();
@@ -283,25 +319,23 @@ void Tracker::search() {
       const std::array<float, 3> angles = rotation_angles(r);
       for (const int shape : kSearchShapes) {
         Pose p{};
-        for (int d = 0; d < 3; ++d) p[tx + d] = palm[d], p[rx + d] = angles[d];
+        for (int d = 0; d < 3; ++d) {
+          p[tx + d] = palm[d];
+          p[rx + d] = angles[d];
+        }
         for (int f = 0; f < kFingers; ++f) set_finger(p, f, shape);
         hypothesis_cost_[n] = refine(p, config_.search_rigid_steps, true);
         hypotheses_[n++] = p;
       }
     }
   }
-  if (have_previous_) {  // the last frame's best guess competes too
-    Pose p = previous_;
-    hypothesis_cost_[n] = refine(p, config_.search_rigid_steps, false);
-    hypotheses_[n++] = p;
-  }
-  // The best few that differ in orientation (a wrong turn of the right shape often
-  // scores close to the best; near copies of one hypothesis would crowd the others out).
-  // Partial selection sort: n is small.
-  auto turned_apart = [&](const Pose& a, const Pose& b) {
-    const Eigen::Matrix3f r = hand_rotation(a[rx], a[ry], a[rz]).transpose() * hand_rotation(b[rx], b[ry], b[rz]);
-    return r.trace() < 1.0f + 2.0f * std::cos(kDistinctTurn);
-  };
+  return n;
+}
+
+// Moves the best few of the n hypotheses that differ in orientation to the front (a wrong
+// turn of the right shape often scores close to the best; near copies of one hypothesis
+// would crowd the others out); how many. Partial selection sort: n is small.
+int Tracker::keep_distinct(int n) {
   int keep = 0;
   for (int i = 0; i < n && keep < config_.search_keep; ++i) {
     int best = i;
@@ -316,15 +350,25 @@ void Tracker::search() {
     std::swap(hypothesis_cost_[keep], hypothesis_cost_[i]);
     ++keep;
   }
-  // Each kept orientation tries the whole-hand shapes, refitted rigidly.
+  return keep;
+}
+
+// Each kept orientation tries the whole-hand shapes, refitted rigidly.
+void Tracker::try_hand_shapes(int keep) {
   for (int i = 0; i < keep; ++i)
     for (const auto& shape : kHandShape) {
       Pose q = hypotheses_[i];
       for (int f = 0; f < kFingers; ++f) set_finger(q, f, shape[f]);
-      if (const float c = refine(q, config_.search_rigid_steps, true); c < hypothesis_cost_[i])
-        hypothesis_cost_[i] = c, hypotheses_[i] = q;
+      if (const float c = refine(q, config_.search_rigid_steps, true); c < hypothesis_cost_[i]) {
+        hypothesis_cost_[i] = c;
+        hypotheses_[i] = q;
+      }
     }
-  // Two rounds: the palm moves once the fingers fit, which can change their best shapes.
+}
+
+// Then each finger's shapes by cost, and full steps. Two rounds: the palm moves once the
+// fingers fit, which can change their best shapes.
+void Tracker::try_finger_shapes(int keep) {
   for (int round = 0; round < 2; ++round)
     for (int i = 0; i < keep; ++i) {
       Pose& p = hypotheses_[i];
@@ -333,36 +377,37 @@ void Tracker::search() {
         for (int state = 0; state < kFingerStates; ++state) {
           Pose q = p;
           set_finger(q, f, state);
-          if (const float c = evaluate(q); c < cost) cost = c, p = q;
+          if (const float c = evaluate(q); c < cost) {
+            cost = c;
+            p = q;
+          }
         }
       hypothesis_cost_[i] = refine(p, config_.search_full_steps, false);
     }
-  // The hand's size: the best hypothesis refitted at a few sizes around the current one;
-  // a wrong size alone can cost more than a wrong finger. Bounded around start_scale
-  // (hands differ by about +-10 %): searching frame after frame on stereo depth drifted
-  // the size step by step to 1.26 (B6Random).
-  if (config_.search_scales) {
-    int best = 0;
-    for (int i = 1; i < keep; ++i)
-      if (hypothesis_cost_[i] < hypothesis_cost_[best]) best = i;
-    const float current = shape_.scale;
-    float best_scale = current;
-    const float low = std::max(0.5f, 0.85f * config_.start_scale), high = std::min(1.5f, 1.15f * config_.start_scale);
-    for (const float f : {0.9f, 0.95f, 1.05f, 1.1f}) {
-      shape_.scale = std::clamp(current * f, low, high);
-      if (shape_.scale == current) continue;
-      Pose p = hypotheses_[best];
-      if (const float c = refine(p, 2, false); c < hypothesis_cost_[best])
-        hypothesis_cost_[best] = c, hypotheses_[best] = p, best_scale = shape_.scale;
+}
+
+// The hand's size: the best hypothesis refitted at a few sizes around the current one;
+// a wrong size alone can cost more than a wrong finger. Bounded around start_scale
+// (hands differ by about +-10 %): searching frame after frame on stereo depth drifted
+// the size step by step to 1.26 (B6Random).
+void Tracker::search_scale(int keep) {
+  int best = 0;
+  for (int i = 1; i < keep; ++i)
+    if (hypothesis_cost_[i] < hypothesis_cost_[best]) best = i;
+  const float current = shape_.scale;
+  float best_scale = current;
+  const float low = std::max(0.5f, 0.85f * config_.start_scale), high = std::min(1.5f, 1.15f * config_.start_scale);
+  for (const float f : {0.9f, 0.95f, 1.05f, 1.1f}) {
+    shape_.scale = std::clamp(current * f, low, high);
+    if (shape_.scale == current) continue;
+    Pose p = hypotheses_[best];
+    if (const float c = refine(p, 2, false); c < hypothesis_cost_[best]) {
+      hypothesis_cost_[best] = c;
+      hypotheses_[best] = p;
+      best_scale = shape_.scale;
     }
-    shape_.scale = best_scale;
   }
-  // The swarm: an equal share around each kept hypothesis.
-  const int particles = particle_count();
-  for (int k = 0; k < keep; ++k) {
-    const int first = k * particles / keep, last = (k + 1) * particles / keep;
-    seed_around(hypotheses_[k], first, last - first, 1.0f);
-  }
+  shape_.scale = best_scale;
 }
 
 int Tracker::particle_count() const {
@@ -481,9 +526,14 @@ void Tracker::reset() {
   for (OneEuroFilter& f : filters_) f.reset();
 }
 
-Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
-  // The palm centre and the five finger bases are rigid: a similarity transform
-  // (Umeyama's least squares) gives position, rotation and size; then Levenberg-Marquardt on all 27.
+namespace {
+
+using Matrix27 = Eigen::Matrix<float, 27, 27>;
+using Vector27 = Eigen::Matrix<float, 27, 1>;
+
+// The palm centre and the five finger bases are rigid: a similarity transform (Umeyama's
+// least squares) from the model's to the given ones gives position, rotation and size.
+Pose similarity_start(const HandJoints& joints, Handedness side, float* size) {
   constexpr int kRigid[6] = {0, 1, 5, 9, 13, 17};
   const float mirror = side == Handedness::left ? 1.0f : -1.0f;
   Eigen::Vector3f src_mean = Eigen::Vector3f::Zero(), dst_mean = Eigen::Vector3f::Zero();
@@ -505,40 +555,58 @@ Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
   Eigen::Vector3f sign(1, 1, 1);
   if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) sign.z() = -1;
   const Eigen::Matrix3f r = svd.matrixU() * sign.asDiagonal() * svd.matrixV().transpose();
-  float s = svd.singularValues().dot(sign) / src_var;
+  *size = svd.singularValues().dot(sign) / src_var;
   const std::array<float, 3> angles = rotation_angles(r);
   Pose p{};
-  for (int d = 0; d < 3; ++d) p[tx + d] = joints[0][d], p[rx + d] = angles[d];
+  for (int d = 0; d < 3; ++d) {
+    p[tx + d] = joints[0][d];
+    p[rx + d] = angles[d];
+  }
   // The finger angles start half-way into their range so that no finger starts at a
   // limit where the gradient of a bent finger can vanish.
   for (int d = first_finger_dof; d < kDofs; ++d) p[d] = std::clamp(0.3f, pose_lower()[d], pose_upper()[d]);
+  return p;
+}
 
-  using Matrix27 = Eigen::Matrix<float, 27, 27>;
-  using Vector27 = Eigen::Matrix<float, 27, 1>;
-  auto misfit = [&](const Pose& pose, float size) {
-    const HandJoints j = pose_joints(pose, {size, side});
-    float e = 0;
-    for (int k = 0; k < kJoints; ++k)
-      for (int c = 0; c < 3; ++c) e += (j[k][c] - joints[k][c]) * (j[k][c] - joints[k][c]);
-    return e;
-  };
-  float error = misfit(p, s), lambda = 1e-2f;
+// The sum of squared distances between the pose's joints and the given ones.
+float joint_misfit(const HandJoints& joints, const Pose& pose, float size, Handedness side) {
+  const HandJoints j = pose_joints(pose, {size, side});
+  float e = 0;
+  for (int k = 0; k < kJoints; ++k)
+    for (int c = 0; c < 3; ++c) e += (j[k][c] - joints[k][c]) * (j[k][c] - joints[k][c]);
+  return e;
+}
+
+// The Gauss-Newton normal equations of the joint residuals over the 26 DOFs and the size.
+void joint_normals(const HandJoints& joints, const Pose& p, float s, Handedness side, Matrix27& h, Vector27& g) {
+  JointJacobians jac;
+  const HandJoints j = pose_joints(p, {s, side}, &jac);
+  h = Matrix27::Zero();
+  g = Vector27::Zero();
+  for (int k = 0; k < kJoints; ++k) {
+    const PointDofs d = point_dofs(joint_finger(k), joint_bone(k));
+    Eigen::Matrix<float, 3, 27> row = Eigen::Matrix<float, 3, 27>::Zero();
+    for (int c = 0; c < d.count; ++c) row.col(d.dof[c]) = jac.d[k].col(c);
+    row.col(26) = jac.d_scale[k];
+    const Eigen::Vector3f e(j[k][0] - joints[k][0], j[k][1] - joints[k][1], j[k][2] - joints[k][2]);
+    // Lazy (coefficient-based) products: Eigen's blocked product for 27 x 27 triggers a false
+    // -Wmaybe-uninitialized in GCC 12.2's AVX-512 headers (their self-initialised __Y).
+    h.noalias() += row.transpose().lazyProduct(row);
+    g.noalias() += row.transpose().lazyProduct(e);
+  }
+}
+
+}  // namespace
+
+// The similarity transform's start, then Levenberg-Marquardt on all 27.
+Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
+  float s;
+  Pose p = similarity_start(joints, side, &s);
+  float error = joint_misfit(joints, p, s, side), lambda = 1e-2f;
   for (int it = 0; it < 100 && error > 1e-6f; ++it) {
-    JointJacobians jac;
-    const HandJoints j = pose_joints(p, {s, side}, &jac);
-    Matrix27 h = Matrix27::Zero();
-    Vector27 g = Vector27::Zero();
-    for (int k = 0; k < kJoints; ++k) {
-      const PointDofs d = point_dofs(joint_finger(k), joint_bone(k));
-      Eigen::Matrix<float, 3, 27> row = Eigen::Matrix<float, 3, 27>::Zero();
-      for (int c = 0; c < d.count; ++c) row.col(d.dof[c]) = jac.d[k].col(c);
-      row.col(26) = jac.d_scale[k];
-      const Eigen::Vector3f e(j[k][0] - joints[k][0], j[k][1] - joints[k][1], j[k][2] - joints[k][2]);
-      // Lazy (coefficient-based) products: Eigen's blocked product for 27 x 27 triggers a false
-      // -Wmaybe-uninitialized in GCC 12.2's AVX-512 headers (their self-initialised __Y).
-      h.noalias() += row.transpose().lazyProduct(row);
-      g.noalias() += row.transpose().lazyProduct(e);
-    }
+    Matrix27 h;
+    Vector27 g;
+    joint_normals(joints, p, s, side, h, g);
     Matrix27 a = h;
     for (int d = 0; d < 27; ++d) a(d, d) += lambda * h(d, d) + 1e-6f;
     const Vector27 step = -a.ldlt().solve(g);
@@ -546,9 +614,11 @@ Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
     for (int d = 0; d < kDofs; ++d) q[d] += step[d];
     q = clamp_to_limits(q);
     const float qs = std::clamp(s + step[26], 0.5f, 1.5f);
-    const float qe = misfit(q, qs);
+    const float qe = joint_misfit(joints, q, qs, side);
     if (qe < error) {
-      p = q, s = qs, error = qe;
+      p = q;
+      s = qs;
+      error = qe;
       lambda = std::max(lambda * 0.3f, 1e-6f);
     } else {
       lambda *= 10;

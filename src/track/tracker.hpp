@@ -106,6 +106,12 @@ class Tracker {
   void note(int particle, const Pose& p, float cost);
   void seed_around(const Pose& centre, int first, int count, float widen);
   void search();
+  // The search's phases (tracker.cpp): each works on hypotheses_ and hypothesis_cost_.
+  int orientation_hypotheses();
+  int keep_distinct(int n);
+  void try_hand_shapes(int keep);
+  void try_finger_shapes(int keep);
+  void search_scale(int keep);
   bool points_away_from_fingers(const Eigen::Vector3f& palm, const Eigen::Vector3f& finger) const;
   void optimise();
   // A damped Gauss-Newton step from normal equations h, g (rigid: position and rotation
