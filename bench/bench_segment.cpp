@@ -32,8 +32,11 @@ const Frame& frame() {
 sh::StereoConfig config(int threads, int aggregation = 0) {
   sh::StereoConfig c;
   c.aggregation = aggregation ? sh::Aggregation::semiglobal : sh::Aggregation::guided;
-  c.width = 640, c.height = 480;
-  c.min_disparity = 112, c.num_disparities = 128;  // hands at about 410-880 mm
+  c.width = 640;
+  c.height = 480;
+  // Hands at about 410-880 mm.
+  c.min_disparity = 112;
+  c.num_disparities = 128;
   c.threads = threads;
   return c;
 }
@@ -71,7 +74,8 @@ BENCHMARK(BM_SegmentationStage)
 void BM_WholeFrame(benchmark::State& state) {
   const sh::StereoFrame& f = *frame().f;
   sh::StereoConfig c = config(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  c.min_disparity = 96, c.num_disparities = 256;
+  c.min_disparity = 96;
+  c.num_disparities = 256;
   const sh::synth::SynthOptions o;
   sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   sh::track::Pose pose;

@@ -16,7 +16,9 @@ struct F1 {
   void add(const std::uint8_t* mask, const sh::ImageU8& truth) {
     for (std::size_t i = 0; i < truth.pixels.size(); ++i) {
       const bool m = mask[i] != 0, t = truth.pixels[i] != 0;
-      tp += m && t, fp += m && !t, fn += !m && t;
+      tp += m && t;
+      fp += m && !t;
+      fn += !m && t;
     }
   }
   double value() const { return tp ? 2.0 * tp / (2.0 * tp + fp + fn) : 0.0; }

@@ -43,7 +43,9 @@ void gmm_update_scalar(const uint8_t* rgb, int n, const GmmStep& step, float* mo
         owned = true;
         w += step.alpha;
         const float k = step.alpha / w;
-        c[m].mean[0] += k * d0, c[m].mean[1] += k * d1, c[m].mean[2] += k * d2;
+        c[m].mean[0] += k * d0;
+        c[m].mean[1] += k * d1;
+        c[m].mean[2] += k * d2;
         c[m].variance = std::clamp(c[m].variance + k * (dist2 - c[m].variance), step.var_min, step.var_max);
       }
       c[m].weight = w;
@@ -53,7 +55,10 @@ void gmm_update_scalar(const uint8_t* rgb, int n, const GmmStep& step, float* mo
     // Drop the components the prior has driven out, then renormalise.
     int kept = 0;
     for (int m = 0; m < used; ++m)
-      if (c[m].weight > 0) c[kept++] = c[m], total += c[m].weight;
+      if (c[m].weight > 0) {
+        c[kept++] = c[m];
+        total += c[m].weight;
+      }
     used = kept;
     if (!owned) {  // a new component for this colour, replacing the weakest when full
       const bool full = used == kGmmSlots;

@@ -59,7 +59,8 @@ uint16_t sgm_step_neon(const uint16_t* cost, const uint16_t* prev, int num, uint
     vst1q_u16(out + k, value);
     vst1q_u16(sums + k, vaddq_u16(vld1q_u16(sums_in + k), value));
     lowest = vminq_u16(lowest, value);
-    before = here, here = after;
+    before = here;
+    here = after;
   }
   return std::min(lowest_lane(lowest), step_range(cost, prev, num, body, num, prev_lowest, p1, p2, out, sums_in, sums));
 }

@@ -11,4 +11,12 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& what) : std::runtime_error(what) {}
 };
 
+// `x` once x.validate() has passed (it throws an Error otherwise): for member initialisers
+// that must check an argument before the members built from it.
+template <typename T>
+const T& validated(const T& x) {
+  x.validate();
+  return x;
+}
+
 }  // namespace sh

@@ -28,8 +28,11 @@ double HandDisparityError::add(const ImageF32& disparity, const ImageF32& truth,
     const double e = disparity.pixels[i] - truth.pixels[i];
     const int flag = (occluded.pixels[i] ? 1 : 0) + (unstable.pixels[i] ? 2 : 0);  // Flag's order
     const int band = distance_[i] == 1 ? 0 : distance_[i] <= 3 ? 1 : 2;            // Band's order
-    for (Group* g : {&by_flag_[flag], &by_band_[band], &all_, &frame})
-      g->sum += e, g->abs_sum += std::abs(e), ++g->pixels;
+    for (Group* g : {&by_flag_[flag], &by_band_[band], &all_, &frame}) {
+      g->sum += e;
+      g->abs_sum += std::abs(e);
+      ++g->pixels;
+    }
     bad2_ += std::abs(e) > 2;
   }
   return frame.mae();

@@ -79,7 +79,8 @@ double shared_texture(const ImageU8& left, const ImageU8& right, const ImageU8& 
         double var_r = 0, cov = 0;
         for (int i = 0; i < n; ++i) {
           const double q = pr[i] - mean_r;
-          var_r += q * q, cov += pl[i] * q;
+          var_r += q * q;
+          cov += pl[i] * q;
         }
         pixel_best = std::max(pixel_best, cov / std::sqrt(var_l * var_r + 1e-9));
       }

@@ -14,7 +14,9 @@ using Rgb = std::array<std::uint8_t, 3>;
 inline void plot(ImageU8& rgb, int x, int y, const Rgb& c) {
   if (x < 0 || y < 0 || x >= rgb.width || y >= rgb.height) return;
   std::uint8_t* p = &rgb.pixels[3 * (static_cast<std::size_t>(y) * rgb.width + x)];
-  p[0] = c[0], p[1] = c[1], p[2] = c[2];
+  p[0] = c[0];
+  p[1] = c[1];
+  p[2] = c[2];
 }
 
 // Bresenham, clipped per pixel.
@@ -26,8 +28,14 @@ inline void draw_line(ImageU8& rgb, float x0f, float y0f, float x1f, float y1f, 
     plot(rgb, x0, y0, c);
     if (x0 == x1 && y0 == y1) break;
     const int e2 = 2 * err;
-    if (e2 >= dy) err += dy, x0 += sx;
-    if (e2 <= dx) err += dx, y0 += sy;
+    if (e2 >= dy) {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y0 += sy;
+    }
   }
 }
 

@@ -23,12 +23,16 @@ bool finger_direction(const T* distance, int stride, int x0, int y0, int x1, int
       const float dx = static_cast<float>(x) - palm_x, dy = static_cast<float>(y) - palm_y;
       const T d = at(x, y);
       if (d > 0 && d < thin && dx * dx + dy * dy > outside * outside && d >= at(x - 1, y) && d >= at(x + 1, y) &&
-          d >= at(x, y - 1) && d >= at(x, y + 1))
-        sx += dx, sy += dy, ++count;
+          d >= at(x, y - 1) && d >= at(x, y + 1)) {
+        sx += dx;
+        sy += dy;
+        ++count;
+      }
     }
   const double norm = std::hypot(sx, sy);
   if (count < palm_radius * px_per_unit || !(norm > 0)) return false;
-  ux = static_cast<float>(sx / norm), uy = static_cast<float>(sy / norm);
+  ux = static_cast<float>(sx / norm);
+  uy = static_cast<float>(sy / norm);
   return true;
 }
 

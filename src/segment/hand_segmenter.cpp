@@ -131,7 +131,11 @@ void HandSegmenter::cut_forearm(int label) {
   for (int y = b.y0; y <= b.y1; ++y)
     for (int x = b.x0; x <= b.x1; ++x) {
       const int d = distance_[static_cast<std::size_t>(y) * width_ + x];
-      if (d > best) best = d, palm_x_ = static_cast<float>(x), palm_y_ = static_cast<float>(y);
+      if (d > best) {
+        best = d;
+        palm_x_ = static_cast<float>(x);
+        palm_y_ = static_cast<float>(y);
+      }
     }
   palm_radius_ = best / 3.0f;
   // The arm lies opposite the fingers; with no fingers to tell (a fist) nothing is cut.
@@ -190,8 +194,10 @@ int HandSegmenter::pick_region(const ImageF32& disparity, float target) {
       for (const int j : {x > 0 ? i - 1 : -1, x + 1 < width_ ? i + 1 : -1, y > 0 ? i - width_ : -1,
                           y + 1 < height_ ? i + width_ : -1})
         if (j >= 0 && candidate_.pixels[j] && !labels_[j] &&
-            std::abs(d[j] - d[i]) <= config_.max_step * std::max(d[i], d[j]) + 1)
-          labels_[j] = label, queue_[tail++] = j;
+            std::abs(d[j] - d[i]) <= config_.max_step * std::max(d[i], d[j]) + 1) {
+          labels_[j] = label;
+          queue_[tail++] = j;
+        }
     }
     area_[label] = static_cast<int>(tail);
     Box box{width_, height_, -1, -1};

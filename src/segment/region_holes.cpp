@@ -23,7 +23,10 @@ void fill_small_holes(int* buffer, int stride, int x0, int y0, int x1, int y1, i
       for (int ny = std::max(y0, y - 1); ny <= std::min(y1, y + 1); ++ny)
         for (int nx = std::max(x0, x - 1); nx <= std::min(x1, x + 1); ++nx) {
           int& v = buffer[index(nx, ny)];
-          if (v == unvisited) v = visited, queue[tail++] = (ny - y0) * box_width + (nx - x0);
+          if (v == unvisited) {
+            v = visited;
+            queue[tail++] = (ny - y0) * box_width + (nx - x0);
+          }
         }
     }
     return tail;
@@ -33,8 +36,10 @@ void fill_small_holes(int* buffer, int stride, int x0, int y0, int x1, int y1, i
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       int& v = buffer[index(x, y)];
-      if ((x == x0 || x == x1 || y == y0 || y == y1) && v == unvisited)
-        v = visited, queue[tail++] = (y - y0) * box_width + (x - x0);
+      if ((x == x0 || x == x1 || y == y0 || y == y1) && v == unvisited) {
+        v = visited;
+        queue[tail++] = (y - y0) * box_width + (x - x0);
+      }
     }
   flood(tail);
   for (int y = y0; y <= y1; ++y)

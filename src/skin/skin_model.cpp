@@ -148,7 +148,10 @@ void SkinTrainer::add(const ImageU8& rgb, const ImageU8& foreground) {
   for (std::size_t i = 0; i < n; ++i) {
     const int b = SkinModel::bin(rgb.pixels[3 * i], rgb.pixels[3 * i + 1], rgb.pixels[3 * i + 2]);
     ++image_[b];
-    if (foreground.pixels[i] && prior_.table()[b] >= prior_floor_) ++hand_[b], ++hand_total_;
+    if (foreground.pixels[i] && prior_.table()[b] >= prior_floor_) {
+      ++hand_[b];
+      ++hand_total_;
+    }
   }
 }
 

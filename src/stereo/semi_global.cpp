@@ -182,7 +182,9 @@ void SemiGlobalAggregation::run(const CostSource& costs, AggregatedRowSink& sink
                 " guide for " + std::to_string(config_.width) + "x" + std::to_string(config_.height) + " costs");
   guide_ = config_.edge_step > 0 ? guide : nullptr;
   region_ = region;
-  width_ = region.width(), height_ = region.height(), num_ = costs.num_disparities();
+  width_ = region.width();
+  height_ = region.height();
+  num_ = costs.num_disparities();
   const int bands = pool.size();
   auto row_bands = [&](int t, int worker) {
     rows(costs, region, height_ * t / bands, height_ * (t + 1) / bands, *workers_[worker]);

@@ -64,11 +64,6 @@ AggregationConfig aggregation_config(const StereoConfig& c, int guide_channels) 
 
 namespace {
 
-const StereoConfig& validated(const StereoConfig& c) {
-  c.validate();
-  return c;
-}
-
 constexpr float kInvalid = -1.0f;
 
 }  // namespace

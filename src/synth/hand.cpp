@@ -67,15 +67,23 @@ const DofLimits& finger_limits() {
     l.lo.fill(-1e9f);
     l.hi.fill(1e9f);
     for (int f = 0; f < 4; ++f) {
-      l.lo[finger_dof(f, 0)] = deg(-20), l.hi[finger_dof(f, 0)] = deg(90);
-      l.lo[finger_dof(f, 1)] = deg(-20), l.hi[finger_dof(f, 1)] = deg(20);
-      l.lo[finger_dof(f, 2)] = deg(0), l.hi[finger_dof(f, 2)] = deg(110);
-      l.lo[finger_dof(f, 3)] = deg(0), l.hi[finger_dof(f, 3)] = deg(80);
+      l.lo[finger_dof(f, 0)] = deg(-20);
+      l.hi[finger_dof(f, 0)] = deg(90);
+      l.lo[finger_dof(f, 1)] = deg(-20);
+      l.hi[finger_dof(f, 1)] = deg(20);
+      l.lo[finger_dof(f, 2)] = deg(0);
+      l.hi[finger_dof(f, 2)] = deg(110);
+      l.lo[finger_dof(f, 3)] = deg(0);
+      l.hi[finger_dof(f, 3)] = deg(80);
     }
-    l.lo[finger_dof(4, 0)] = deg(-20), l.hi[finger_dof(4, 0)] = deg(60);
-    l.lo[finger_dof(4, 1)] = deg(-20), l.hi[finger_dof(4, 1)] = deg(50);
-    l.lo[finger_dof(4, 2)] = deg(0), l.hi[finger_dof(4, 2)] = deg(60);
-    l.lo[finger_dof(4, 3)] = deg(-15), l.hi[finger_dof(4, 3)] = deg(80);
+    l.lo[finger_dof(4, 0)] = deg(-20);
+    l.hi[finger_dof(4, 0)] = deg(60);
+    l.lo[finger_dof(4, 1)] = deg(-20);
+    l.hi[finger_dof(4, 1)] = deg(50);
+    l.lo[finger_dof(4, 2)] = deg(0);
+    l.hi[finger_dof(4, 2)] = deg(60);
+    l.lo[finger_dof(4, 3)] = deg(-15);
+    l.hi[finger_dof(4, 3)] = deg(80);
     return l;
   }();
   return limits;

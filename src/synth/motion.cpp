@@ -44,9 +44,15 @@ void set_count(HandPose& p, int count, std::uint64_t k) {
     p[finger_dof(f, 1)] = spread;
   }
   if (up[4]) {
-    p[finger_dof(4, 0)] = -0.1f, p[finger_dof(4, 1)] = 0.45f, p[finger_dof(4, 2)] = 0.1f, p[finger_dof(4, 3)] = 0.1f;
+    p[finger_dof(4, 0)] = -0.1f;
+    p[finger_dof(4, 1)] = 0.45f;
+    p[finger_dof(4, 2)] = 0.1f;
+    p[finger_dof(4, 3)] = 0.1f;
   } else {
-    p[finger_dof(4, 0)] = 0.75f, p[finger_dof(4, 1)] = 0.15f, p[finger_dof(4, 2)] = 0.5f, p[finger_dof(4, 3)] = 0.8f;
+    p[finger_dof(4, 0)] = 0.75f;
+    p[finger_dof(4, 1)] = 0.15f;
+    p[finger_dof(4, 2)] = 0.5f;
+    p[finger_dof(4, 3)] = 0.8f;
   }
 }
 
@@ -80,7 +86,11 @@ HandPose PoseSequence::at(int frame) const {
     case Motion::training: p = training(frame); break;
   }
   // The mirror plane is the rig's middle, so a right hand stays where both cameras see it.
-  if (side_ == Handedness::right) p[tx] = 2 * kRigCentreMm - p[tx], p[ry] = -p[ry], p[rz] = -p[rz];
+  if (side_ == Handedness::right) {
+    p[tx] = 2 * kRigCentreMm - p[tx];
+    p[ry] = -p[ry];
+    p[rz] = -p[rz];
+  }
   return p;
 }
 

@@ -26,7 +26,10 @@ inline float hit_capsule(const Eigen::Vector3f& o, const Eigen::Vector3f& v, con
   float best = hit_sphere(o, v, c.a, c.ra);
   bool on_a = true;
   const float sb = hit_sphere(o, v, c.b, c.rb);
-  if (sb < best) best = sb, on_a = false;
+  if (sb < best) {
+    best = sb;
+    on_a = false;
+  }
   const Eigen::Vector3f axis = c.b - c.a;
   const float length = axis.norm();
   bool on_band = false;
@@ -49,7 +52,9 @@ inline float hit_capsule(const Eigen::Vector3f& o, const Eigen::Vector3f& v, con
         const float along = t * cos_t - rho * sin_t;
         if (rho < 0 || along < 0 || along > length * cos_t) continue;
         const Eigen::Vector3f radial = (w + s * v - t * u) / std::max(rho, 1e-6f);
-        best = s, on_band = true, band_normal = (sin_t * u + cos_t * radial).normalized();
+        best = s;
+        on_band = true;
+        band_normal = (sin_t * u + cos_t * radial).normalized();
       }
     }
   }

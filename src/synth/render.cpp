@@ -20,8 +20,11 @@ Vector3f unit(const Vector3f& v) {
 
 float power(float x, int n) {  // by squaring
   float result = 1;
-  for (; n > 0; n >>= 1, x *= x)
+  while (n > 0) {
     if (n & 1) result *= x;
+    n >>= 1;
+    x *= x;
+  }
   return result;
 }
 
@@ -89,7 +92,9 @@ void Renderer::cast(const FrameScene& scene, int camera) {
   const int w = rig_.width, h = rig_.height;
   std::fill(view.z.pixels.begin(), view.z.pixels.end(), scene.plane_z);
   for (std::size_t i = 0; i < view.shape.size(); ++i) {
-    view.normal.pixels[3 * i] = 0, view.normal.pixels[3 * i + 1] = 0, view.normal.pixels[3 * i + 2] = -1;
+    view.normal.pixels[3 * i] = 0;
+    view.normal.pixels[3 * i + 1] = 0;
+    view.normal.pixels[3 * i + 2] = -1;
     view.shape[i] = 0;
   }
   for (int k = 0; k < scene.shape_count; ++k) {
@@ -103,7 +108,10 @@ void Renderer::cast(const FrameScene& scene, int camera) {
       for (const float z : {lo.z(), hi.z()})
         for (const float x : {lo.x(), hi.x()})
           for (const float y : {lo.y(), hi.y()}) {
-            u0 = std::min(u0, x / z), u1 = std::max(u1, x / z), v0 = std::min(v0, y / z), v1 = std::max(v1, y / z);
+            u0 = std::min(u0, x / z);
+            u1 = std::max(u1, x / z);
+            v0 = std::min(v0, y / z);
+            v1 = std::max(v1, y / z);
           }
       x0 = std::max(0, static_cast<int>(std::floor(rig_.cx + rig_.fx * u0)));
       x1 = std::min(w - 1, static_cast<int>(std::ceil(rig_.cx + rig_.fx * u1)));
@@ -123,7 +131,9 @@ void Renderer::cast(const FrameScene& scene, int camera) {
                                                            : hit_ellipsoid(origin, ray, shape.ellipsoid, &normal);
         if (s < z[x]) {
           z[x] = s;
-          n[3 * x] = normal.x(), n[3 * x + 1] = normal.y(), n[3 * x + 2] = normal.z();
+          n[3 * x] = normal.x();
+          n[3 * x + 1] = normal.y();
+          n[3 * x + 2] = normal.z();
           id[x] = static_cast<std::uint8_t>(k + 1);
         }
       }
@@ -150,11 +160,16 @@ void Renderer::shade(const FrameScene& scene, int camera) {
       Part part;
       if (view.shape[i] == 0) {
         albedo = scene.backdrop->albedo(p.x(), p.y(), scene.backdrop_frame);
-        specular = scene.plane_specular, shininess = scene.plane_shininess, part = Part::background;
+        specular = scene.plane_specular;
+        shininess = scene.plane_shininess;
+        part = Part::background;
       } else {
         const Shape& shape = scene.shapes[view.shape[i] - 1];
         const Material& m = scene.materials[shape.material];
-        albedo = m.albedo, specular = m.specular, shininess = m.shininess, part = m.part;
+        albedo = m.albedo;
+        specular = m.specular;
+        shininess = m.shininess;
+        part = m.part;
         if (m.texture > 0) albedo *= 1.0f + m.texture * skin_pattern(scene.texture_seed, shape.surface.local(p));
         if (part == Part::forearm && (p - scene.wrist).dot(scene.forearm_direction) < 0) part = Part::hand;
       }
@@ -169,7 +184,9 @@ void Renderer::shade(const FrameScene& scene, int camera) {
       const Vector3f c =
           light.intensity * ((light.ambient + light.diffuse * diffuse) * albedo + Vector3f::Constant(lobe));
       float* out = view.radiance.pixels.data() + 3 * i;
-      out[0] = c.x(), out[1] = c.y(), out[2] = c.z();
+      out[0] = c.x();
+      out[1] = c.y();
+      out[2] = c.z();
       view.part.pixels[i] = static_cast<std::uint8_t>(part);
     }
   }
@@ -204,12 +221,13 @@ void Renderer::expose(const View& v, const CameraResponse& response, std::uint64
   const std::size_t n = static_cast<std::size_t>(rig_.width) * rig_.height;
   for (std::size_t i = 0; i < n; ++i) {
     std::uint64_t bits = mix(key(seed, i));  // 20 bits of noise per channel
-    for (int c = 0; c < 3; ++c, bits >>= 20) {
+    for (int c = 0; c < 3; ++c) {
       const float x = std::clamp(response.gain[c] * v.radiance.pixels[3 * i + c] + response.offset, 0.0f, 1.0f);
       const int k = static_cast<int>(x * kLutSize + 0.5f);
       float value = lut[k];
       if (options_.noise) value += sigma[k] * small_gaussian(static_cast<std::uint32_t>(bits));
       out.pixels[3 * i + c] = static_cast<std::uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
+      bits >>= 20;
     }
   }
 }

@@ -35,7 +35,9 @@ float fbm(std::uint64_t seed, float x, float y, int octaves) {
   for (int o = 0; o < octaves; ++o) {
     sum += amplitude * value_noise(seed + o, x, y);
     norm += amplitude;
-    amplitude *= 0.5f, x *= 2.03f, y *= 2.03f;
+    amplitude *= 0.5f;
+    x *= 2.03f;
+    y *= 2.03f;
   }
   return sum / norm;
 }
@@ -60,7 +62,9 @@ void fill(Texture& t, F&& colour) {
     for (int x = 0; x < t.width; ++x) {
       const Vector3f c = colour(t.x0 + x * t.mm_per_texel, t.y0 + y * t.mm_per_texel);
       float* p = &t.rgb[(static_cast<std::size_t>(y) * t.width + x) * 3];
-      p[0] = c.x(), p[1] = c.y(), p[2] = c.z();
+      p[0] = c.x();
+      p[1] = c.y();
+      p[2] = c.z();
     }
 }
 
@@ -79,7 +83,9 @@ void paint_blob(Texture& t, float cx, float cy, float radius, const Vector3f& co
       if (r > edge) continue;
       float* p = &t.rgb[(static_cast<std::size_t>(y) * t.width + x) * 3];
       const float shade = 0.75f + 0.25f * r / edge;  // darker towards the centre
-      p[0] = colour.x() * shade, p[1] = colour.y() * shade, p[2] = colour.z() * shade;
+      p[0] = colour.x() * shade;
+      p[1] = colour.y() * shade;
+      p[2] = colour.z() * shade;
     }
 }
 
@@ -89,7 +95,9 @@ void paint_rect(Texture& t, float x0, float y0, float x1, float y1, const Vector
     for (int x = std::max(0, static_cast<int>((x0 - t.x0) / t.mm_per_texel));
          x < std::min(t.width, static_cast<int>((x1 - t.x0) / t.mm_per_texel)); ++x) {
       float* p = &t.rgb[(static_cast<std::size_t>(y) * t.width + x) * 3];
-      p[0] = c.x(), p[1] = c.y(), p[2] = c.z();
+      p[0] = c.x();
+      p[1] = c.y();
+      p[2] = c.z();
     }
 }
 
@@ -142,7 +150,8 @@ void paint_slide(Texture& t, Random& rng, std::uint64_t seed) {
       const float X = t.x0 + x * t.mm_per_texel, Y = t.y0 + y * t.mm_per_texel;
       if (X < px || X > px + 0.33f * w || Y < py || Y > py + 0.6f * h) continue;
       float* p = &t.rgb[(static_cast<std::size_t>(y) * t.width + x) * 3];
-      p[0] = fbm(seed, X / 60, Y / 60, 4), p[1] = fbm(seed + 9, X / 60, Y / 60, 4);
+      p[0] = fbm(seed, X / 60, Y / 60, 4);
+      p[1] = fbm(seed + 9, X / 60, Y / 60, 4);
       p[2] = fbm(seed + 17, X / 60, Y / 60, 4);
     }
 }
@@ -235,12 +244,15 @@ Backdrop::Backdrop(Background kind, const StereoRig& rig, float plane_z, std::ui
         return Vector3f(0.62f, 0.60f, 0.55f) * (0.9f + 0.2f * fbm(seed, x / 150, y / 150, 3));
       });
       const float w = base_.width * base_.mm_per_texel, h = base_.height * base_.mm_per_texel;
-      screen_[0] = base_.x0 + 0.25f * w, screen_[1] = base_.y0 + 0.08f * h;
-      screen_[2] = base_.x0 + 0.95f * w, screen_[3] = base_.y0 + 0.75f * h;
+      screen_[0] = base_.x0 + 0.25f * w;
+      screen_[1] = base_.y0 + 0.08f * h;
+      screen_[2] = base_.x0 + 0.95f * w;
+      screen_[3] = base_.y0 + 0.75f * h;
       for (int i = 0; i < 4; ++i) {
         Texture slide;
         slide.mm_per_texel = base_.mm_per_texel;
-        slide.x0 = screen_[0], slide.y0 = screen_[1];
+        slide.x0 = screen_[0];
+        slide.y0 = screen_[1];
         slide.width = static_cast<int>((screen_[2] - screen_[0]) / slide.mm_per_texel) + 2;
         slide.height = static_cast<int>((screen_[3] - screen_[1]) / slide.mm_per_texel) + 2;
         slide.rgb.assign(static_cast<std::size_t>(slide.width) * slide.height * 3, 0.0f);
@@ -343,7 +355,10 @@ SceneModel::SceneModel(const SceneOptions& options, const StereoRig& rig)
   // B3's lamp puts its highlight on the glossy board in view.
   light_ = {Vector3f(rng.uniform(-500, -200), rng.uniform(-700, -400), rng.uniform(-300, 0)), rng.uniform(0.9f, 1.1f),
             0.5f, 0.7f};
-  if (options.background == Background::b2) light_.intensity *= 0.55f, light_.ambient = 0.35f;
+  if (options.background == Background::b2) {
+    light_.intensity *= 0.55f;
+    light_.ambient = 0.35f;
+  }
   if (options.background == Background::b3)
     light_.position = Vector3f(rng.uniform(100, 300), rng.uniform(-350, -200), rng.uniform(-100, 100));
   // Skin tones from fair to dark; each session has its own.
@@ -390,7 +405,8 @@ void SceneModel::compose(const HandGeometry& hand, int frame, float skin_shift, 
   for (int i = 0; i < HandGeometry::kCapsules; ++i)
     out.add_capsule(hand.capsules[i], hand.parts[i] == HandPart::forearm ? arm_m : hand_m, hand.surfaces[i]);
   out.add_ellipsoid(hand.palm_centre, hand.palm_rotation, hand.palm_axes, hand_m, hand.palm_surface);
-  out.wrist = hand.wrist, out.forearm_direction = hand.forearm_direction;
+  out.wrist = hand.wrist;
+  out.forearm_direction = hand.forearm_direction;
   if (options_.sleeve) {
     const Capsule& arm = hand.capsules[HandGeometry::kCapsules - 1];
     const Vector3f start = hand.wrist + 0.6f * arm.ra * hand.forearm_direction;

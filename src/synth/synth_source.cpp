@@ -49,7 +49,7 @@ SynthOptions SynthOptions::training() const {
 }
 
 SynthSequence::SynthSequence(const SynthOptions& options)
-    : options_((options.validate(), options)),
+    : options_(validated(options)),
       scene_({options.background, options.seed, options.side, options.sleeve, options.motion == Motion::training,
               options.skin_texture},
              options.rig),

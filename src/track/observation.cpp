@@ -78,7 +78,7 @@ void CameraModel::validate() const {
 }
 
 Observation::Observation(const CameraModel& camera, int max_points, int min_points)
-    : camera_((camera.validate(), camera)), max_points_(max_points), min_points_(min_points) {
+    : camera_(validated(camera)), max_points_(max_points), min_points_(min_points) {
   if (max_points < 1 || min_points < 1 || min_points > max_points) {
     std::string m = "observation points: need 1 <= min_points <= max_points; got min ";
     m += std::to_string(min_points);
@@ -109,8 +109,10 @@ void Observation::set(const ImageU8& mask, const ImageF32& depth_mm) {
     const float* d = depth_mm.row(y);
     for (int x = 0; x < w; ++x)
       if (m[x] == 255) {
-        bx0 = std::min(bx0, x), bx1 = std::max(bx1, x);
-        by0 = std::min(by0, y), by1 = std::max(by1, y);
+        bx0 = std::min(bx0, x);
+        bx1 = std::max(bx1, x);
+        by0 = std::min(by0, y);
+        by1 = std::max(by1, y);
         valid_ += d[x] > 0;
       }
   }
@@ -119,8 +121,10 @@ void Observation::set(const ImageU8& mask, const ImageF32& depth_mm) {
     x0_ = y0_ = x1_ = y1_ = 0;
     return;
   }
-  x0_ = std::max(0, bx0 - kMargin), x1_ = std::min(w, bx1 + 1 + kMargin);
-  y0_ = std::max(0, by0 - kMargin), y1_ = std::min(h, by1 + 1 + kMargin);
+  x0_ = std::max(0, bx0 - kMargin);
+  x1_ = std::min(w, bx1 + 1 + kMargin);
+  y0_ = std::max(0, by0 - kMargin);
+  y1_ = std::min(h, by1 + 1 + kMargin);
 
   // Every k-th valid pixel, k real, so the points spread evenly over the hand.
   const int take = std::min(valid_, max_points_);
@@ -192,7 +196,11 @@ void Observation::estimate_palm() {
   for (int y = y0_; y < y1_; ++y)
     for (int x = x0_; x < x1_; ++x) {
       const float d = inside_[static_cast<std::size_t>(y) * w + x];
-      if (d > best) best = d, bu = x, bv = y;
+      if (d > best) {
+        best = d;
+        bu = x;
+        bv = y;
+      }
     }
   // The surface depth: a far quantile over the inner part of the inscribed disc, since
   // folded fingers and the thumb often lie across the palm in front of it.
@@ -217,7 +225,9 @@ void Observation::estimate_palm() {
   palm_surface_ = Eigen::Vector3f((static_cast<float>(bu) - camera_.cx) * z / camera_.fx,
                                   (static_cast<float>(bv) - camera_.cy) * z / camera_.fy, z);
   palm_radius_mm_ = best * z / camera_.fx;
-  palm_u_ = bu, palm_v_ = bv, palm_radius_px_ = best;
+  palm_u_ = bu;
+  palm_v_ = bv;
+  palm_radius_px_ = best;
 }
 
 void Observation::estimate_finger_direction() {
