@@ -30,8 +30,8 @@ struct TrackerConfig {
   // shapes and get search_full_steps on all DOFs. Rigid steps and kept hypotheses both pay
   // (PERFORMANCE.md, search from nothing); the swarm's generations beyond 12 did not. 16
   // kept: the many-start benchmarks cannot tell it from 10, but the main job's start on
-  // the colour-guided depth needs the 14th best (PERFORMANCE.md, "The colour image guides
-  // the last pass by default"). At most search_particles: each kept one seeds a particle.
+  // the colour-guided depth needs the 14th best (PERFORMANCE.md, "The search from
+  // nothing"). At most search_particles: each kept one seeds a particle.
   int search_rigid_steps = 4, search_keep = 16, search_full_steps = 3;
   bool search_scales = true;  // the search also fits the hand's size
   std::uint64_t seed = 1;
