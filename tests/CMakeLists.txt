@@ -7,36 +7,90 @@ target_compile_options(gtest PRIVATE -w)
 target_compile_options(gtest_main PRIVATE -w)
 include(GoogleTest)
 
-# unit: kernels and stages on generated data; run everywhere, also under qemu.
-# eval: quality on ../shared/data and the CLI; host only.
-function(sh_test name label)
+# Threads under qemu-user: with the cross sysroot as qemu's prefix (the toolchains'
+# `-L /usr/<triple>`) Debian 12's qemu 7.2 hangs (aarch64) or crashes (armhf) in
+# pthread_create; with the multiarch runtime as the prefix it works. That runtime is
+# libc6:arm64 / libc6:armhf, which tools/setup-debian.sh's libpng-dev:<arch> brings;
+# libstdc++6:<arch> is not installed, so the tests link libstdc++ and libgcc statically.
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(GET CMAKE_CROSSCOMPILING_EMULATOR 0 qemu)
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${qemu} -L /)
+  set(sh_test_link_options -static-libstdc++ -static-libgcc)
+endif()
+
+# A test's label says where it runs (the test presets in CMakePresets.json select by it):
+#   unit      kernels and stages on small generated data: host, host-asan, aarch64, armhf
+#   accuracy  whole frames, sequences, real data in ../shared/data: host only
+#   cli       the binary's commands on small inputs: host and host-asan
+# tests-<label> builds every executable that holds tests of that label.
+foreach(label unit accuracy cli)
+  add_custom_target(tests-${label})
+endforeach()
+
+# Every test links these; what a test needs beyond them is added after its sh_test line.
+function(sh_test_executable name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE sh_io sh_synth GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE
-    STEREOHAND_DATA_DIR="${STEREOHAND_DATA_DIR}"
-    STEREOHAND_BINARY="$<TARGET_FILE:stereohand>")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
-                       PROPERTIES LABELS ${label})
+  target_link_options(${name} PRIVATE ${sh_test_link_options})
+  target_compile_definitions(${name} PRIVATE STEREOHAND_DATA_DIR="${STEREOHAND_DATA_DIR}")
 endfunction()
 
+# The tests of executable `name` that pass the optional TEST_FILTER, labelled `label`.
+function(sh_test_label name label)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 ${ARGN}
+                       PROPERTIES LABELS ${label})
+  add_dependencies(tests-${label} ${name})
+endfunction()
+
+function(sh_test name label)
+  sh_test_executable(${name} ${ARGN})
+  sh_test_label(${name} ${label})
+endfunction()
+
+# unit
 sh_test(test_kernels unit test_kernels.cpp)
 sh_test(test_guided_filter unit test_guided_filter.cpp)
-sh_test(test_stereo unit test_stereo.cpp)
 sh_test(test_semi_global unit test_semi_global.cpp)
+sh_test(test_stereo unit test_stereo.cpp)
+sh_test(test_constrained_stereo unit test_constrained_stereo.cpp)
+sh_test(test_skin unit test_skin.cpp)
+sh_test(test_segment unit test_segment.cpp)
+sh_test(test_eval unit test_eval.cpp)
+sh_test(test_synth unit test_synth.cpp)
+sh_test(test_track unit test_track.cpp)
+target_link_libraries(test_track PRIVATE sh_track)
+sh_test(test_pipeline unit test_pipeline.cpp)
+target_link_libraries(test_pipeline PRIVATE sh_hand)
 sh_test(test_allocations unit test_allocations.cpp)
 target_link_libraries(test_allocations PRIVATE sh_hand)
-sh_test(test_synth unit test_synth.cpp)
-sh_test(test_segmentation unit test_segmentation.cpp)
-sh_test(test_track unit test_track.cpp)
-target_link_libraries(test_track PRIVATE sh_hand)
-sh_test(test_middlebury eval test_middlebury.cpp)
-sh_test(test_cli eval test_cli.cpp)
-add_dependencies(test_cli stereohand)
+
+# accuracy
+sh_test(test_stereo_accuracy accuracy test_stereo_accuracy.cpp)
+sh_test(test_constrained_stereo_accuracy accuracy test_constrained_stereo_accuracy.cpp)
+sh_test(test_track_accuracy accuracy test_track_accuracy.cpp)
+target_link_libraries(test_track_accuracy PRIVATE sh_track)
+
+# STB's layout needs libmatio (host builds).
 if(TARGET sh_stb)
-  sh_test(test_stb eval test_stb.cpp)
+  sh_test(test_stb unit test_stb.cpp)
   target_link_libraries(test_stb PRIVATE sh_stb)
-  sh_test(test_skin_texture eval test_skin_texture.cpp)
+  sh_test(test_stb_accuracy accuracy test_stb_accuracy.cpp)
+  target_link_libraries(test_stb_accuracy PRIVATE sh_stb)
+  sh_test(test_skin_texture accuracy test_skin_texture.cpp)
   target_link_libraries(test_skin_texture PRIVATE sh_stb)
-  sh_test(test_track_stb eval test_track_stb.cpp)
+  sh_test(test_track_stb accuracy test_track_stb.cpp)
   target_link_libraries(test_track_stb PRIVATE sh_stb sh_track)
 endif()
+
+# cli: the binary's commands. Those that run whole synthetic sequences and hold their
+# figures to a bar are accuracy tests.
+set(cli_accuracy
+  Cli.EvalSegOnAShortSyntheticSequence
+  Cli.EvalTrackOnAShortSyntheticSequence
+  Cli.RunKeepsTheMainJobsHandWithinTenMillimetres)
+list(JOIN cli_accuracy ":" cli_accuracy)
+sh_test_executable(test_cli test_cli.cpp)
+target_compile_definitions(test_cli PRIVATE STEREOHAND_BINARY="$<TARGET_FILE:stereohand>")
+add_dependencies(test_cli stereohand)
+sh_test_label(test_cli cli TEST_FILTER "-${cli_accuracy}")
+sh_test_label(test_cli accuracy TEST_FILTER "${cli_accuracy}")

@@ -173,9 +173,11 @@ TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
 TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b5;  // animated
-  o.rig.width = 160, o.rig.height = 120;
+  o.rig.width = 160;
+  o.rig.height = 120;
   o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f, o.rig.cy = 62.6f;
+  o.rig.cx = 79.6f;
+  o.rig.cy = 62.6f;
   o.frames = 3;
   sh::synth::SynthSource source(o);
   source.next();
@@ -186,9 +188,11 @@ TEST(Allocations, SyntheticFrameDoesNotAllocate) {
 sh::synth::SynthOptions small_synthetic(sh::synth::Background background) {
   sh::synth::SynthOptions o;
   o.background = background;
-  o.rig.width = 160, o.rig.height = 120;
+  o.rig.width = 160;
+  o.rig.height = 120;
   o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f, o.rig.cy = 62.6f;
+  o.rig.cx = 79.6f;
+  o.rig.cy = 62.6f;
   o.frames = 3;
   return o;
 }
@@ -221,7 +225,11 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   sh::synth::SynthSource source(o);
   sh::StereoConfig c;
   // A window that the hand narrows.
-  c.width = 160, c.height = 120, c.min_disparity = 0, c.num_disparities = 144, c.max_disparity = 160;
+  c.width = 160;
+  c.height = 120;
+  c.min_disparity = 0;
+  c.num_disparities = 144;
+  c.max_disparity = 160;
   sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   const sh::StereoFrame* f = nullptr;
   for (int i = 0; i < 3; ++i) {

@@ -231,8 +231,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, GuidedFilter,
                                            Case{1, 61, 37, 2, 1, 1 << 20, 2}, Case{1, 64, 38, 3, 1, 20000, 2},
                                            Case{3, 47, 30, 2, 1, 30000, 2}),
                          case_name);
-// Named apart: qemu-user on the CI host hangs in pthread_create, so the cross presets
-// leave out tests whose name contains "Threaded".
+// Two and three workers over the column tiles.
 INSTANTIATE_TEST_SUITE_P(ThreadedShapes, GuidedFilter,
                          ::testing::Values(Case{1, 61, 37, 3, 2, 40000, 1}, Case{3, 47, 29, 4, 3, 60000, 1},
                                            Case{1, 61, 37, 2, 2, 20000, 2}, Case{3, 47, 31, 2, 3, 30000, 2}),

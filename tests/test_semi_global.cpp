@@ -113,8 +113,14 @@ void expect_the_recurrence(sh::ThreadPool& pool) {
   for (const Case& t : {Case{0, 20, 0, 3}, Case{2, 20, 0, 3}, Case{2, 16383 / 25 - 128, 0, 3},
                         Case{4, 16383 / 81 - 128, 0, 3}, Case{0, 20, 12, 3}, Case{2, 16383 / 25 - 128, 12, 1}}) {
     sh::SemiGlobalConfig s;
-    s.width = W, s.height = H, s.num_disparities = 16, s.box_radius = t.box, s.p1 = 3, s.p2 = t.p2;
-    s.edge_step = t.edge_step, s.p2_edge = 5;
+    s.width = W;
+    s.height = H;
+    s.num_disparities = 16;
+    s.box_radius = t.box;
+    s.p1 = 3;
+    s.p2 = t.p2;
+    s.edge_step = t.edge_step;
+    s.p2_edge = 5;
     s.threads = pool.size();
     sh::SemiGlobalAggregation sgm(s);
     sh::ImageU8 guide(W, H, t.channels);
@@ -160,7 +166,10 @@ TEST(SemiGlobalAggregation, ThreadedBandsFollowTheRecurrence) {
   sh::ThreadPool three(3);
   expect_the_recurrence(three);
   sh::SemiGlobalConfig s;
-  s.width = 64, s.height = 48, s.num_disparities = 16, s.threads = 2;
+  s.width = 64;
+  s.height = 48;
+  s.num_disparities = 16;
+  s.threads = 2;
   sh::SemiGlobalAggregation sgm(s);
   const RandomCost costs(64, 48, 16, 1);
   Capture out(64, 48, 16);
@@ -171,7 +180,8 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
   auto make = [](auto change) {
     return [change] {
       sh::SemiGlobalConfig s;
-      s.width = 64, s.height = 48;
+      s.width = 64;
+      s.height = 48;
       change(s);
       sh::SemiGlobalAggregation sgm(s);
     };
@@ -186,7 +196,9 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
   expect_error(
       [&] {
         sh::SemiGlobalConfig s;
-        s.width = 64, s.height = 48, s.num_disparities = 16;
+        s.width = 64;
+        s.height = 48;
+        s.num_disparities = 16;
         sh::SemiGlobalAggregation sgm(s);
         Capture out(65, 48, 16);
         sh::ThreadPool pool(1);
@@ -195,13 +207,21 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
       "does not fit");
   expect_error(make([](auto& s) { s.threads = 0; }), "threads");
   expect_error(make([](auto& s) { s.edge_step = 256; }), "edge step");
-  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 200; }),
+  expect_error(make([](auto& s) {
+                 s.edge_step = 8;
+                 s.p2_edge = 200;
+               }),
                "p2_edge (P2 at a colour edge) must lie in [p1, p2] = [8, 128], got 200");
-  expect_error(make([](auto& s) { s.edge_step = 8, s.p2_edge = 2; }), "p2_edge");
+  expect_error(make([](auto& s) {
+                 s.edge_step = 8;
+                 s.p2_edge = 2;
+               }),
+               "p2_edge");
   expect_error(
       [&] {
         sh::SemiGlobalConfig s;
-        s.width = 64, s.height = 48;
+        s.width = 64;
+        s.height = 48;
         sh::SemiGlobalAggregation sgm(s);
         const RandomCost costs(64, 48, 16, 1);
         Capture out(64, 48, 16);
@@ -212,7 +232,9 @@ TEST(SemiGlobalAggregation, BadSettingsNameTheProblem) {
       "a 64x47 guide for 64x48 costs");
   // The stereo configuration checks its semi-global settings.
   sh::StereoConfig c;
-  c.width = 64, c.height = 48, c.num_disparities = 16;
+  c.width = 64;
+  c.height = 48;
+  c.num_disparities = 16;
   c.aggregation = sh::Aggregation::semiglobal;
   c.semi_global.p2 = 1;
   expect_error([&] { c.validate(); }, "p2 must be >= p1");

@@ -175,7 +175,9 @@ TEST(TraditionalStereo, AMovedWindowMatchesAFixedOne) {
     auto with = [&](int min, int num, int max) {
       auto c = small_config(scene);
       c.census = census;
-      c.min_disparity = min, c.num_disparities = num, c.max_disparity = max;
+      c.min_disparity = min;
+      c.num_disparities = num;
+      c.max_disparity = max;
       c.cache_budget = 1;
       c.median_radius = 2;
       return c;
@@ -264,8 +266,11 @@ TEST(CensusCost, OnePixelsCostIsWhatItsRowGives) {
 
 TEST(DisparityWindow, FollowsTheHandAndFallsBackWithoutOne) {
   sh::StereoConfig c;
-  c.width = 640, c.height = 480;
-  c.min_disparity = 96, c.num_disparities = 256, c.max_disparity = 548;
+  c.width = 640;
+  c.height = 480;
+  c.min_disparity = 96;
+  c.num_disparities = 256;
+  c.max_disparity = 548;
   sh::ImageU8 mask(200, 100, 1);
   sh::ImageF32 disparity(200, 100, 1);
   auto hand = [&](sh::DisparityWindow& window, float near, float far, int pixels) {
@@ -409,11 +414,15 @@ int runs_at_cut_edges(const sh::StereoResult& r, const sh::Rect& region, int* fi
   *filled = 0;
   for (int y = region.y0; y < region.y1; ++y) {
     if (region.x0 > 0)
-      for (int x = region.x0; x < region.x1 && r.occluded.at(x, y); ++x)
-        runs += x == region.x0, *filled += r.disparity.at(x, y) >= 0;
+      for (int x = region.x0; x < region.x1 && r.occluded.at(x, y); ++x) {
+        runs += x == region.x0;
+        *filled += r.disparity.at(x, y) >= 0;
+      }
     if (region.x1 < width)
-      for (int x = region.x1 - 1; x >= region.x0 && r.occluded.at(x, y); --x)
-        runs += x == region.x1 - 1, *filled += r.disparity.at(x, y) >= 0;
+      for (int x = region.x1 - 1; x >= region.x0 && r.occluded.at(x, y); --x) {
+        runs += x == region.x1 - 1;
+        *filled += r.disparity.at(x, y) >= 0;
+      }
   }
   return runs;
 }
@@ -438,7 +447,10 @@ TEST(TraditionalStereo, AnOcclusionCutByTheRegionStaysInvalid) {
       part.set_region(region);
       const int runs = runs_at_cut_edges(part.compute(scene.left, scene.right), region, &filled);
       EXPECT_EQ(filled, 0) << "cut at " << cut;
-      if (runs > most) most = runs, best = region;
+      if (runs > most) {
+        most = runs;
+        best = region;
+      }
     }
     // Occlusions lie left of nearer things, so a cut on the right finds few.
     EXPECT_GT(most, left ? 5 : 1) << (left ? "left" : "right");

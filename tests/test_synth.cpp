@@ -138,7 +138,11 @@ TEST(SynthHand, SurfaceCoordinatesMoveWithTheBones) {
   const PoseSequence poses(Motion::random, 5, Handedness::left);
   for (const Handedness side : {Handedness::left, Handedness::right}) {
     HandPose a = poses.at(10), moved = a, bent = poses.at(90);
-    moved[rx] += 0.4f, moved[ry] -= 0.7f, moved[rz] += 1.1f, moved[tx] += 30, moved[tz] += 120;
+    moved[rx] += 0.4f;
+    moved[ry] -= 0.7f;
+    moved[rz] += 1.1f;
+    moved[tx] += 30;
+    moved[tz] += 120;
     const HandGeometry ga = pose_hand(a, {1.1f, side}), gm = pose_hand(moved, {1.1f, side}),
                        gb = pose_hand(bent, {0.9f, side});
     // The rigid motion from a to moved, known from the palm's frame.
@@ -222,9 +226,11 @@ SynthOptions small(Background b, Motion m) {
   o.background = b;
   o.motion = m;
   o.frames = 60;
-  o.rig.width = 320, o.rig.height = 240;
+  o.rig.width = 320;
+  o.rig.height = 240;
   o.rig.fx = o.rig.fy = 411.4f;
-  o.rig.cx = 159.2f, o.rig.cy = 125.2f;
+  o.rig.cx = 159.2f;
+  o.rig.cy = 125.2f;
   return o;
 }
 

@@ -56,8 +56,11 @@ struct RealFrame {
     // The stereo and segmentation of StbSegmentation: full resolution, the hand's
     // disparity range (about 250-1000 mm), the generic skin model.
     sh::StereoConfig stereo_config;
-    stereo_config.width = w, stereo_config.height = h, stereo_config.threads = 2;
-    stereo_config.min_disparity = 96, stereo_config.num_disparities = 256;
+    stereo_config.width = w;
+    stereo_config.height = h;
+    stereo_config.threads = 2;
+    stereo_config.min_disparity = 96;
+    stereo_config.num_disparities = 256;
     sh::ImageU8 skin(w, h);
     sh::SkinModel::generic().lookup(f->left, skin);
     const float fb = rig.fx * rig.baseline_mm;  // depth_mm = fb / disparity
@@ -91,10 +94,9 @@ TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
   std::printf("fit to the labels: mean joint error %.1f mm, scale %.3f\n", fit_error, scale);
   EXPECT_LT(fit_error, 5.0f);
 
-  // The default configuration is the stereo one: its loss threshold (7 mm) above a good
-  // fit's misfit here (4.5-5 mm; 1.3-1.5 on synthetic active depth) and its cap on data
-  // residuals (15 mm; at the label fit uncapped the outliers and the forearm in the skin
-  // mask made the data term 152 mm^2, capped 42).
+  // The default configuration is the stereo one: its loss threshold lies above a good
+  // fit's misfit on stereo depth, and its cap on data residuals keeps the outliers and
+  // the forearm in the skin mask from ruling the data term.
   const TrackerConfig config;
   Tracker tracker(camera, config);
   int good = 0;
@@ -116,20 +118,24 @@ TEST(TrackStb, RecoversFromPerturbedStartsOnStereoDepth) {
 
 // From nothing on the real frame. Here the cost favours a wrong hand: the mask holds
 // background beside the hand, and a mirrored hand at the largest size the search allows
-// covers it (rms 4.2 mm, 51 mm off the labels) better than the labels' fit does after
-// the same 3 frames of tracking (4.7 mm, 14 mm off). So the search is held to the cost
-// it minimises; its joint error is printed and is a known gap.
+// covers it better than the labels' fit does after the same 3 frames of tracking, far
+// as it lies from the labels. So the search is held to the cost it minimises; its joint
+// error is printed and is a known gap.
 TEST(TrackStb, SearchFromNothingFitsAtLeastAsWellAsTheLabels) {
   const RealFrame& real = real_frame();
   ASSERT_TRUE(real.found);
   Tracker searched(real.camera), labelled(real.camera);
   float scale = 1;
   labelled.start_from(fit_to_joints(real.f->joints, &scale, Handedness::left), scale);
-  for (int i = 0; i < 3; ++i) searched.track(real.mask, real.depth), labelled.track(real.mask, real.depth);
+  for (int i = 0; i < 3; ++i) {
+    searched.track(real.mask, real.depth);
+    labelled.track(real.mask, real.depth);
+  }
   const TrackResult &s = searched.result(), &l = labelled.result();
   std::printf("from nothing: rms %.2f mm, size %.3f, mean joint error %.1f mm; from the labels: rms %.2f mm, %.1f mm\n",
               std::sqrt(s.cost), s.scale, mean_joint_error(s.joints, real.f->joints), std::sqrt(l.cost),
               mean_joint_error(l.joints, real.f->joints));
+  // Measured: rms 4.2 mm from nothing (51 mm off the labels), 4.7 mm from them (14 mm off).
   EXPECT_LE(s.cost, l.cost);
 }
 

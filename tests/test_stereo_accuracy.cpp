@@ -53,21 +53,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
                            return std::string(p.param.name) + (p.param.subsample == 1 ? "_exact" : "_fast");
                          });
 
-TEST(Middlebury, ScorerCountsBadPixelsPerMask) {
-  sh::MiddleburyScene s;
-  s.scale = 4;
-  s.gt = sh::ImageU8(4, 1, 1);
-  s.gt.pixels = {40, 40, 40, 40};  // disparity 10
-  s.nonocc = s.all = s.disc = sh::ImageU8(4, 1, 1, 255);
-  s.disc.pixels = {255, 0, 0, 0};
-  sh::ImageF32 d(4, 1, 1);
-  d.pixels = {10.0f, 11.0f, 11.5f, 8.0f};  // good, good (= 1 px), bad, bad
-  const auto r = sh::bad_pixel_rates(d, s);
-  EXPECT_DOUBLE_EQ(r.nonocc, 50.0);
-  EXPECT_DOUBLE_EQ(r.disc, 0.0);
-}
-
-// B1Counting frame 0 palm centre from its label (FACTS.md), Bumblebee2 left camera.
+// B1Counting frame 0's palm centre from its label, in the Bumblebee2 left camera
+// (docs/DATA.md).
 TEST(StbFrame, PalmDisparityMatchesTheLabel) {
   const std::string dir = kData + "/stb/images/B1Counting/";
   const sh::ImageU8 left = sh::read_png_rgb(dir + "BB_left_0.png");

@@ -1,0 +1,103 @@
+// The hand pipeline on small synthetic frames: the stereo region that follows the hand,
+// and the pulls it hands to the constrained stereo.
+#include <gtest/gtest.h>
+
+#include <cstddef>
+
+#include "pipeline/hand_pipeline.hpp"
+#include "synth/synth_source.hpp"
+
+namespace {
+
+namespace synth = sh::synth;
+using sh::track::Handedness;
+
+// The next frame's stereo matches the hand's box grown by the margin; the whole image
+// when there is no hand or when the hand comes within region_edge of an edge of the
+// region that is not the image's.
+TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
+  synth::SynthOptions o;
+  o.rig.width = 320;
+  o.rig.height = 240;
+  o.rig.fx = o.rig.fy = 411.4f;
+  o.rig.cx = 159.2f;
+  o.rig.cy = 125.2f;
+  sh::StereoConfig c;
+  c.width = 320;
+  c.height = 240;
+  c.min_disparity = 16;
+  c.num_disparities = 64;
+  const int m = sh::HandPipeline::region_margin, e = sh::HandPipeline::region_edge;
+  ASSERT_LT(e, m);
+  const sh::Rect whole = sh::Rect::whole(320, 240);
+  const sh::ImageF32 disparity(320, 240, 1, 40.0f);
+  auto hand = [](const sh::Rect& box) {
+    sh::ImageU8 mask(320, 240);
+    for (int y = box.y0; y < box.y1; ++y)
+      for (int x = box.x0; x < box.x1; ++x) mask.at(x, y) = 255;
+    return mask;
+  };
+  const sh::Rect box{140, 100, 180, 140};
+  const sh::Rect grown{box.x0 - m, box.y0 - m, box.x1 + m, box.y1 + m};
+  for (const auto kind : {sh::StereoKind::constrained, sh::StereoKind::traditional}) {
+    sh::HandPipeline pipeline(o.rig, c, kind, sh::SkinModel::generic(), {});
+    EXPECT_EQ(pipeline.stereo_region(), whole);
+    pipeline.follow_hand(hand(box), disparity);
+    EXPECT_EQ(pipeline.stereo_region(), grown);
+    // Moving by up to margin - edge keeps to a region; coming nearer than `edge` to any of
+    // the four sides gives the whole image.
+    const int step = m - e;
+    for (const sh::Rect moved :
+         {sh::Rect{box.x0 - step, box.y0, box.x1, box.y1}, sh::Rect{box.x0, box.y0 - step, box.x1, box.y1},
+          sh::Rect{box.x0, box.y0, box.x1 + step, box.y1}, sh::Rect{box.x0, box.y0, box.x1, box.y1 + step}}) {
+      pipeline.follow_hand(hand(box), disparity);
+      pipeline.follow_hand(hand(moved), disparity);
+      EXPECT_NE(pipeline.stereo_region(), whole) << moved.x0 << " " << moved.y0 << " " << moved.x1 << " " << moved.y1;
+    }
+    for (const sh::Rect moved :
+         {sh::Rect{box.x0 - step - 1, box.y0, box.x1, box.y1}, sh::Rect{box.x0, box.y0 - step - 1, box.x1, box.y1},
+          sh::Rect{box.x0, box.y0, box.x1 + step + 1, box.y1}, sh::Rect{box.x0, box.y0, box.x1, box.y1 + step + 1}}) {
+      pipeline.follow_hand(hand(box), disparity);
+      pipeline.follow_hand(hand(moved), disparity);
+      EXPECT_EQ(pipeline.stereo_region(), whole) << moved.x0 << " " << moved.y0 << " " << moved.x1 << " " << moved.y1;
+    }
+    pipeline.follow_hand(hand({290, 210, 310, 230}), disparity);  // clamped to the image
+    EXPECT_EQ(pipeline.stereo_region(), (sh::Rect{290 - m, 210 - m, 320, 240}));
+    pipeline.follow_hand(hand({300, 220, 320, 240}), disparity);  // at the image's edge: not cut
+    EXPECT_EQ(pipeline.stereo_region(), (sh::Rect{300 - m, 220 - m, 320, 240}));
+    pipeline.follow_hand(sh::ImageU8(320, 240), disparity);  // no hand
+    EXPECT_EQ(pipeline.stereo_region(), whole);
+  }
+}
+
+// The pipeline hands its pulls to the constrained stereo: without them the
+// disparities differ.
+TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {
+  synth::SynthOptions o;
+  o.background = synth::Background::b2;
+  o.rig.width = 160;
+  o.rig.height = 120;
+  o.rig.fx = o.rig.fy = 205.7f;
+  o.rig.cx = 79.6f;
+  o.rig.cy = 62.6f;
+  o.frames = 1;
+  synth::SynthSource source(o);
+  const sh::StereoFrame* f = source.next();
+  sh::StereoConfig c;
+  c.width = 160;
+  c.height = 120;
+  c.min_disparity = 16;
+  c.num_disparities = 64;
+  sh::HandPipeline paper(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  sh::HandPipeline free(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {}, Handedness::left,
+                        {.alpha = 0.0f, .beta = 0.0f, .hold = 0.0f});
+  paper.skin(f->left);
+  free.skin(f->left);
+  const sh::ImageF32& a = paper.disparity(f->left, f->right);
+  const sh::ImageF32& b = free.disparity(f->left, f->right);
+  int differ = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) differ += a.pixels[i] != b.pixels[i];
+  EXPECT_GT(differ, 100);
+}
+
+}  // namespace
