@@ -2,9 +2,10 @@
 set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
 set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
 add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL SYSTEM)
-# Third-party code: not held to our warning flags.
-target_compile_options(gtest PRIVATE -w)
-target_compile_options(gtest_main PRIVATE -w)
+# Third-party code: not held to our warning flags, and neither optimised nor instrumented
+# (at -O3 gtest-all.cc takes 9 s of CPU, under the sanitizers 16 s; at -O1 without them 5).
+target_compile_options(gtest PRIVATE -w -O1 -fno-sanitize=all)
+target_compile_options(gtest_main PRIVATE -w -O1 -fno-sanitize=all)
 include(GoogleTest)
 
 # Threads under qemu-user: with the cross sysroot as qemu's prefix (the toolchains'
@@ -22,10 +23,14 @@ endif()
 #   unit      kernels and stages on small generated data: host, host-asan, aarch64, armhf
 #   accuracy  whole frames, sequences, real data in ../shared/data: host only
 #   cli       the binary's commands on small inputs: host and host-asan
-# tests-<label> builds every executable that holds tests of that label.
+# tests-<label> builds every executable that holds tests of that label. In a parallel
+# ctest run the costlier labels start first (ctest has no timings yet in a clean build).
 foreach(label unit accuracy cli)
   add_custom_target(tests-${label})
 endforeach()
+set(cost_unit 1)
+set(cost_cli 10)
+set(cost_accuracy 100)
 
 # Every test links these; what a test needs beyond them is added after its sh_test line.
 function(sh_test_executable name)
@@ -38,7 +43,7 @@ endfunction()
 # The tests of executable `name` that pass the optional TEST_FILTER, labelled `label`.
 function(sh_test_label name label)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 ${ARGN}
-                       PROPERTIES LABELS ${label})
+                       PROPERTIES LABELS ${label} COST ${cost_${label}})
   add_dependencies(tests-${label} ${name})
 endfunction()
 
