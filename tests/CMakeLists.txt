@@ -32,9 +32,17 @@ set(cost_unit 1)
 set(cost_cli 10)
 set(cost_accuracy 100)
 
+# The headers every test parses (GoogleTest, Eigen), compiled once for all of them.
+add_library(sh_test_pch OBJECT test_pch.cpp)
+target_link_libraries(sh_test_pch PRIVATE sh_io sh_synth GTest::gtest)
+target_precompile_headers(sh_test_pch PRIVATE test_pch.hpp)
+
 # Every test links these; what a test needs beyond them is added after its sh_test line.
 function(sh_test_executable name)
   add_executable(${name} ${ARGN})
+  if(TARGET sh_test_pch)
+    target_precompile_headers(${name} REUSE_FROM sh_test_pch)
+  endif()
   target_link_libraries(${name} PRIVATE sh_io sh_synth GTest::gtest_main)
   target_link_options(${name} PRIVATE ${sh_test_link_options})
   target_compile_definitions(${name} PRIVATE STEREOHAND_DATA_DIR="${STEREOHAND_DATA_DIR}")
