@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
   };
   if (mode == "pipeline" || mode == "pipeline-guided") {
     const Aggregation aggregation = mode == "pipeline" ? Aggregation::semiglobal : Aggregation::guided;
-    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, kThreads, aggregation), StereoKind::constrained, SkinModel::generic(), config);
+    HandPipeline pipeline(rig, hand_stereo_config(rig, -1, 0, kThreads, aggregation), StereoKind::constrained,
+                          SkinModel::generic(), config);
     // Every frame, the first included, tracks: the search is measured on its own.
     pipeline.tracker().start_from(f.pose, f.hand_scale);
     for (int s = 0; s < steps; ++s) tally(pipeline.process(f.left, f.right));

@@ -32,8 +32,12 @@ Outcome run_binary(const std::string& binary, const std::string& args) {
 }
 
 // stereohand, the product, and stereohand-lab, the research tools.
-Outcome run(const std::string& args) { return run_binary(kBin, args); }
-Outcome lab(const std::string& args) { return run_binary(kLab, args); }
+Outcome run(const std::string& args) {
+  return run_binary(kBin, args);
+}
+Outcome lab(const std::string& args) {
+  return run_binary(kLab, args);
+}
 
 class Cli : public ::testing::Test {
  protected:

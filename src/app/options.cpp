@@ -30,7 +30,6 @@ void write_disparity(const std::string& path, const ImageF32& d, const StereoCon
   std::printf("wrote %s (colour) and %s (disparity x 16)\n", path.c_str(), raw.c_str());
 }
 
-
 void StereoOptions::add(CLI::App& cmd, bool with_range) {
   if (with_range) {
     cmd.add_option("--min-disp", min_disp, "Smallest disparity searched (px)")->capture_default_str();

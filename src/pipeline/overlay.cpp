@@ -57,6 +57,8 @@ void OverlayPng::frame(const FrameOutcome& o) {
   write_png(path_, draw_overlay(o.frame.left, o.result, side_, rig_, o.frame.has_joints ? &o.frame.joints : nullptr));
 }
 
-void OverlayPng::finish() { std::printf("overlay of frame %d: %s\n", frame_, path_.c_str()); }
+void OverlayPng::finish() {
+  std::printf("overlay of frame %d: %s\n", frame_, path_.c_str());
+}
 
 }  // namespace sh

@@ -8,10 +8,10 @@ namespace sh {
 struct FrameOutcome {
   const StereoFrame& frame;
   const track::TrackResult& result;
-  int number = 0;            // frames before this one in the run
-  double seconds = 0;        // the pipeline's time on this frame
-  double stereo_share = 0;   // share of the image the stereo matched
-  int disparities = 0;       // disparities it searched
+  int number = 0;           // frames before this one in the run
+  double seconds = 0;       // the pipeline's time on this frame
+  double stereo_share = 0;  // share of the image the stereo matched
+  int disparities = 0;      // disparities it searched
 };
 
 // Where poses go: the status line, the overlay PNG, the serial link. A sink sees every

@@ -8,7 +8,6 @@
 #include <thread>
 #include <vector>
 
-#include "lab/commands.hpp"
 #include "core/error.hpp"
 #include "eval/colormap.hpp"
 #include "eval/hand_error.hpp"
@@ -16,6 +15,7 @@
 #include "image/contact_sheet.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
+#include "lab/commands.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
@@ -59,8 +59,9 @@ SkinModel eval_seg_skin(const EvalSegArgs& a) {
   if (a.skin_kind != "trained") return SkinModel();  // gt: the masks stand in for P_skin
   MaskAgreement foreground;
   const std::string training = training_dir(a.dir);
-  const SkinModel skin = train_skin_model(
-      training, [&](const StereoFrame& f, const ImageU8& fg) { if (f.has_mask) foreground.add(fg, f.mask); });
+  const SkinModel skin = train_skin_model(training, [&](const StereoFrame& f, const ImageU8& fg) {
+    if (f.has_mask) foreground.add(fg, f.mask);
+  });
   std::printf("skin model trained on %s (background subtraction F1 against GT %.3f)\n", training.c_str(),
               foreground.f1());
   return skin;
@@ -78,7 +79,8 @@ class SegmentationRun {
     else
       traditional_ = std::make_unique<TraditionalStereo>(config_);
     segmenter_ = std::make_unique<HandSegmenter>(config_.width, config_.height, rig.fx * rig.baseline_mm);
-    window_ = std::make_unique<DisparityWindow>(config_, a.window_fit == "narrow" ? WindowFit::narrow : WindowFit::slide);
+    window_ =
+        std::make_unique<DisparityWindow>(config_, a.window_fit == "narrow" ? WindowFit::narrow : WindowFit::slide);
     p_skin_ = ImageU8(config_.width, config_.height);
   }
 
@@ -136,11 +138,10 @@ void print_seg_scores(const EvalSegArgs& a, const SegScores& s) {
               s.total.recall(), 100.0 * s.errors.share_bad2());
   using E = HandDisparityError;
   const E& e = s.errors;
-  std::printf("hand error by first-pass flag: consistent %s, occluded %s, unstable %s, both %s\n",
-              mae_and_share(e, e.by_flag(E::Flag::consistent)).c_str(),
-              mae_and_share(e, e.by_flag(E::Flag::occluded)).c_str(),
-              mae_and_share(e, e.by_flag(E::Flag::unstable)).c_str(),
-              mae_and_share(e, e.by_flag(E::Flag::both)).c_str());
+  std::printf(
+      "hand error by first-pass flag: consistent %s, occluded %s, unstable %s, both %s\n",
+      mae_and_share(e, e.by_flag(E::Flag::consistent)).c_str(), mae_and_share(e, e.by_flag(E::Flag::occluded)).c_str(),
+      mae_and_share(e, e.by_flag(E::Flag::unstable)).c_str(), mae_and_share(e, e.by_flag(E::Flag::both)).c_str());
   std::printf(
       "hand error by distance to the silhouette (or the image border): 1 px %s, 2-3 px %s, farther %s; "
       "mean signed %+.2f px\n",

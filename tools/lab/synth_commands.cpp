@@ -11,15 +11,15 @@
 #include <thread>
 #include <vector>
 
-#include "lab/commands.hpp"
-#include "lab/progress.hpp"
 #include "app/synth_args.hpp"
-#include "core/thread_pool.hpp"
 #include "core/error.hpp"
+#include "core/thread_pool.hpp"
 #include "eval/colormap.hpp"
 #include "image/contact_sheet.hpp"
 #include "image/png_io.hpp"
 #include "input/stb.hpp"
+#include "lab/commands.hpp"
+#include "lab/progress.hpp"
 #include "stereo/hand_stereo.hpp"
 #include "stereo/stereo.hpp"
 #include "synth/synth_source.hpp"
@@ -88,7 +88,6 @@ void add_synth(CLI::App& app) {
     }
   });
 }
-
 
 void add_synth_sheet(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth-sheet",

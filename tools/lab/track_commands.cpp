@@ -11,10 +11,10 @@
 #include <sstream>
 #include <vector>
 
-#include "lab/commands.hpp"
-#include "lab/progress.hpp"
 #include "core/error.hpp"
 #include "input/stb.hpp"
+#include "lab/commands.hpp"
+#include "lab/progress.hpp"
 #include "lab/track_range.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "stereo/hand_stereo.hpp"
@@ -23,7 +23,6 @@ namespace sh::lab {
 namespace {
 
 namespace fs = std::filesystem;
-
 
 // Joint errors of one run: per frame the maximum and the mean over the 21 joints, and
 // every joint error for the 3D PCK.
@@ -166,8 +165,8 @@ struct GroundTruthDepth {
   ImageF32 disparity;
 };
 
-TrackInput observe(const EvalTrackArgs& a, const std::string& dir, const StereoFrame& f, int n,
-                   HandPipeline& pipeline, const StereoRig& rig, GroundTruthDepth& gt) {
+TrackInput observe(const EvalTrackArgs& a, const std::string& dir, const StereoFrame& f, int n, HandPipeline& pipeline,
+                   const StereoRig& rig, GroundTruthDepth& gt) {
   if (a.mask != "gt") pipeline.skin(f.left);
   TrackInput in;
   const ImageF32* disparity = nullptr;
