@@ -22,7 +22,8 @@ endif()
 # A test's label says where it runs (the test presets in CMakePresets.json select by it):
 #   unit      kernels and stages on small generated data: host, host-asan, aarch64, armhf
 #   accuracy  whole frames, sequences, real data in ../shared/data: host only
-#   cli       the binaries' commands on small inputs: host and host-asan
+#   cli       the binaries' commands on small inputs: host only (under ASan both binaries'
+#             CLI11 units would build again: CI's costliest compiles)
 # tests-<label> builds every executable that holds tests of that label. In a parallel
 # ctest run the costlier labels start first (ctest has no timings yet in a clean build).
 foreach(label unit accuracy cli)
