@@ -11,35 +11,16 @@
 #include "segment/hand_segmenter.hpp"
 #include "skin/skin_model.hpp"
 #include "stereo/constrained_stereo.hpp"
-#include "synth/rng.hpp"
 #include "track/tracker.hpp"
+#include "track_frames.hpp"
 
 namespace {
 
 using namespace sh::track;
+using track_test::mean_joint_error;
+using track_test::perturbed;
 
 const std::string kStb = std::string(STEREOHAND_DATA_DIR) + "/stb";
-
-float mean_joint_error(const sh::HandJoints& a, const sh::HandJoints& b) {
-  float sum = 0;
-  for (int j = 0; j < kJoints; ++j) sum += std::hypot(a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]);
-  return sum / kJoints;
-}
-
-// The pose moved by `mm` in a random direction and turned by `deg` about a random axis.
-Pose perturbed(const Pose& p, float mm, float deg, std::uint64_t seed) {
-  sh::synth::Random rng(seed);
-  Eigen::Vector3f dir(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-  Eigen::Vector3f axis(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-  dir = mm * dir.normalized();
-  Pose q = p;
-  for (int d = 0; d < 3; ++d) q[tx + d] += dir[d];
-  const Eigen::Matrix3f r = Eigen::AngleAxisf(deg * 3.14159265f / 180, axis.normalized()).toRotationMatrix() *
-                            hand_rotation(p[rx], p[ry], p[rz]);
-  const auto a = rotation_angles(r);
-  for (int d = 0; d < 3; ++d) q[rx + d] = a[d];
-  return q;
-}
 
 // STB B1Counting frame 0 as the pipeline sees it, computed once.
 struct RealFrame {
