@@ -120,14 +120,42 @@ if(MATIO_LIBRARY AND MATIO_INCLUDE_DIR)
   target_link_libraries(sh_synth_files PUBLIC sh_synth sh_stb)
 endif()
 
+# OS and device code behind small interfaces: serial ports, UDP, files, thermal zones.
+add_library(sh_platform STATIC platform/byte_link.cpp platform/serial_port.cpp platform/serial_baud_linux.cpp
+  platform/thermal.cpp)
+target_link_libraries(sh_platform PUBLIC sh_core)
+
+# The pose link (docs/protocol.md): encoding, the writer thread, the frame loop's sink,
+# and the decoder the host tools and tests share.
+find_package(Git QUIET)
+set(firmware_version "${PROJECT_VERSION}")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE git_version OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_failed)
+  if(NOT git_failed AND git_version)
+    set(firmware_version "${git_version}")
+  endif()
+endif()
+if(STEREOHAND_BOARD)
+  set(board_name "${STEREOHAND_BOARD}")
+else()
+  set(board_name "pc")
+endif()
+add_library(sh_link STATIC src/link/protocol.cpp src/link/decoder.cpp src/link/json.cpp src/link/link_writer.cpp
+  src/link/pose_link.cpp)
+target_link_libraries(sh_link PUBLIC sh_pipeline sh_platform PRIVATE ZLIB::ZLIB)
+set_source_files_properties(src/link/pose_link.cpp PROPERTIES COMPILE_DEFINITIONS
+  "STEREOHAND_FIRMWARE_VERSION=\"${firmware_version}\";STEREOHAND_BOARD_NAME=\"${board_name}\"")
+
 # The options both binaries share.
 add_library(sh_cli STATIC src/app/options.cpp)
 target_link_libraries(sh_cli PUBLIC sh_stereo sh_eval sh_synth)
 
 # The product: the main job and the stereo core; builds for every preset.
 add_executable(stereohand
-  src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp)
-target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_synth sh_eval)
+  src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp
+  src/app/link_commands.cpp)
+target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval)
 if(TARGET sh_stb)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)

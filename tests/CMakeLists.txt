@@ -74,6 +74,9 @@ sh_test(test_synth unit test_synth.cpp)
 sh_test(test_track unit test_track.cpp)
 sh_test(test_pipeline unit test_pipeline.cpp)
 sh_test(test_allocations unit test_allocations.cpp)
+target_link_libraries(test_allocations PRIVATE sh_link)
+sh_test(test_link unit test_link.cpp)
+target_link_libraries(test_link PRIVATE sh_link)
 
 # accuracy
 sh_test(test_stereo_accuracy accuracy test_stereo_accuracy.cpp)

@@ -5,8 +5,10 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <thread>
 
 #include "eval/scene.hpp"
+#include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
@@ -242,6 +244,20 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   f = source.next();
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
+
+  // With the pose link on: a hand message every frame, and on this one (2 s on) a hello
+  // and a status message too.
+  sh::link::LinkWriter writer(sh::platform::make_sink("file:/dev/null"));
+  sh::link::PoseLink poses(writer, sh::link::make_hello(160, 120, o.rig.fx, o.rig.fy, o.rig.cx, o.rig.cy, 120));
+  const auto frame = [&] {
+    const sh::track::TrackResult& r = pipeline.process(f->left, f->right);
+    poses.frame({*f, r, 0, 0.03, 1, 64, pipeline.stage_seconds()});
+  };
+  frame();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2100));
+  EXPECT_EQ(allocations_during(frame), 0);
+  ASSERT_TRUE(writer.flush(std::chrono::seconds(2)));
+  EXPECT_EQ(writer.dropped() + writer.failures(), 0u);
 }
 
 }  // namespace

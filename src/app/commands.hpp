@@ -8,5 +8,6 @@ namespace sh::app {
 void add_run(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_stereo(CLI::App& app);
+void add_link_commands(CLI::App& app);  // listen, send
 
 }  // namespace sh::app

@@ -1,5 +1,7 @@
 // stereohand: the product. The main job and the stereo core; the research tools are in
 // stereohand-lab.
+#include <csignal>
+
 #include "app/commands.hpp"
 #include "app/options.hpp"
 
@@ -9,5 +11,9 @@ int main(int argc, char** argv) {
   sh::app::add_run(app);
   sh::app::add_demo(app);
   sh::app::add_stereo(app);
+  sh::app::add_link_commands(app);
+  // A reader that goes away (a closed pipe, a UDP port) is the link's failure to report,
+  // not a reason to die.
+  std::signal(SIGPIPE, SIG_IGN);
   return sh::app::run_cli(app, argc, argv, "stereohand");
 }

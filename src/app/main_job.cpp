@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "core/error.hpp"
+#include "link/pose_link.hpp"
 #include "pipeline/overlay.hpp"
 #include "pipeline/runner.hpp"
 #include "pipeline/status_line.hpp"
@@ -140,19 +141,39 @@ UserProfile learn_profile(const MainJobOptions& a, const Input& in) {
   return profile;
 }
 
+void report_link(const link::LinkWriter& writer, std::FILE* out) {
+  const std::string error = writer.last_error();
+  std::fprintf(out, "link %s: %u dropped, %u failures%s%s\n", writer.name().c_str(), writer.dropped(),
+               writer.failures(), error.empty() ? "" : "; last error: ", error.c_str());
+}
+
 }  // namespace
 
 void run_main_job(const MainJobOptions& a) {
+  // A typo in --link is reported before the training phase; a device that is not there
+  // yet is waited for.
+  std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
   Input in = open_input(a);
   UserProfile profile;
   if (!load_saved_profile(a.profile, profile)) profile = learn_profile(a, in);
   std::printf("%s\n", describe_hand(profile.hand).c_str());
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
-  StatusLine status(stdout, in.frames, isatty(STDOUT_FILENO));
+  // Poses on standard output: the status line goes to standard error.
+  std::FILE* const status_out = a.link == "stdout" ? stderr : stdout;
+  StatusLine status(status_out, in.frames, isatty(fileno(status_out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
-  PoseSink* const sinks[] = {&status, &overlay};
+  std::vector<PoseSink*> sinks{&status, &overlay};
+  std::optional<link::LinkWriter> writer;
+  std::optional<link::PoseLink> poses;
+  if (link_sink) {
+    writer.emplace(std::move(link_sink));
+    const StereoRig& r = in.rig;
+    poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
+    sinks.push_back(&*poses);
+  }
   run_frames(*in.source, pipeline, in.frames, sinks);
+  if (writer) report_link(*writer, status_out);
 }
 
 }  // namespace sh::app

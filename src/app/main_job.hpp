@@ -16,6 +16,7 @@ struct MainJobOptions {
   std::string overlay = "stereohand-run.png";
   std::string profile;        // file: loaded instead of the training phase, written after it
   std::string hand = "auto";  // the tracked hand: auto (found at each start), left or right
+  std::string link;           // where poses go (platform/byte_link.hpp), none when empty
   int training_frames = 60;
   int overlay_frame = -1;  // -1: the last
   int threads = 2;

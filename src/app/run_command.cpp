@@ -37,6 +37,9 @@ void add_run(CLI::App& app) {
   cmd->add_option("--track-hand", a->hand, "The hand tracked: auto (found at every start), left or right")
       ->check(CLI::IsMember({"auto", "left", "right"}))
       ->capture_default_str();
+  cmd->add_option("--link", a->link,
+                  "Where the poses go (docs/protocol.md): serial:PATH[,BAUD][,rtscts], udp:HOST:PORT, file:PATH "
+                  "or stdout");
   cmd->callback([a] { run_main_job(*a); });
 }
 

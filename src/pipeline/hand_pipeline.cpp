@@ -1,6 +1,7 @@
 #include "pipeline/hand_pipeline.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 namespace sh {
 
@@ -9,7 +10,8 @@ track::CameraModel HandPipeline::camera(const StereoRig& rig) {
 }
 
 HandPipeline::HandPipeline(const StereoRig& rig, const StereoConfig& stereo, StereoKind kind, const SkinModel& skin,
-                           const track::TrackerConfig& tracker, std::optional<track::Handedness> side, const ConstrainedConfig& pulls)
+                           const track::TrackerConfig& tracker, std::optional<track::Handedness> side,
+                           const ConstrainedConfig& pulls)
     : rig_(rig),
       skin_(skin),
       traditional_(kind == StereoKind::traditional ? std::make_unique<TraditionalStereo>(stereo) : nullptr),
@@ -98,11 +100,23 @@ const ImageF32& HandPipeline::depth_from_disparity(const ImageF32& disparity) {
 }
 
 const track::TrackResult& HandPipeline::process(const ImageU8& left, const ImageU8& right) {
+  using clock = std::chrono::steady_clock;
+  const auto since = [](clock::time_point& t) {
+    const auto now = clock::now();
+    const double s = std::chrono::duration<double>(now - t).count();
+    t = now;
+    return s;
+  };
+  auto t = clock::now();
   skin(left);
+  stage_seconds_.skin = since(t);
   const ImageF32& d = disparity(left, right);
+  stage_seconds_.stereo = since(t);
   const ImageU8& mask = segment(d);
+  stage_seconds_.segment = since(t);
   const track::TrackResult& result = tracker_.track(mask, depth_from_disparity(d));
   follow_hand(mask, d);
+  stage_seconds_.track = since(t);
   return result;
 }
 

@@ -20,6 +20,11 @@ namespace sh {
 // image. All buffers are sized here; process() does not allocate.
 enum class StereoKind { traditional, constrained };
 
+// Where the last frame's time went, in seconds.
+struct StageSeconds {
+  double skin = 0, stereo = 0, segment = 0, track = 0;
+};
+
 class HandPipeline {
  public:
   // `pulls`: the constrained stereo's pulls (unused by the traditional kind).
@@ -40,6 +45,7 @@ class HandPipeline {
   // Moves the next frame's disparity window and stereo region after this frame's hand mask.
   void follow_hand(const ImageU8& mask, const ImageF32& disparity);
   SearchWindow search_window() const;
+  const StageSeconds& stage_seconds() const { return stage_seconds_; }
   const Rect& stereo_region() const;
 
   // The hand's motion between frames (up to 14 px at 30 frames/s on the synthetic
@@ -64,6 +70,7 @@ class HandPipeline {
   track::Tracker tracker_;
   ImageU8 skin_probability_;
   ImageF32 depth_mm_;
+  StageSeconds stage_seconds_;
 };
 
 }  // namespace sh

@@ -1,5 +1,6 @@
 #pragma once
 #include "input/stereo_source.hpp"
+#include "pipeline/hand_pipeline.hpp"
 #include "track/tracker.hpp"
 
 namespace sh {
@@ -12,6 +13,7 @@ struct FrameOutcome {
   double seconds = 0;       // the pipeline's time on this frame
   double stereo_share = 0;  // share of the image the stereo matched
   int disparities = 0;      // disparities it searched
+  StageSeconds stages{};
 };
 
 // Where poses go: the status line, the overlay PNG, the serial link. A sink sees every

@@ -1,0 +1,12 @@
+#pragma once
+#include <string>
+
+namespace sh::platform {
+
+// Puts the open tty `fd` in raw mode, 8N1, at `baud` (standard or not), hardware flow
+// control only when `rtscts`. Throws sh::Error naming `path` and the reason.
+void configure_serial(int fd, const std::string& path, int baud, bool rtscts);
+// The output baud rate the tty `fd` is set to.
+int serial_baud(int fd);
+
+}  // namespace sh::platform

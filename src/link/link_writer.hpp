@@ -1,0 +1,67 @@
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "link/protocol.hpp"
+#include "platform/byte_link.hpp"
+
+namespace sh::link {
+
+struct LinkWriterConfig {
+  int queue_frames = 32;  // about a second of poses: older ones are of no use to a receiver
+  std::chrono::milliseconds write_timeout{500};
+  std::chrono::milliseconds first_backoff{50}, max_backoff{2000};
+};
+
+// Sends frames to a ByteSink from its own thread, so that the frame loop never waits on
+// the link. push() copies the frame into a fixed ring; when the ring is full (the link is
+// slower than the poses, or gone) the oldest frame is dropped and counted. When the device
+// fails (cable out, port closed, EIO) the thread closes it and opens it again with a
+// doubling back-off, and everything else goes on.
+class LinkWriter {
+ public:
+  explicit LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfig config = {});
+  ~LinkWriter();  // sends what is queued, for at most one write timeout, then stops
+  LinkWriter(const LinkWriter&) = delete;
+  LinkWriter& operator=(const LinkWriter&) = delete;
+
+  void push(const Frame& frame);
+  // Waits until the queue is empty or `timeout` has passed; true when it is empty.
+  bool flush(std::chrono::milliseconds timeout);
+
+  std::uint32_t dropped() const { return dropped_.load(); }    // frames the full queue lost
+  std::uint32_t failures() const { return failures_.load(); }  // times the device failed
+  // True once after each reopen of the device: the receiver should be told who is talking.
+  bool take_reopened() { return reopened_.exchange(false); }
+  const std::string& name() const { return sink_->name(); }
+  std::string last_error() const;
+
+ private:
+  void run();
+  bool pop(Frame& frame);  // waits; false when stopping with nothing left
+  void send(const Frame& frame);
+  void reopen();
+
+  std::unique_ptr<platform::ByteSink> sink_;
+  LinkWriterConfig config_;
+  std::vector<Frame> ring_;  // sized once
+  std::size_t head_ = 0, count_ = 0;
+  bool busy_ = false;  // the thread is writing a frame it took
+  bool stopping_ = false;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::atomic<std::uint32_t> dropped_{0}, failures_{0};
+  std::atomic<bool> reopened_{false};
+  bool ever_opened_ = false;
+  std::string last_error_;  // under mutex_
+  bool cut_short_ = true;   // the receiver may hold a partial frame: start with a delimiter
+  std::chrono::milliseconds backoff_{0};
+  std::thread thread_;
+};
+
+}  // namespace sh::link

@@ -1,0 +1,519 @@
+// The pose link: the protocol's encoding, the stream decoder under damage, the writer's
+// queue and reopening, and a real tty (a pseudo-terminal pair) with the device's termios.
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <pty.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "expect_error.hpp"
+#include "link/decoder.hpp"
+#include "link/link_writer.hpp"
+#include "link/protocol.hpp"
+#include "platform/byte_link.hpp"
+#include "platform/serial_port.hpp"
+#include "platform/thermal.hpp"
+
+namespace {
+
+using namespace sh::link;
+using namespace std::chrono_literals;
+using Bytes = std::vector<std::uint8_t>;
+
+Hello sample_hello() {
+  Hello h;
+  h.firmware = std::string_view("v0.1-12-gabcdef0");
+  h.board = std::string_view("rpi5");
+  h.width = 640;
+  h.height = 480;
+  h.fx = h.fy = 822.79041f;
+  h.cx = 318.47345f;
+  h.cy = 250.31296f;
+  h.baseline_mm = 120.054f;
+  return h;
+}
+
+// A hand with every value drawn, some beyond what the wire carries.
+HandPose random_hand(std::mt19937& rng) {
+  std::uniform_real_distribution<float> mm(-4000, 4000), rad(-3.5f, 3.5f), unit(0, 1);
+  HandPose h;
+  for (auto& j : h.joints_mm)
+    for (float& v : j) v = mm(rng);
+  for (int i = 0; i < kPoseParams; ++i) h.pose[i] = i < 3 ? mm(rng) : rad(rng);
+  h.size = 0.5f + unit(rng);
+  h.hand = unit(rng) < 0.5f ? Hand::left : Hand::right;
+  h.state = static_cast<State>(rng() % 3);
+  h.confidence = unit(rng);
+  h.latency_us = static_cast<std::uint32_t>(rng());
+  return h;
+}
+
+Status random_status(std::mt19937& rng) {
+  Status s;
+  for (std::uint32_t* v : {&s.frames_in, &s.frames_out, &s.dropped_camera, &s.dropped_pairing, &s.dropped_link,
+                           &s.tracking_losses, &s.link_drops})
+    *v = static_cast<std::uint32_t>(rng());
+  for (StageLatency& l : s.latency) l = {static_cast<std::uint32_t>(rng()), static_cast<std::uint32_t>(rng())};
+  if (rng() % 2) s.cpu_temp_c = std::uniform_real_distribution<float>(-40, 125)(rng);
+  return s;
+}
+
+Message random_message(std::mt19937& rng, std::uint16_t seq) {
+  Message m{seq, rng(), HandPose{}};
+  switch (rng() % 4) {
+    case 0: m.body = sample_hello(); break;
+    case 1: m.body = random_status(rng); break;
+    default: m.body = random_hand(rng);
+  }
+  return m;
+}
+
+bool same(const Message& a, const Message& b) {
+  return a.seq == b.seq && a.t_us == b.t_us && a.body == b.body;
+}
+
+Bytes wire(const Message& m) {
+  Frame f;
+  encode(m, f);
+  return {f.bytes.begin(), f.bytes.begin() + static_cast<long>(f.size)};
+}
+
+std::vector<Message> decode_all(const Bytes& stream, Decoder& decoder) {
+  std::vector<Message> out;
+  decoder.feed(stream, [&](const Message& m, int) { out.push_back(m); });
+  return out;
+}
+
+TEST(LinkProtocol, CrcIsCrc32IsoHdlc) {
+  const std::string check = "123456789";
+  EXPECT_EQ(crc32({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}), 0xCBF43926u);
+}
+
+TEST(LinkProtocol, EveryMessageTypeRoundTrips) {
+  std::mt19937 rng(1);
+  for (int i = 0; i < 300; ++i) {
+    const Message sent = random_message(rng, static_cast<std::uint16_t>(i));
+    const Message q = quantised(sent);
+    Decoder decoder;
+    const std::vector<Message> got = decode_all(wire(sent), decoder);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_TRUE(same(got[0], q)) << "message " << i;
+    EXPECT_EQ(wire(got[0]), wire(sent)) << "message " << i;  // decoding loses nothing more
+    EXPECT_EQ(got[0].type(), sent.type());
+  }
+}
+
+TEST(LinkProtocol, QuantisesAsTheSpecificationSays) {
+  HandPose h;
+  h.joints_mm[0] = {12.34f, -0.05f, 5000.f};
+  h.pose[0] = -3276.8f;
+  h.pose[3] = 1.23456f;
+  h.pose[4] = -4.f;
+  h.size = 1.02345f;
+  h.confidence = 0.8f;
+  const Message m = quantised({0, 0, h});
+  const auto& q = std::get<HandPose>(m.body);
+  EXPECT_FLOAT_EQ(q.joints_mm[0][0], 12.3f);
+  EXPECT_FLOAT_EQ(q.joints_mm[0][1], -0.1f);  // halves away from zero
+  EXPECT_FLOAT_EQ(q.joints_mm[0][2], 3276.7f);
+  EXPECT_FLOAT_EQ(q.pose[0], -3276.8f);
+  EXPECT_FLOAT_EQ(q.pose[3], 1.2346f);
+  EXPECT_FLOAT_EQ(q.pose[4], -3.2768f);
+  EXPECT_FLOAT_EQ(q.size, 1.0235f);  // halves away from zero
+  EXPECT_FLOAT_EQ(q.confidence, 204 / 255.f);
+}
+
+TEST(LinkProtocol, FitsTheUartBudget) {
+  std::mt19937 rng(2);
+  const std::size_t hand = wire({0, 0, random_hand(rng)}).size();
+  const std::size_t status = wire({0, 0, random_status(rng)}).size();
+  Hello longest = sample_hello();
+  longest.firmware = std::string_view(std::string(40, 'v'));
+  longest.board = std::string_view(std::string(32, 'b'));
+  const std::size_t hello = wire({0, 0, longest}).size();
+  EXPECT_EQ(hand, 205u);
+  EXPECT_EQ(status, 88u);
+  EXPECT_EQ(hello, 117u);
+  EXPECT_EQ(wire({0, 0, sample_hello()}).size(), 45u + 16 + 4);
+  // 115200 baud 8N1 carries 11520 bytes/s; the spec promises 40 % to spare.
+  const double per_second = 30.0 * hand + status + hello / 2.0;
+  EXPECT_LE(per_second, 0.6 * 11520) << per_second << " bytes/s";
+}
+
+TEST(LinkDecoder, RejectsWhatIsNotAFrame) {
+  Decoder d;
+  std::mt19937 rng(3);
+  Bytes good = wire({7, 1, random_hand(rng)});
+  Bytes junk(5000, 0x55);
+  junk.push_back(0);
+  EXPECT_TRUE(decode_all(junk, d).empty());
+  EXPECT_EQ(d.counts().malformed, 1u);  // over 512 bytes: dropped as it came
+  EXPECT_TRUE(decode_all({0, 0, 0, 1, 2, 0}, d).empty());
+  EXPECT_EQ(d.counts().malformed, 2u);  // too short
+  good[20] ^= 0x10;
+  EXPECT_TRUE(decode_all(good, d).empty());
+  EXPECT_EQ(d.counts().crc_errors, 1u);
+  EXPECT_EQ(d.counts().accepted, 0u);
+}
+
+TEST(LinkDecoder, CountsSequenceGapsAndRestarts) {
+  Decoder d;
+  Bytes stream;
+  for (int seq : {65534, 65535, 0, 3, 4, 100, 2}) {
+    const Bytes w = wire({static_cast<std::uint16_t>(seq), 0, sample_hello()});
+    stream.insert(stream.end(), w.begin(), w.end());
+  }
+  std::vector<int> gaps;
+  d.feed(stream, [&](const Message&, int gap) { gaps.push_back(gap); });
+  EXPECT_EQ(gaps, (std::vector<int>{0, 0, 0, 2, 0, 95, 0}));
+  EXPECT_EQ(d.counts().gaps, 97u);
+}
+
+// One damage to a stream of frames, and the frames it may cost.
+struct Damage {
+  Bytes stream;
+  std::vector<bool> may_lose;  // per frame
+};
+
+Damage damage(const std::vector<Bytes>& frames, std::mt19937& rng) {
+  std::vector<std::size_t> start;
+  Bytes stream;
+  for (const Bytes& f : frames) {
+    start.push_back(stream.size());
+    stream.insert(stream.end(), f.begin(), f.end());
+  }
+  // The frame that byte p belongs to; a frame's delimiter is its last byte.
+  const auto frame_of = [&](std::size_t p) {
+    return static_cast<std::size_t>(std::upper_bound(start.begin(), start.end(), p) - start.begin()) - 1;
+  };
+  Damage d{stream, std::vector<bool>(frames.size(), false)};
+  const auto lose = [&](std::size_t p) {
+    const std::size_t k = frame_of(p);
+    d.may_lose[k] = true;
+    if (stream[p] == 0 && k + 1 < frames.size()) d.may_lose[k + 1] = true;  // glued to the next
+  };
+  const std::size_t p = rng() % stream.size();
+  switch (rng() % 6) {
+    case 0:  // bit flips
+      for (int i = 0, n = 1 + static_cast<int>(rng() % 3); i < n; ++i) {
+        const std::size_t q = std::min(stream.size() - 1, p + rng() % 8);
+        lose(q);
+        d.stream[q] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+      }
+      break;
+    case 1: {  // dropped bytes
+      const std::size_t n = std::min<std::size_t>(1 + rng() % 20, stream.size() - p);
+      for (std::size_t q = p; q < p + n; ++q) lose(q);
+      d.stream.erase(d.stream.begin() + static_cast<long>(p), d.stream.begin() + static_cast<long>(p + n));
+      break;
+    }
+    case 2: {  // junk inserted before byte p
+      Bytes junk(1 + rng() % 40);
+      for (auto& b : junk) b = static_cast<std::uint8_t>(rng());
+      d.may_lose[frame_of(p)] = true;
+      d.stream.insert(d.stream.begin() + static_cast<long>(p), junk.begin(), junk.end());
+      break;
+    }
+    case 3:  // truncated
+      d.may_lose[frame_of(p)] = true;
+      d.stream.resize(p);
+      for (std::size_t k = frame_of(p); k < frames.size(); ++k) d.may_lose[k] = true;
+      break;
+    case 4:  // joined mid-stream
+      for (std::size_t k = 0; k <= frame_of(p); ++k) d.may_lose[k] = true;
+      d.stream.erase(d.stream.begin(), d.stream.begin() + static_cast<long>(p));
+      break;
+    case 5: {  // two frames glued: a delimiter lost
+      const std::size_t k = rng() % (frames.size() - 1);
+      const std::size_t delimiter = start[k + 1] - 1;
+      lose(delimiter);
+      d.stream.erase(d.stream.begin() + static_cast<long>(delimiter));
+      break;
+    }
+  }
+  return d;
+}
+
+TEST(LinkDecoder, LosesOnlyTheDamagedFramesAndAcceptsNoCorruptOne) {
+  std::mt19937 rng(4);
+  int lost_undamaged = 0, corrupt_accepted = 0;
+  long accepted = 0;
+  for (int trial = 0; trial < 10000; ++trial) {
+    std::vector<Message> sent;
+    std::vector<Bytes> frames;
+    for (int i = 0, n = 2 + static_cast<int>(rng() % 8); i < n; ++i) {
+      sent.push_back(random_message(rng, static_cast<std::uint16_t>(i)));
+      frames.push_back(wire(sent.back()));
+    }
+    const Damage d = damage(frames, rng);
+    Decoder decoder;
+    std::vector<bool> got(sent.size(), false);
+    for (const Message& m : decode_all(d.stream, decoder)) {
+      ++accepted;
+      if (m.seq >= sent.size() || !same(m, quantised(sent[m.seq])))
+        ++corrupt_accepted;
+      else
+        got[m.seq] = true;
+    }
+    for (std::size_t k = 0; k < sent.size(); ++k) lost_undamaged += !got[k] && !d.may_lose[k];
+  }
+  EXPECT_EQ(corrupt_accepted, 0);
+  EXPECT_EQ(lost_undamaged, 0);
+  EXPECT_GT(accepted, 10000);
+}
+
+// A ByteSink that the test holds shut or open, fails on demand and records what it took.
+class FakeSink final : public sh::platform::ByteSink {
+ public:
+  void open() override {
+    std::lock_guard lock(mutex);
+    ++opens;
+    if (refuse_open) throw sh::Error("fake: not there");
+    open_ = true;
+  }
+  void close() override { open_ = false; }
+  bool is_open() const override { return open_; }
+  sh::platform::WriteResult write(std::span<const std::uint8_t> bytes, std::chrono::milliseconds) override {
+    std::unique_lock lock(mutex);
+    released.wait(lock, [&] { return !hold; });
+    if (fail_writes) return sh::platform::WriteResult::failed;
+    taken.insert(taken.end(), bytes.begin(), bytes.end());
+    return sh::platform::WriteResult::written;
+  }
+  const std::string& name() const override { return name_; }
+  void set(bool FakeSink::*flag, bool value) {
+    {
+      std::lock_guard lock(mutex);
+      this->*flag = value;
+    }
+    released.notify_all();
+  }
+
+  std::mutex mutex;
+  std::condition_variable released;
+  bool hold = false, fail_writes = false, refuse_open = false;
+  int opens = 0;
+  Bytes taken;
+
+ private:
+  std::atomic<bool> open_{false};
+  std::string name_ = "fake";
+};
+
+Frame frame_of(std::uint16_t seq) {
+  Frame f;
+  encode({seq, seq, sample_hello()}, f);
+  return f;
+}
+
+TEST(LinkWriter, DropsTheOldestWhenTheLinkStallsAndNeverBlocksThePusher) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink& sink = *owned;
+  sink.hold = true;  // the device takes nothing
+  LinkWriter writer(std::move(owned), {.queue_frames = 8});
+  // The writer thread holds one frame in its stalled write; pushes go on regardless.
+  for (int i = 0; i < 100; ++i) writer.push(frame_of(static_cast<std::uint16_t>(i)));
+  EXPECT_GE(writer.dropped(), 100u - 8 - 1);
+  sink.set(&FakeSink::hold, false);
+  EXPECT_TRUE(writer.flush(5s));
+  Decoder d;
+  const std::vector<Message> got = decode_all(sink.taken, d);
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back().seq, 99);  // the newest survived
+  EXPECT_EQ(got.size() + writer.dropped(), 100u);
+  EXPECT_EQ(d.counts().crc_errors + d.counts().malformed, 0u);
+}
+
+TEST(LinkWriter, ReopensAFailedDeviceAndResends) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink& sink = *owned;
+  LinkWriter writer(std::move(owned), {.queue_frames = 64, .first_backoff = 1ms, .max_backoff = 4ms});
+  writer.push(frame_of(0));
+  ASSERT_TRUE(writer.flush(5s));
+  sink.set(&FakeSink::refuse_open, true);
+  sink.set(&FakeSink::fail_writes, true);  // cable out
+  writer.push(frame_of(1));
+  while (writer.failures() == 0) std::this_thread::sleep_for(1ms);
+  sink.set(&FakeSink::fail_writes, false);
+  while (true) {  // several refused opens, backing off
+    std::lock_guard lock(sink.mutex);
+    if (sink.opens >= 4) break;
+  }
+  EXPECT_FALSE(writer.last_error().empty());
+  sink.set(&FakeSink::refuse_open, false);  // plugged back in
+  writer.push(frame_of(2));
+  ASSERT_TRUE(writer.flush(5s));
+  EXPECT_TRUE(writer.take_reopened());
+  Decoder d;
+  std::vector<int> seqs;
+  for (const Message& m : decode_all(sink.taken, d)) seqs.push_back(m.seq);
+  EXPECT_EQ(seqs, (std::vector<int>{0, 1, 2}));  // the frame the failure caught was sent again
+  EXPECT_EQ(writer.dropped(), 0u);
+}
+
+TEST(LinkSpec, NamesWhatIsWrong) {
+  using sh::platform::make_sink;
+  expect_error([] { make_sink("bogus:x"); }, "unknown kind 'bogus'");
+  expect_error([] { make_sink("serial:"); }, "expected serial:PATH");
+  expect_error([] { make_sink("serial:/dev/ttyS0,fast"); }, "baud rate 'fast'");
+  expect_error([] { make_sink("udp:localhost"); }, "udp:HOST:PORT");
+  expect_error([] { make_sink("udp:localhost:70000"); }, "UDP port '70000'");
+  EXPECT_EQ(make_sink("serial:/dev/ttyGS0")->name(), "serial /dev/ttyGS0");
+  EXPECT_EQ(make_sink("udp:127.0.0.1:5005")->name(), "udp 127.0.0.1:5005");
+  auto missing = make_sink("serial:/nonexistent/tty,921600");
+  expect_error([&] { missing->open(); }, "/nonexistent/tty");
+}
+
+TEST(LinkThermal, ReadsTheCpuZone) {
+  const auto root = std::filesystem::temp_directory_path() / ("sh-thermal-" + std::to_string(::getpid()));
+  for (auto [zone, type, temp] :
+       {std::tuple{"thermal_zone0", "acpitz", "27800"}, std::tuple{"thermal_zone1", "cpu-thermal", "47250"}}) {
+    std::filesystem::create_directories(root / zone);
+    std::ofstream(root / zone / "type") << type << "\n";
+    std::ofstream(root / zone / "temp") << temp << "\n";
+  }
+  EXPECT_FLOAT_EQ(sh::platform::Thermometer(root.string()).celsius().value_or(0), 47.25f);
+  EXPECT_FALSE(sh::platform::Thermometer((root / "none").string()).celsius());
+  std::filesystem::remove_all(root);
+}
+
+}  // namespace
+
+namespace {
+
+// A pseudo-terminal pair whose slave is reached through a symlink the test can point at
+// a new pair, as a USB serial port comes back at the same name.
+class PtyPort {
+ public:
+  PtyPort() : dir_(std::filesystem::temp_directory_path() / ("sh-pty-" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(dir_);
+  }
+  ~PtyPort() {
+    unplug();
+    std::filesystem::remove_all(dir_);
+  }
+  std::string path() const { return (dir_ / "port").string(); }
+  int plug() {
+    int slave = -1;
+    if (::openpty(&master_, &slave, nullptr, nullptr, nullptr) != 0) return -1;
+    const std::string target = ::ttyname(slave);
+    ::close(slave);
+    const auto staged = dir_ / "staged";
+    std::filesystem::remove(staged);
+    std::filesystem::create_symlink(target, staged);
+    std::filesystem::rename(staged, dir_ / "port");
+    return master_;
+  }
+  void unplug() {
+    if (master_ >= 0) ::close(master_);
+    master_ = -1;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  int master_ = -1;
+};
+
+// Reads the master side of whichever pair is plugged in, decoding as it goes.
+class PtyReader {
+ public:
+  void start(int master) {
+    stop();
+    thread_ = std::thread([this, master] {
+      std::uint8_t buffer[1024];
+      while (!stopping_) {
+        pollfd p{master, POLLIN, 0};
+        if (::poll(&p, 1, 10) <= 0) continue;
+        const ssize_t n = ::read(master, buffer, sizeof buffer);
+        if (n <= 0) continue;
+        std::lock_guard lock(mutex_);
+        decoder_.feed({buffer, static_cast<std::size_t>(n)}, [&](const Message& m, int) { seqs_.push_back(m.seq); });
+      }
+    });
+  }
+  void stop() {
+    if (!thread_.joinable()) return;
+    stopping_ = true;
+    thread_.join();
+    stopping_ = false;
+  }
+  ~PtyReader() { stop(); }
+  std::vector<int> seqs() {
+    std::lock_guard lock(mutex_);
+    return seqs_;
+  }
+  DecoderCounts counts() {
+    std::lock_guard lock(mutex_);
+    return decoder_.counts();
+  }
+
+ private:
+  std::thread thread_;
+  std::atomic<bool> stopping_{false};
+  std::mutex mutex_;
+  Decoder decoder_;
+  std::vector<int> seqs_;
+};
+
+TEST(LinkTty, SetsRawModeAndAnyBaudRate) {
+  int master = -1, slave = -1;
+  ASSERT_EQ(::openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
+  for (int baud : {115200, 921600, 250000}) {
+    sh::platform::configure_serial(slave, "pty", baud, false);
+    EXPECT_EQ(sh::platform::serial_baud(slave), baud);
+  }
+  termios t{};
+  ASSERT_EQ(::tcgetattr(slave, &t), 0);
+  EXPECT_EQ(t.c_lflag & (ICANON | ECHO), 0u);
+  EXPECT_EQ(t.c_oflag & OPOST, 0u);
+  EXPECT_EQ(t.c_cflag & (CSIZE | PARENB | CSTOPB | CRTSCTS), static_cast<tcflag_t>(CS8));
+  ::close(slave);
+  ::close(master);
+}
+
+// The device's writer on a real tty at 115200 whose other end goes away mid-stream and
+// comes back: it reopens, carries on, and the pusher never waits.
+TEST(LinkTty, WriterSurvivesThePortClosingMidStream) {
+  PtyPort port;
+  PtyReader reader;
+  reader.start(port.plug());
+  LinkWriter writer(sh::platform::make_sink("serial:" + port.path() + ",115200"),
+                    {.queue_frames = 32, .first_backoff = 5ms, .max_backoff = 20ms});
+  std::chrono::nanoseconds longest{0};
+  constexpr int frames = 300, unplug_at = 100, plug_at = 150;
+  for (int i = 0; i < frames; ++i) {
+    if (i == unplug_at) {
+      reader.stop();
+      port.unplug();
+    }
+    if (i == plug_at) reader.start(port.plug());
+    const auto t0 = std::chrono::steady_clock::now();
+    writer.push(frame_of(static_cast<std::uint16_t>(i)));
+    longest = std::max(longest, std::chrono::steady_clock::now() - t0);
+    std::this_thread::sleep_for(2ms);
+  }
+  ASSERT_TRUE(writer.flush(5s)) << writer.last_error();
+  std::this_thread::sleep_for(50ms);  // the last bytes through the pty
+  reader.stop();
+  const std::vector<int> seqs = reader.seqs();
+  ASSERT_FALSE(seqs.empty());
+  EXPECT_TRUE(std::is_sorted(seqs.begin(), seqs.end()));
+  EXPECT_EQ(std::adjacent_find(seqs.begin(), seqs.end()), seqs.end());  // none twice
+  EXPECT_EQ(seqs.back(), frames - 1);
+  EXPECT_GE(std::count_if(seqs.begin(), seqs.end(), [](int s) { return s < unplug_at; }), unplug_at - 5);
+  EXPECT_GE(std::count_if(seqs.begin(), seqs.end(), [](int s) { return s >= plug_at; }), frames - plug_at);
+  EXPECT_GE(writer.failures(), 1u);
+  EXPECT_EQ(reader.counts().crc_errors, 0u);
+  RecordProperty("longest_push_us", static_cast<int>(longest.count() / 1000));
+  std::printf("longest push %.1f us, %u dropped, %u failures\n", longest.count() / 1e3, writer.dropped(),
+              writer.failures());
+}
+
+}  // namespace
