@@ -382,6 +382,7 @@ def _udp(spec: str):
 
 def _serial_pyserial(serial, path: str, baud: int):
     with serial.Serial(path, baud, timeout=0.5) as port:
+        _reading(path, baud, "pyserial")
         while True:
             yield port.read(max(1, port.in_waiting))
 
@@ -400,10 +401,16 @@ def _serial_termios(path: str, baud: int):
         attrs[2] |= termios.CLOCAL | termios.CREAD  # no modem lines on a USB adapter
         attrs[4] = attrs[5] = speed
         termios.tcsetattr(fd, termios.TCSANOW, attrs)
+        _reading(path, baud, "termios")
         yield from _read_fd(fd)
     finally:
         termios.tcsetattr(fd, termios.TCSANOW, saved)
         os.close(fd)
+
+
+def _reading(path: str, baud: int, how: str) -> None:
+    # Said once the port is set up: bytes sent before it may have met a cooked tty.
+    print(f"stereohand_link: reading {path} at {baud} baud ({how})", file=sys.stderr, flush=True)
 
 
 def _serial(path: str, baud: int):

@@ -145,6 +145,7 @@ NEGATIVE = [
     ("ignored_empty", b"\0"),
     ("crc_error_bitflip", _bit_flipped(HAND_LEFT)),
     ("malformed_short_hand", _payload_frame(HAND_LEFT, cut=1)),
+    ("malformed_long_hand", _payload_frame(HAND_LEFT, extra=b"\x01")),
     ("malformed_long_status", _payload_frame(STATUS, extra=b"\x01")),
     ("malformed_hello_length", _payload_frame(HELLO, cut=1)),
     ("malformed_hello_firmware_41", link.encode_frame(1, 3, 3, _hello_payload(b"v" * 41))),
