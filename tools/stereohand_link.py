@@ -357,8 +357,8 @@ def to_line(m: dict) -> str:
         t = m["cpu_temp_c"]
         body = (f"frames in {m['frames_in']} out {m['frames_out']}  dropped camera "
                 f"{m['dropped_camera']} pairing {m['dropped_pairing']} link {m['dropped_link']}"
-                f"  losses {m['tracking_losses']}  link drops {m['link_drops']}  frame "
-                f"{frame[0] / 1000:.1f} ms p50 {frame[1] / 1000:.1f} ms max"
+                f"  losses {m['tracking_losses']}  link drops {m['link_drops']}  frame p50 "
+                f"{frame[0] / 1000:.1f} ms max {frame[1] / 1000:.1f} ms"
                 f"  cpu {'-' if t is None else f'{t:.2f} C'}")
     gap = f"  gap {m['gap']}" if m["gap"] else ""
     return f"{head}  {body}{gap}"
@@ -472,8 +472,8 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         # The reader left: point stdout at /dev/null so the exit's flush cannot fail again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-    except OSError as e:
-        print(f"stereohand_link: {e}", file=sys.stderr)
+    except (OSError, ValueError) as e:  # a missing file, a busy port, udp:notaport
+        print(f"stereohand_link: {args.source}: {e}", file=sys.stderr)
         return 1
     finally:
         print(_summary(decoder), file=sys.stderr)
