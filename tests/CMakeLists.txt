@@ -77,6 +77,13 @@ sh_test(test_allocations unit test_allocations.cpp)
 target_link_libraries(test_allocations PRIVATE sh_link)
 sh_test(test_link unit test_link.cpp)
 target_link_libraries(test_link PRIVATE sh_link)
+# The test vectors are compared as JSON (nlohmann-json, host builds).
+find_package(nlohmann_json 3 QUIET)
+if(nlohmann_json_FOUND AND NOT CMAKE_CROSSCOMPILING)
+  sh_test(test_link_vectors unit test_link_vectors.cpp)
+  target_link_libraries(test_link_vectors PRIVATE sh_link nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_link_vectors PRIVATE STEREOHAND_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
 
 # accuracy
 sh_test(test_stereo_accuracy accuracy test_stereo_accuracy.cpp)

@@ -10,7 +10,7 @@ fi
 host_packages=(
   build-essential cmake ninja-build pkg-config
   libsimde-dev libeigen3-dev libpng-dev libcli11-dev libmatio-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libopencv-dev
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
 )

@@ -11,7 +11,10 @@ bool Decoder::end_frame() {
     case Decoded::empty: return false;
     case Decoded::malformed: ++counts_.malformed; return false;
     case Decoded::crc_error: ++counts_.crc_errors; return false;
-    case Decoded::skipped: ++counts_.skipped; return false;
+    case Decoded::skipped:  // a later version's message: it was not lost
+      ++counts_.skipped;
+      note_sequence(message_.seq);
+      return false;
   }
   ++counts_.accepted;
   note_sequence(message_.seq);

@@ -46,7 +46,7 @@ void write_string(std::FILE* out, std::string_view s) {
 }
 
 void write_body(std::FILE* out, const Hello& h) {
-  std::fprintf(out, ",\"type\":\"hello\",\"protocol\":%d,\"firmware\":", h.protocol);
+  std::fprintf(out, ",\"protocol\":%d,\"firmware\":", h.protocol);
   write_string(out, h.firmware.view());
   std::fputs(",\"board\":", out);
   write_string(out, h.board.view());
@@ -55,7 +55,7 @@ void write_body(std::FILE* out, const Hello& h) {
 }
 
 void write_body(std::FILE* out, const HandPose& h) {
-  std::fputs(",\"type\":\"hand\",\"joints\":[", out);
+  std::fputs(",\"joints\":[", out);
   for (int j = 0; j < kJoints; ++j) {
     const auto& p = h.joints_mm[j];
     std::fprintf(out, "%s[%.1f,%.1f,%.1f]", j ? "," : "", p[0], p[1], p[2]);
@@ -68,7 +68,7 @@ void write_body(std::FILE* out, const HandPose& h) {
 
 void write_body(std::FILE* out, const Status& s) {
   std::fprintf(out,
-               ",\"type\":\"status\",\"frames_in\":%u,\"frames_out\":%u,\"dropped_camera\":%u,\"dropped_pairing\":%u,"
+               ",\"frames_in\":%u,\"frames_out\":%u,\"dropped_camera\":%u,\"dropped_pairing\":%u,"
                "\"dropped_link\":%u,\"tracking_losses\":%u,\"link_drops\":%u,\"latency_us\":{",
                s.frames_in, s.frames_out, s.dropped_camera, s.dropped_pairing, s.dropped_link, s.tracking_losses,
                s.link_drops);
@@ -84,14 +84,14 @@ void write_body(std::FILE* out, const Status& s) {
 }  // namespace
 
 void write_json(std::FILE* out, const Message& m, int gap, const DecoderCounts& counts) {
+  static constexpr const char* types[] = {"hello", "hand", "status"};
   write_time(out);
+  std::fprintf(out, ",\"type\":\"%s\",\"seq\":%u,\"t_us\":%llu,\"gap\":%d", types[m.body.index()], m.seq,
+               static_cast<unsigned long long>(m.t_us), gap);
   std::visit([&](const auto& b) { write_body(out, b); }, m.body);
-  std::fprintf(out,
-               ",\"seq\":%u,\"t_us\":%llu,\"gap\":%d,\"crc_errors\":%llu,\"malformed\":%llu,\"skipped\":%llu,"
-               "\"gaps\":%llu}\n",
-               m.seq, static_cast<unsigned long long>(m.t_us), gap, static_cast<unsigned long long>(counts.crc_errors),
-               static_cast<unsigned long long>(counts.malformed), static_cast<unsigned long long>(counts.skipped),
-               static_cast<unsigned long long>(counts.gaps));
+  std::fprintf(out, ",\"crc_errors\":%llu,\"malformed\":%llu,\"skipped\":%llu,\"gaps\":%llu}\n",
+               static_cast<unsigned long long>(counts.crc_errors), static_cast<unsigned long long>(counts.malformed),
+               static_cast<unsigned long long>(counts.skipped), static_cast<unsigned long long>(counts.gaps));
 }
 
 }  // namespace sh::link

@@ -111,6 +111,25 @@ void put_body(Writer& w, const Status& s) {
   w.put(s.cpu_temp_c ? std::max(to_i16(t, 100), static_cast<std::int16_t>(kNoTemperature + 1)) : kNoTemperature);
 }
 
+// Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool is_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    const int extra = b < 0x80 ? 0 : (b & 0xE0) == 0xC0 ? 1 : (b & 0xF0) == 0xE0 ? 2 : (b & 0xF8) == 0xF0 ? 3 : -1;
+    if (extra < 0 || i + static_cast<std::size_t>(extra) >= s.size()) return false;
+    std::uint32_t code = extra == 0 ? b : b & (0x3F >> extra);
+    for (int k = 1; k <= extra; ++k) {
+      const auto c = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
+      if ((c & 0xC0) != 0x80) return false;
+      code = code << 6 | (c & 0x3F);
+    }
+    static constexpr std::uint32_t least[] = {0, 0x80, 0x800, 0x10000};
+    if (code < least[extra] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
+    i += static_cast<std::size_t>(extra) + 1;
+  }
+  return true;
+}
+
 bool get_body(Reader& r, Hello& h) {
   h.protocol = r.get<std::uint8_t>();
   h.firmware = r.text<40>();
@@ -118,7 +137,7 @@ bool get_body(Reader& r, Hello& h) {
   h.width = r.get<std::uint16_t>();
   h.height = r.get<std::uint16_t>();
   for (float* v : {&h.fx, &h.fy, &h.cx, &h.cy, &h.baseline_mm}) *v = r.get<float>();
-  return r.done();
+  return r.done() && is_utf8(h.firmware.view()) && is_utf8(h.board.view());
 }
 
 bool get_body(Reader& r, HandPose& h) {
