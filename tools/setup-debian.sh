@@ -12,6 +12,7 @@ host_packages=(
   libsimde-dev libeigen3-dev libpng-dev libcli11-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libopencv-dev
+  clang libclang-rt-14-dev
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
 )
 target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libpng-dev:armhf zlib1g-dev:armhf)

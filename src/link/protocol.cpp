@@ -223,9 +223,16 @@ void encode(const Message& m, Frame& out) {
   w.put(m.seq);
   w.put(m.t_us);
   std::visit([&](const auto& b) { put_body(w, b); }, m.body);
-  const std::uint32_t crc = crc32({body.data(), w.size()});
-  w.put(crc);
-  out.size = cobs_encode({body.data(), w.size()}, out.bytes.data());
+  seal({body.data(), w.size()}, out);
+}
+
+void seal(std::span<const std::uint8_t> body, Frame& out) {
+  std::array<std::uint8_t, kMaxFrame> with_crc;
+  const std::size_t n = std::min(body.size(), kMaxFrame - 6);
+  std::copy_n(body.begin(), n, with_crc.begin());
+  const std::uint32_t crc = crc32({with_crc.data(), n});
+  std::memcpy(with_crc.data() + n, &crc, sizeof crc);
+  out.size = cobs_encode({with_crc.data(), n + kCrcBytes}, out.bytes.data());
   out.bytes[out.size++] = 0;
 }
 

@@ -84,6 +84,8 @@ struct Frame {
 };
 
 void encode(const Message& m, Frame& out);
+// The frame of `body` (header and payload, at most kMaxFrame - 6 bytes): CRC, COBS, delimiter.
+void seal(std::span<const std::uint8_t> body, Frame& out);
 
 // What became of one frame (its bytes between delimiters, the delimiter left off).
 enum class Decoded { accepted, empty, malformed, crc_error, skipped };
