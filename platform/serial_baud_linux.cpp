@@ -22,7 +22,7 @@ void set_custom_baud(int fd, const std::string& path, int baud) {
     throw Error("serial " + path + ": " + std::to_string(baud) + " baud: " + std::strerror(errno));
 }
 
-int serial_baud(int fd) {
+int custom_baud(int fd) {
   termios2 t{};
   return ioctl(fd, TCGETS2, &t) == 0 ? static_cast<int>(t.c_ospeed) : -1;
 }

@@ -465,7 +465,7 @@ class PtyReader {
 TEST(LinkTty, SetsRawModeAndAnyBaudRate) {
   int master = -1, slave = -1;
   ASSERT_EQ(::openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
-  for (int baud : {115200, 921600, 250000}) {
+  for (int baud : {9600, 115200}) {
     sh::platform::configure_serial(slave, "pty", baud, false);
     EXPECT_EQ(sh::platform::serial_baud(slave), baud);
   }
@@ -474,6 +474,20 @@ TEST(LinkTty, SetsRawModeAndAnyBaudRate) {
   EXPECT_EQ(t.c_lflag & (ICANON | ECHO), 0u);
   EXPECT_EQ(t.c_oflag & OPOST, 0u);
   EXPECT_EQ(t.c_cflag & (CSIZE | PARENB | CSTOPB | CRTSCTS), static_cast<tcflag_t>(CS8));
+  // A rate termios has no constant for, through the kernel's termios2; and a high one
+  // (which qemu-user's termios translation loses too).
+  try {
+    sh::platform::configure_serial(slave, "pty", 250000, false);
+    EXPECT_EQ(sh::platform::serial_baud(slave), 250000);
+    sh::platform::configure_serial(slave, "pty", 921600, false);
+    EXPECT_EQ(sh::platform::serial_baud(slave), 921600);
+  } catch (const sh::Error& e) {
+    const int error = errno;
+    ::close(slave);
+    ::close(master);
+    if (error == ENOSYS) GTEST_SKIP() << "no termios2 here (qemu-user does not emulate it): " << e.what();
+    throw;
+  }
   ::close(slave);
   ::close(master);
 }
