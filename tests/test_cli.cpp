@@ -1,9 +1,15 @@
 // The binaries on bad input: a clear message naming the problem and a non-zero exit.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "image/png_io.hpp"
@@ -31,9 +37,9 @@ Outcome run_binary(const std::string& binary, const std::string& args) {
   return r;
 }
 
-// stereohand, the product, and stereohand-lab, the research tools.
-Outcome run(const std::string& args) {
-  return run_binary(kBin, args);
+// stereohand, the product, and stereohand-lab, the research tools; or a shell line.
+Outcome run(const std::string& args, bool shell_line = false) {
+  return shell_line ? run_binary("", "(" + args + ")") : run_binary(kBin, args);
 }
 Outcome lab(const std::string& args) {
   return run_binary(kLab, args);
@@ -120,7 +126,7 @@ TEST_F(Cli, UnknownSceneNeedsAScale) {
 }
 
 TEST_F(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"run", "demo", "stereo"}) {
+  for (const char* sub : {"run", "demo", "stereo", "listen", "send"}) {
     const Outcome r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
@@ -360,6 +366,86 @@ TEST_F(Cli, RunSavesLoadsAndReplacesACorruptProfile) {
   ASSERT_EQ(third.status, 0) << third.output;
   EXPECT_NE(third.output.find("checksum"), std::string::npos) << third.output;
   EXPECT_NE(third.output.find("training the skin model"), std::string::npos) << third.output;
+}
+
+// The pose link end to end: run writes it (to a file, standard output, UDP on loopback),
+// listen decodes it, send plays a recording back through the device's writer.
+const std::string kSmallRun = " --frames 3 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4";
+
+int count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// listen's output without the receiver's clock.
+std::string without_time(const std::string& json_lines) {
+  std::string out;
+  std::istringstream in(json_lines);
+  for (std::string line; std::getline(in, line);)
+    if (line.starts_with("{\"time\":")) out += line.substr(line.find(',')) + "\n";
+  return out;
+}
+
+TEST_F(Cli, RunWritesThePoseLinkAndListenDecodesIt) {
+  const Outcome r = run("run" + kSmallRun + " --overlay " + path("o.png") + " --link file:" + path("poses.bin"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("link file " + path("poses.bin") + ": 0 dropped, 0 failures"), std::string::npos) << r.output;
+  const Outcome heard = run("listen " + path("poses.bin"));
+  ASSERT_EQ(heard.status, 0) << heard.output;
+  EXPECT_EQ(count(heard.output, "\"type\":\"hand\""), 3) << heard.output;
+  EXPECT_GE(count(heard.output, "\"type\":\"hello\""), 1) << heard.output;
+  EXPECT_NE(heard.output.find("\"frames_out\":3,"), std::string::npos) << heard.output;  // the last status
+  EXPECT_NE(heard.output.find("\"board\":\""), std::string::npos) << heard.output;
+  EXPECT_NE(heard.output.find(", 0 CRC errors, 0 malformed, 0 skipped, 0 missing"), std::string::npos) << heard.output;
+
+  // Played back through the writer, the same messages.
+  const Outcome sent = run("send " + path("poses.bin") + " --link file:" + path("again.bin"));
+  ASSERT_EQ(sent.status, 0) << sent.output;
+  const Outcome again = run("listen " + path("again.bin"));
+  EXPECT_EQ(without_time(again.output), without_time(heard.output));
+
+  // A damaged byte costs its frame and no other.
+  std::string bytes = slurp(path("poses.bin"));
+  bytes[bytes.size() / 2] ^= 0x20;
+  std::ofstream(path("damaged.bin"), std::ios::binary) << bytes;
+  const Outcome damaged = run("listen " + path("damaged.bin"));
+  ASSERT_EQ(damaged.status, 0) << damaged.output;
+  EXPECT_EQ(count(damaged.output, "{\"time\""), count(heard.output, "{\"time\"") - 1) << damaged.output;
+  EXPECT_EQ(count(damaged.output, "\"gap\":1,"), 1) << damaged.output;
+
+  expect_failure(run("listen " + path("nowhere.bin")), "nowhere.bin");
+  expect_failure(run("send " + path("o.png") + " --link stdout"), "damaged frames");
+  expect_failure(run("run --link bogus:x"), "unknown kind 'bogus'");
+  expect_failure(run("run --link serial:/dev/ttyS0,fast"), "baud rate 'fast'");
+  expect_failure(run("listen udp:99999"), "UDP port '99999'");
+}
+
+TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
+  const Outcome piped = run("run" + kSmallRun + " --overlay " + path("o.png") + " --link stdout 2>" +
+                            path("status.txt") + " | " + kBin + " listen -");
+  ASSERT_EQ(piped.status, 0) << piped.output;
+  EXPECT_EQ(count(piped.output, "\"type\":\"hand\""), 3) << piped.output;
+  EXPECT_NE(slurp(path("status.txt")).find("3 frames,"), std::string::npos);  // the status line moved aside
+
+  // A free loopback port, then the receiver on it before the sender starts.
+  const int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t size = sizeof a;
+  ASSERT_EQ(::bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::getsockname(probe, reinterpret_cast<sockaddr*>(&a), &size), 0);
+  const std::string port = std::to_string(ntohs(a.sin_port));
+  ::close(probe);
+  const Outcome udp =
+      run(kBin + " listen udp:" + port + " --messages 4 --seconds 120 > " + path("heard.jsonl") + " & sleep 0.5; " +
+              kBin + " run" + kSmallRun + " --overlay " + path("o.png") + " --link udp:127.0.0.1:" + port + "; wait",
+          true);
+  ASSERT_EQ(udp.status, 0) << udp.output;
+  const std::string heard = slurp(path("heard.jsonl"));
+  EXPECT_EQ(count(heard, "{\"time\""), 4) << heard;
+  EXPECT_EQ(count(heard, "\"type\":\"hand\""), 3) << heard;
 }
 
 }  // namespace
