@@ -13,6 +13,7 @@ host_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopencv-dev
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
+  qemu-system-x86 cpio
 )
 target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libpng-dev:armhf zlib1g-dev:armhf)
 
