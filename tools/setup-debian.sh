@@ -14,6 +14,7 @@ host_packages=(
   libopencv-dev
   clang libclang-rt-14-dev
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
+  qemu-system-x86 cpio
 )
 target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libpng-dev:armhf zlib1g-dev:armhf)
 
