@@ -148,7 +148,7 @@ else()
 endif()
 add_library(sh_link_protocol STATIC src/link/protocol.cpp src/link/decoder.cpp src/link/json.cpp)
 target_link_libraries(sh_link_protocol PUBLIC sh_core PRIVATE ZLIB::ZLIB)
-add_library(sh_link STATIC src/link/link_writer.cpp src/link/pose_link.cpp)
+add_library(sh_link STATIC src/link/link_writer.cpp src/link/link_tools.cpp src/link/pose_link.cpp)
 target_link_libraries(sh_link PUBLIC sh_link_protocol sh_pipeline sh_platform)
 set_source_files_properties(src/link/pose_link.cpp PROPERTIES COMPILE_DEFINITIONS
   "STEREOHAND_FIRMWARE_VERSION=\"${firmware_version}\";STEREOHAND_BOARD_NAME=\"${board_name}\"")

@@ -7,6 +7,9 @@ target_link_libraries(track_frames PRIVATE sh_pipeline sh_synth)
 # The background model's kernel twins, the same way.
 add_executable(background_frames background_frames.cpp)
 target_link_libraries(background_frames PRIVATE sh_skin sh_synth)
+# The pose link's frame-loop side, the same way.
+add_executable(link_frames link_frames.cpp)
+target_link_libraries(link_frames PRIVATE sh_link)
 
 # Google Benchmark (host), with OpenCV's StereoBM / StereoSGBM as peers where installed.
 if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
@@ -21,6 +24,8 @@ if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(bench_synth PRIVATE sh_synth benchmark::benchmark)
   add_executable(bench_track bench_track.cpp)
   target_link_libraries(bench_track PRIVATE sh_track sh_synth benchmark::benchmark)
+  add_executable(bench_link bench_link.cpp)
+  target_link_libraries(bench_link PRIVATE sh_link benchmark::benchmark)
   if(OpenCV_FOUND)
     target_link_libraries(bench_stereo PRIVATE ${OpenCV_LIBS})
     if(TARGET sh_stb)

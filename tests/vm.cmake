@@ -17,24 +17,19 @@ set_tests_properties(Vm.UsbSerialSmoke PROPERTIES
   LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm)
 
 if(TARGET stereohand)
-  set(vm_binary $<TARGET_FILE:stereohand>)
-  if(STEREOHAND_NATIVE)
-    # qemu's TCG emulates no AVX-512: a -march=native binary from a host that has it dies
-    # of SIGILL in the VM before main. The VM test gets a build of its own without it.
-    include(ExternalProject)
-    ExternalProject_Add(stereohand-vm
-      SOURCE_DIR ${CMAKE_SOURCE_DIR}
-      BINARY_DIR ${CMAKE_BINARY_DIR}/vm-build
-      CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DSTEREOHAND_NATIVE=OFF -DSTEREOHAND_TESTS=OFF
-                 -DSTEREOHAND_BENCHMARKS=OFF
-      BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> --target stereohand
-      INSTALL_COMMAND ""
-      BUILD_ALWAYS ON)
-    set(vm_binary ${CMAKE_BINARY_DIR}/vm-build/stereohand)
-  endif()
+  # qemu's TCG emulates no AVX-512, which a -march=native build may use: the VM gets the
+  # product's link code built for any x86-64 (the later -march wins).
+  add_executable(vm_link_peer vm_link_peer.cpp
+    ${CMAKE_SOURCE_DIR}/src/link/protocol.cpp ${CMAKE_SOURCE_DIR}/src/link/decoder.cpp
+    ${CMAKE_SOURCE_DIR}/src/link/json.cpp ${CMAKE_SOURCE_DIR}/src/link/link_writer.cpp
+    ${CMAKE_SOURCE_DIR}/src/link/link_tools.cpp ${CMAKE_SOURCE_DIR}/platform/byte_link.cpp
+    ${CMAKE_SOURCE_DIR}/platform/serial_port.cpp ${CMAKE_SOURCE_DIR}/platform/serial_baud_linux.cpp)
+  target_include_directories(vm_link_peer PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
+  target_compile_options(vm_link_peer PRIVATE -march=x86-64 -mtune=generic)
+  target_link_libraries(vm_link_peer PRIVATE ZLIB::ZLIB Threads::Threads)
   add_test(NAME Vm.PoseLinkOverUsbSerial
     COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-link-test ${CMAKE_BINARY_DIR})
   set_tests_properties(Vm.PoseLinkOverUsbSerial PROPERTIES
     LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm
-    ENVIRONMENT "STEREOHAND_BINARY=${vm_binary}")
+    ENVIRONMENT "STEREOHAND_VM_PEER=$<TARGET_FILE:vm_link_peer>")
 endif()

@@ -14,8 +14,9 @@ host_packages=(
   libopencv-dev
   clang libclang-rt-14-dev
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
-  qemu-system-x86 cpio
 )
+# The VM tests' emulator, without its desktop and firmware recommends.
+lean_packages=(qemu-system-x86 cpio)
 target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libpng-dev:armhf zlib1g-dev:armhf)
 
 missing() {
@@ -34,7 +35,8 @@ for arch in arm64 armhf; do
 done
 
 todo=($(missing "${host_packages[@]}" "${target_packages[@]}"))
-if [ "${#todo[@]}" -eq 0 ]; then
+lean_todo=($(missing "${lean_packages[@]}"))
+if [ "${#todo[@]}" -eq 0 ] && [ "${#lean_todo[@]}" -eq 0 ]; then
   echo "setup: all packages present"
   exit 0
 fi
@@ -43,4 +45,9 @@ if [ "$need_arch" -eq 1 ] || [ ! -f "$stamp" ]; then
   apt-get update -q
   mkdir -p "$(dirname "$stamp")" && touch "$stamp"
 fi
-DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-remove "${todo[@]}"
+if [ "${#todo[@]}" -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-remove "${todo[@]}"
+fi
+if [ "${#lean_todo[@]}" -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-remove --no-install-recommends "${lean_todo[@]}"
+fi

@@ -1,0 +1,25 @@
+#pragma once
+#include <cstdio>
+#include <string>
+
+// The host's end of the pose link and a recording played back through the device's
+// writer: `stereohand listen` and `stereohand send`.
+namespace sh::link {
+
+struct ListenOptions {
+  std::string source;  // a file, a tty, - (standard input) or udp:PORT
+  int baud = 115200;
+  long messages = 0;   // stop after this many (0: no limit)
+  double seconds = 0;  // stop after this long (0: no limit)
+};
+
+// One JSON line per message to `out`, the totals to standard error. A tty that vanishes
+// is opened again until the limits are reached. Throws sh::Error on a bad source.
+void listen(const ListenOptions& options, std::FILE* out);
+
+// The frames of a recording (as `run --link file:X` writes them) to the link `spec`, hand
+// messages at the pace they were captured. Throws sh::Error on a bad recording or a link
+// that takes nothing.
+void send_recording(const std::string& path, const std::string& spec);
+
+}  // namespace sh::link
