@@ -7,9 +7,14 @@ target_link_libraries(track_frames PRIVATE sh_pipeline sh_synth)
 # The background model's kernel twins, the same way.
 add_executable(background_frames background_frames.cpp)
 target_link_libraries(background_frames PRIVATE sh_skin sh_synth)
-# The pose link's frame-loop side, the same way.
+# The pose link's frame-loop side, the same way. Its writer is a thread: under qemu-user
+# that needs the multiarch runtime as the prefix (`-L /`, tests/CMakeLists.txt), which has
+# no libstdc++ of the target.
 add_executable(link_frames link_frames.cpp)
 target_link_libraries(link_frames PRIVATE sh_link)
+if(CMAKE_CROSSCOMPILING)
+  target_link_options(link_frames PRIVATE -static-libstdc++ -static-libgcc)
+endif()
 
 # Google Benchmark (host), with OpenCV's StereoBM / StereoSGBM as peers where installed.
 if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
