@@ -56,25 +56,26 @@ class FdSink : public ByteSink {
   WriteResult write(std::span<const std::uint8_t> bytes, std::chrono::milliseconds timeout) override {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (!bytes.empty()) {
-      const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
-      if (n > 0) {
-        bytes = bytes.subspan(static_cast<std::size_t>(n));
-        continue;
-      }
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0 && errno != EAGAIN) return lost_datagram() ? WriteResult::written : WriteResult::failed;
+      // Waiting first keeps a blocking descriptor (standard output) from blocking.
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       short revents = 0;
-      if (left.count() <= 0 || !poll_fd(fd_, POLLOUT, left, revents)) return WriteResult::timed_out;
-      if (revents & (POLLERR | POLLHUP | POLLNVAL)) return WriteResult::failed;
+      if (left.count() <= 0 || !poll_fd(fd_, POLLOUT, left, revents)) return WriteResult::dropped;
+      // A UDP socket reports an earlier datagram's refusal as an error: the write says it.
+      if (revents & (POLLHUP | POLLNVAL) || (revents & POLLERR && !datagrams_)) return WriteResult::failed;
+      const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+      if (n > 0)
+        bytes = bytes.subspan(static_cast<std::size_t>(n));
+      else if (n < 0 && (errno == EINTR || errno == EAGAIN))
+        continue;
+      else
+        return datagrams_ && errno == ECONNREFUSED ? WriteResult::dropped : WriteResult::failed;
     }
     return WriteResult::written;
   }
 
  protected:
-  // UDP: nobody listening is not a broken link.
-  virtual bool lost_datagram() const { return false; }
+  bool datagrams_ = false;  // UDP: nobody listening is a lost datagram, not a broken link
   std::string name_;
   int fd_ = -1;
 };
@@ -129,7 +130,9 @@ class StdoutSink final : public FdSink {
 class UdpSink final : public FdSink {
  public:
   UdpSink(std::string host, std::string port)
-      : FdSink("udp " + host + ":" + port), host_(std::move(host)), port_(std::move(port)) {}
+      : FdSink("udp " + host + ":" + port), host_(std::move(host)), port_(std::move(port)) {
+    datagrams_ = true;
+  }
   void open() override {
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
@@ -137,19 +140,25 @@ class UdpSink final : public FdSink {
     addrinfo* found = nullptr;
     if (const int e = ::getaddrinfo(host_.c_str(), port_.c_str(), &hints, &found); e != 0)
       throw Error(name_ + ": " + ::gai_strerror(e));
-    fd_ = ::socket(found->ai_family, found->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, found->ai_protocol);
-    const bool connected = fd_ >= 0 && ::connect(fd_, found->ai_addr, found->ai_addrlen) == 0;
+    // IPv4 where the name has it: `listen udp:PORT` binds IPv4, and localhost may list ::1 first.
+    const addrinfo* a = found;
+    for (const addrinfo* i = found; i; i = i->ai_next)
+      if (i->ai_family == AF_INET) {
+        a = i;
+        break;
+      }
+    fd_ = ::socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
+    const bool connected = fd_ >= 0 && ::connect(fd_, a->ai_addr, a->ai_addrlen) == 0;
+    const int error = errno;
     ::freeaddrinfo(found);
     if (!connected) {
-      const int e = errno;
       close();
-      errno = e;
+      errno = error;
       fail(name_, "connect");
     }
   }
 
  private:
-  bool lost_datagram() const override { return errno == ECONNREFUSED; }
   std::string host_, port_;
 };
 
@@ -161,7 +170,7 @@ class FdSource : public ByteSource {
     ssize_t n;
     do n = ::read(fd_, into.data(), into.size());
     while (n < 0 && errno == EINTR);
-    if (n < 0 && errno == EAGAIN) return 0;
+    if ((n < 0 && errno == EAGAIN) || (n == 0 && datagrams_)) return 0;
     if (n <= 0) return std::nullopt;
     return static_cast<std::size_t>(n);
   }
@@ -175,6 +184,7 @@ class FdSource : public ByteSource {
     fd_ = fd;
   }
   int fd_ = -1;
+  bool datagrams_ = false;  // an empty datagram is not the end
 };
 
 // A file, standard input, or a tty (which may vanish and come back).
@@ -201,7 +211,7 @@ class PathSource final : public FdSource {
 
 class UdpSource final : public FdSource {
  public:
-  explicit UdpSource(std::string port) : port_(std::move(port)) {}
+  explicit UdpSource(std::string port) : port_(std::move(port)) { datagrams_ = true; }
   void open() override {
     addrinfo hints{};
     hints.ai_family = AF_INET;
@@ -212,8 +222,13 @@ class UdpSource final : public FdSource {
       throw Error("udp:" + port_ + ": " + ::gai_strerror(e));
     const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, found->ai_protocol);
     const bool bound = fd >= 0 && ::bind(fd, found->ai_addr, found->ai_addrlen) == 0;
+    const int error = errno;
     ::freeaddrinfo(found);
-    if (!bound) fail("udp:" + port_, "bind");
+    if (!bound) {
+      if (fd >= 0) ::close(fd);
+      errno = error;
+      fail("udp:" + port_, "bind");
+    }
     reset(fd);
   }
 

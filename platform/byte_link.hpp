@@ -11,10 +11,12 @@
 // The OS code lives behind these two interfaces, so everything above them is tested on a PC.
 namespace sh::platform {
 
-enum class WriteResult { written, timed_out, failed };
+// dropped: the device took nothing within the timeout, or nobody listens (UDP).
+enum class WriteResult { written, dropped, failed };
 
 // Where the device's bytes go. open() throws sh::Error naming the device and the reason;
-// a failed write means the device is gone (cable out, port closed): close and open again.
+// a failed write means the device is gone (cable out, port closed, disk full): close and
+// open again.
 class ByteSink {
  public:
   virtual ~ByteSink() = default;

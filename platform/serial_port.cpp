@@ -50,6 +50,10 @@ void configure_serial(int fd, const std::string& path, int baud, bool rtscts) {
   if (speed == B0) set_custom_baud(fd, path, baud);
 }
 
+bool takes_any_baud(int fd) {
+  return custom_baud(fd) > 0;
+}
+
 int serial_baud(int fd) {
   if (const int baud = custom_baud(fd); baud > 0) return baud;
   termios t{};

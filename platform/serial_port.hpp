@@ -8,5 +8,8 @@ namespace sh::platform {
 void configure_serial(int fd, const std::string& path, int baud, bool rtscts);
 // The output baud rate the tty `fd` is set to.
 int serial_baud(int fd);
+// Whether rates beyond termios's constants can be set here (the kernel's termios2; qemu-user
+// does not emulate it).
+bool takes_any_baud(int fd);
 
 }  // namespace sh::platform

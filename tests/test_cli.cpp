@@ -438,9 +438,12 @@ TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
   ASSERT_EQ(::getsockname(probe, reinterpret_cast<sockaddr*>(&a), &size), 0);
   const std::string port = std::to_string(ntohs(a.sin_port));
   ::close(probe);
+  // The sender starts once listen says its port is open (within 30 s).
+  const std::string ready = path("listen.err");
   const Outcome udp =
-      run(kBin + " listen udp:" + port + " --messages 4 --seconds 120 > " + path("heard.jsonl") + " & sleep 0.5; " +
-              kBin + " run" + kSmallRun + " --overlay " + path("o.png") + " --link udp:127.0.0.1:" + port + "; wait",
+      run(kBin + " listen udp:" + port + " --messages 4 --seconds 120 > " + path("heard.jsonl") + " 2> " + ready +
+              " & for i in $(seq 300); do grep -q open " + ready + " && break; sleep 0.1; done; " + kBin + " run" +
+              kSmallRun + " --overlay " + path("o.png") + " --link udp:127.0.0.1:" + port + "; wait",
           true);
   ASSERT_EQ(udp.status, 0) << udp.output;
   const std::string heard = slurp(path("heard.jsonl"));

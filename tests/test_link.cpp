@@ -350,13 +350,29 @@ TEST(LinkWriter, ReopensAFailedDeviceAndResends) {
   sink.set(&FakeSink::refuse_open, false);  // plugged back in
   writer.push(frame_of(2));
   ASSERT_TRUE(writer.flush(5s));
-  EXPECT_TRUE(writer.take_reopened());
+  EXPECT_TRUE(writer.take_opened());
   Decoder d;
   std::vector<int> seqs;
   for (const Message& m : decode_all(sink.taken, d)) seqs.push_back(m.seq);
   EXPECT_EQ(seqs, (std::vector<int>{0, 1, 2}));  // the frame the failure caught was sent again
   EXPECT_EQ(writer.dropped(), 0u);
 }
+
+// A device that opens but takes no byte (a full disk, a reader gone from a pipe): the
+// writer backs off between attempts instead of spinning, and still stops.
+TEST(LinkWriter, BacksOffWhenADeviceOpensButFailsEveryWrite) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink& sink = *owned;
+  sink.fail_writes = true;
+  LinkWriter writer(std::move(owned), {.queue_frames = 4, .first_backoff = 10ms, .max_backoff = 40ms});
+  writer.push(frame_of(0));
+  std::this_thread::sleep_for(300ms);
+  // Without a back-off: hundreds of thousands; with it, at most 300 / 10 + 1.
+  EXPECT_GE(writer.failures(), 3u);
+  EXPECT_LE(writer.failures(), 31u);
+  std::lock_guard lock(sink.mutex);
+  EXPECT_LE(sink.opens, static_cast<int>(writer.failures()) + 1);  // one open per failure
+}  // and the writer stops
 
 TEST(LinkSpec, NamesWhatIsWrong) {
   using sh::platform::make_sink;
@@ -476,20 +492,15 @@ TEST(LinkTty, SetsRawModeAndAnyBaudRate) {
   EXPECT_EQ(t.c_cflag & (CSIZE | PARENB | CSTOPB | CRTSCTS), static_cast<tcflag_t>(CS8));
   // A rate termios has no constant for, through the kernel's termios2; and a high one
   // (which qemu-user's termios translation loses too).
-  try {
-    sh::platform::configure_serial(slave, "pty", 250000, false);
-    EXPECT_EQ(sh::platform::serial_baud(slave), 250000);
-    sh::platform::configure_serial(slave, "pty", 921600, false);
-    EXPECT_EQ(sh::platform::serial_baud(slave), 921600);
-  } catch (const sh::Error& e) {
-    const int error = errno;
-    ::close(slave);
-    ::close(master);
-    if (error == ENOSYS) GTEST_SKIP() << "no termios2 here (qemu-user does not emulate it): " << e.what();
-    throw;
-  }
+  const bool any_baud = sh::platform::takes_any_baud(slave);
+  if (any_baud)
+    for (int baud : {250000, 921600}) {
+      sh::platform::configure_serial(slave, "pty", baud, false);
+      EXPECT_EQ(sh::platform::serial_baud(slave), baud);
+    }
   ::close(slave);
   ::close(master);
+  if (!any_baud) GTEST_SKIP() << "no termios2 here (qemu-user does not emulate it): 250000 and 921600 baud untested";
 }
 
 // The device's writer on a real tty at 115200 whose other end goes away mid-stream and
@@ -514,15 +525,20 @@ TEST(LinkTty, WriterSurvivesThePortClosingMidStream) {
     std::this_thread::sleep_for(2ms);
   }
   ASSERT_TRUE(writer.flush(5s)) << writer.last_error();
-  std::this_thread::sleep_for(50ms);  // the last bytes through the pty
+  // The last bytes through the pty, within a deadline.
+  for (int i = 0; i < 500 && (reader.seqs().empty() || reader.seqs().back() != frames - 1); ++i)
+    std::this_thread::sleep_for(10ms);
   reader.stop();
   const std::vector<int> seqs = reader.seqs();
   ASSERT_FALSE(seqs.empty());
   EXPECT_TRUE(std::is_sorted(seqs.begin(), seqs.end()));
   EXPECT_EQ(std::adjacent_find(seqs.begin(), seqs.end()), seqs.end());  // none twice
   EXPECT_EQ(seqs.back(), frames - 1);
-  EXPECT_GE(std::count_if(seqs.begin(), seqs.end(), [](int s) { return s < unplug_at; }), unplug_at - 5);
-  EXPECT_GE(std::count_if(seqs.begin(), seqs.end(), [](int s) { return s >= plug_at; }), frames - plug_at);
+  // While the writer reopens, the ring may drop some of the first frames after the return.
+  const auto before = std::count_if(seqs.begin(), seqs.end(), [](int s) { return s < unplug_at; });
+  const auto after = std::count_if(seqs.begin(), seqs.end(), [](int s) { return s >= plug_at; });
+  EXPECT_GE(before, unplug_at - 5);
+  EXPECT_GE(after, (frames - plug_at) * 9 / 10);
   EXPECT_GE(writer.failures(), 1u);
   EXPECT_EQ(reader.counts().crc_errors, 0u);
   RecordProperty("longest_push_us", static_cast<int>(longest.count() / 1000));

@@ -41,6 +41,11 @@ struct Input {
   std::string training_name;
 };
 
+// Where the job reports: standard output, unless the poses go there.
+std::FILE* report_to(const MainJobOptions& a) {
+  return a.link == "stdout" ? stderr : stdout;
+}
+
 // Checked before the training phase, which takes a while.
 void check_overlay_frame(int frame, int frames) {
   if (frame >= frames) throw Error("--overlay-frame " + std::to_string(frame) + " is past the last frame");
@@ -80,7 +85,8 @@ Input open_stb(const MainJobOptions& a, const std::string& dir) {
     in.training_frames = StbReplay(training).frames();
     in.training_name = training;
   } else {
-    std::printf("no training sequence beside '%s': the generic skin model and the default hand\n", dir.c_str());
+    std::fprintf(report_to(a), "no training sequence beside '%s': the generic skin model and the default hand\n",
+                 dir.c_str());
   }
   return in;
 #else
@@ -99,14 +105,14 @@ Input open_input(const MainJobOptions& a) {
 // A board learns once per user and scene: a saved profile that loads replaces the
 // training phase; one that does not (missing, corrupt, another version) is reported and
 // learnt anew.
-bool load_saved_profile(const std::string& path, UserProfile& profile) {
+bool load_saved_profile(const std::string& path, UserProfile& profile, std::FILE* out) {
   if (path.empty() || !fs::exists(path)) return false;
   try {
     profile = load_profile(path);
-    std::printf("profile loaded from %s\n", path.c_str());
+    std::fprintf(out, "profile loaded from %s\n", path.c_str());
     return true;
   } catch (const Error& e) {
-    std::printf("warning: %s; learning a new one\n", e.what());
+    std::fprintf(out, "warning: %s; learning a new one\n", e.what());
     return false;
   }
 }
@@ -127,7 +133,7 @@ HandPipeline make_pipeline(const MainJobOptions& a, const StereoRig& rig, const 
 UserProfile learn_profile(const MainJobOptions& a, const Input& in) {
   UserProfile profile{SkinModel::generic(), {}};
   if (!in.training) return profile;
-  std::printf("training the skin model on %s\n", in.training_name.c_str());
+  std::fprintf(report_to(a), "training the skin model on %s\n", in.training_name.c_str());
   std::unique_ptr<StereoSource> skin_frames = in.training();
   profile.skin = train_skin_model(*skin_frames, in.training_frames, "the training phase");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
@@ -136,7 +142,7 @@ UserProfile learn_profile(const MainJobOptions& a, const Input& in) {
   profile.hand = pipeline.tracker().user_shape();
   if (!a.profile.empty()) {
     save_profile(a.profile, profile);
-    std::printf("profile saved to %s\n", a.profile.c_str());
+    std::fprintf(report_to(a), "profile saved to %s\n", a.profile.c_str());
   }
   return profile;
 }
@@ -155,13 +161,12 @@ void run_main_job(const MainJobOptions& a) {
   std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
   Input in = open_input(a);
   UserProfile profile;
-  if (!load_saved_profile(a.profile, profile)) profile = learn_profile(a, in);
-  std::printf("%s\n", describe_hand(profile.hand).c_str());
+  std::FILE* const out = report_to(a);
+  if (!load_saved_profile(a.profile, profile, out)) profile = learn_profile(a, in);
+  std::fprintf(out, "%s\n", describe_hand(profile.hand).c_str());
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
-  // Poses on standard output: the status line goes to standard error.
-  std::FILE* const status_out = a.link == "stdout" ? stderr : stdout;
-  StatusLine status(status_out, in.frames, isatty(fileno(status_out)));
+  StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
   std::vector<PoseSink*> sinks{&status, &overlay};
   std::optional<link::LinkWriter> writer;
@@ -173,7 +178,7 @@ void run_main_job(const MainJobOptions& a) {
     sinks.push_back(&*poses);
   }
   run_frames(*in.source, pipeline, in.frames, sinks);
-  if (writer) report_link(*writer, status_out);
+  if (writer) report_link(*writer, out);
 }
 
 }  // namespace sh::app

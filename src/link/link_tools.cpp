@@ -42,6 +42,7 @@ void listen(const ListenOptions& o, std::FILE* out) {
                                       : std::chrono::steady_clock::time_point::max();
   std::unique_ptr<platform::ByteSource> source = platform::make_source(o.source, o.baud);
   open_source(*source, o.source, false, deadline);
+  std::fprintf(stderr, "listen: %s open\n", o.source.c_str());
   Decoder decoder;
   long printed = 0;
   std::vector<std::uint8_t> buffer(4096);
@@ -110,7 +111,8 @@ void send_recording(const std::string& path, const std::string& link_spec) {
   auto next = std::chrono::steady_clock::now();
   for (const Recorded& r : frames) {
     if (r.message.type() == MessageType::hand) {
-      if (last_hand) next += std::chrono::microseconds(std::min<std::uint64_t>(r.message.t_us - *last_hand, 1000000));
+      if (last_hand && r.message.t_us > *last_hand)
+        next += std::chrono::microseconds(std::min<std::uint64_t>(r.message.t_us - *last_hand, 1000000));
       last_hand = r.message.t_us;
       std::this_thread::sleep_until(next);
     }
@@ -119,7 +121,8 @@ void send_recording(const std::string& path, const std::string& link_spec) {
   const bool sent = writer.flush(5s);
   std::fprintf(stderr, "send: %zu frames to %s, %u dropped, %u failures\n", frames.size(), writer.name().c_str(),
                writer.dropped(), writer.failures());
-  if (!sent) throw Error("send: " + writer.name() + " did not take the frames: " + writer.last_error());
+  if (!sent || writer.dropped() == frames.size())
+    throw Error("send: " + writer.name() + " did not take the frames: " + writer.last_error());
 }
 
 }  // namespace sh::link

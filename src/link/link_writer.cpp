@@ -17,29 +17,31 @@ LinkWriter::~LinkWriter() {
     std::lock_guard lock(mutex_);
     stopping_ = true;
   }
-  changed_.notify_all();
+  wake_.notify_all();
   thread_.join();
 }
 
 void LinkWriter::push(const Frame& frame) {
   {
     std::lock_guard lock(mutex_);
-    if (count_ == ring_.size()) {
-      head_ = (head_ + 1) % ring_.size();
-      --count_;
-      dropped_.fetch_add(1);
-    }
+    if (count_ == ring_.size()) drop_oldest();
     Frame& slot = ring_[(head_ + count_) % ring_.size()];
     std::copy_n(frame.bytes.begin(), frame.size, slot.bytes.begin());
     slot.size = frame.size;
     ++count_;
   }
-  changed_.notify_one();
+  wake_.notify_one();
+}
+
+void LinkWriter::drop_oldest() {
+  head_ = (head_ + 1) % ring_.size();
+  --count_;
+  dropped_.fetch_add(1);
 }
 
 bool LinkWriter::flush(std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
-  return changed_.wait_for(lock, timeout, [&] { return count_ == 0 && !busy_; });
+  return drained_.wait_for(lock, timeout, [&] { return count_ == 0 && !busy_; });
 }
 
 std::string LinkWriter::last_error() const {
@@ -50,9 +52,12 @@ std::string LinkWriter::last_error() const {
 bool LinkWriter::pop(Frame& frame) {
   std::unique_lock lock(mutex_);
   busy_ = false;
-  changed_.notify_all();
-  changed_.wait(lock, [&] { return count_ > 0 || stopping_; });
-  if (count_ == 0) return false;
+  drained_.notify_all();
+  wake_.wait(lock, [&] { return count_ > 0 || stopping_; });
+  if (stopping_) {  // what the flush before did not send is lost, and counted
+    while (count_ > 0) drop_oldest();
+    return false;
+  }
   const Frame& slot = ring_[head_];
   std::copy_n(slot.bytes.begin(), slot.size, frame.bytes.begin());
   frame.size = slot.size;
@@ -67,44 +72,57 @@ void LinkWriter::run() {
   while (pop(frame)) send(frame);
 }
 
+// One frame, through failures and reopens, until it is written, dropped or the writer stops.
 void LinkWriter::send(const Frame& frame) {
-  while (true) {
-    if (!sink_->is_open()) reopen();
-    if (!sink_->is_open()) return;  // stopping
-    static constexpr std::uint8_t delimiter[1] = {0};
-    platform::WriteResult r = platform::WriteResult::written;
-    if (cut_short_) r = sink_->write(delimiter, config_.write_timeout);
-    if (r == platform::WriteResult::written) r = sink_->write(frame.wire(), config_.write_timeout);
-    cut_short_ = r != platform::WriteResult::written;
-    if (r == platform::WriteResult::written) return;
-    if (r == platform::WriteResult::timed_out) {  // the device takes nothing: drop, go on
-      dropped_.fetch_add(1);
-      return;
+  while (sink_->is_open() || open_sink()) {
+    switch (write(frame)) {
+      case platform::WriteResult::written: backoff_ = {}; return;
+      case platform::WriteResult::dropped: dropped_.fetch_add(1); return;
+      case platform::WriteResult::failed: break;
     }
     sink_->close();
     failures_.fetch_add(1);
-    std::lock_guard lock(mutex_);
-    last_error_ = sink_->name() + ": write failed";
+    note_error(sink_->name() + ": write failed");
+    if (!wait_backoff()) return;
   }
 }
 
-// Tries until the device opens or the writer stops, waiting longer after each failure.
-void LinkWriter::reopen() {
+// After a reopen, or a frame cut short, the receiver may hold a partial frame: a
+// delimiter first ends it.
+platform::WriteResult LinkWriter::write(const Frame& frame) {
+  static constexpr std::uint8_t delimiter[1] = {0};
+  platform::WriteResult r = platform::WriteResult::written;
+  if (needs_delimiter_) r = sink_->write(delimiter, config_.write_timeout);
+  if (r == platform::WriteResult::written) r = sink_->write(frame.wire(), config_.write_timeout);
+  needs_delimiter_ = r != platform::WriteResult::written;
+  return r;
+}
+
+// Tries until the device opens (true) or the writer stops (false), backing off.
+bool LinkWriter::open_sink() {
   while (true) {
     try {
       sink_->open();
-      backoff_ = std::chrono::milliseconds{0};
-      cut_short_ = true;
-      reopened_ = ever_opened_;
-      ever_opened_ = true;
-      return;
+      needs_delimiter_ = true;
+      opened_ = true;
+      return true;
     } catch (const Error& e) {
-      std::unique_lock lock(mutex_);
-      last_error_ = e.what();
-      backoff_ = std::min(std::max(backoff_ * 2, config_.first_backoff), config_.max_backoff);
-      if (changed_.wait_for(lock, backoff_, [&] { return stopping_; })) return;
+      note_error(e.what());
+      if (!wait_backoff()) return false;
     }
   }
+}
+
+void LinkWriter::note_error(std::string error) {
+  std::lock_guard lock(mutex_);
+  last_error_ = std::move(error);
+}
+
+// Waits longer after each failure in a row; false when the writer is stopping.
+bool LinkWriter::wait_backoff() {
+  std::unique_lock lock(mutex_);
+  backoff_ = std::min(std::max(backoff_ * 2, config_.first_backoff), config_.max_backoff);
+  return !wake_.wait_for(lock, backoff_, [&] { return stopping_; });
 }
 
 }  // namespace sh::link

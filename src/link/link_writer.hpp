@@ -26,7 +26,7 @@ struct LinkWriterConfig {
 class LinkWriter {
  public:
   explicit LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfig config = {});
-  ~LinkWriter();  // sends what is queued, for at most one write timeout, then stops
+  ~LinkWriter();  // sends what is queued for one write timeout, then stops
   LinkWriter(const LinkWriter&) = delete;
   LinkWriter& operator=(const LinkWriter&) = delete;
 
@@ -34,18 +34,24 @@ class LinkWriter {
   // Waits until the queue is empty or `timeout` has passed; true when it is empty.
   bool flush(std::chrono::milliseconds timeout);
 
-  std::uint32_t dropped() const { return dropped_.load(); }    // frames the full queue lost
+  // Frames lost: the queue full, the device taking nothing for a write timeout, or still
+  // queued when the writer stopped.
+  std::uint32_t dropped() const { return dropped_.load(); }
   std::uint32_t failures() const { return failures_.load(); }  // times the device failed
-  // True once after each reopen of the device: the receiver should be told who is talking.
-  bool take_reopened() { return reopened_.exchange(false); }
+  // True once after each open of the device: the receiver should be told who is talking.
+  bool take_opened() { return opened_.exchange(false); }
   const std::string& name() const { return sink_->name(); }
   std::string last_error() const;
 
  private:
   void run();
-  bool pop(Frame& frame);  // waits; false when stopping with nothing left
+  bool pop(Frame& frame);  // waits; false when stopping
+  void drop_oldest();      // under mutex_
   void send(const Frame& frame);
-  void reopen();
+  platform::WriteResult write(const Frame& frame);
+  bool open_sink();
+  bool wait_backoff();
+  void note_error(std::string error);
 
   std::unique_ptr<platform::ByteSink> sink_;
   LinkWriterConfig config_;
@@ -54,12 +60,12 @@ class LinkWriter {
   bool busy_ = false;  // the thread is writing a frame it took
   bool stopping_ = false;
   mutable std::mutex mutex_;
-  std::condition_variable changed_;
+  std::condition_variable wake_;     // the thread: a frame, or stop
+  std::condition_variable drained_;  // flush(): the ring is empty
   std::atomic<std::uint32_t> dropped_{0}, failures_{0};
-  std::atomic<bool> reopened_{false};
-  bool ever_opened_ = false;
+  std::atomic<bool> opened_{false};
   std::string last_error_;  // under mutex_
-  bool cut_short_ = true;   // the receiver may hold a partial frame: start with a delimiter
+  bool needs_delimiter_ = true;
   std::chrono::milliseconds backoff_{0};
   std::thread thread_;
 };

@@ -61,7 +61,10 @@ StageLatency PoseLink::Window::take() {
 }
 
 PoseLink::PoseLink(LinkWriter& writer, const Hello& hello)
-    : writer_(writer), hello_(hello), next_status_(Clock::now() + kStatusEvery), next_hello_(Clock::now()) {}
+    : writer_(writer),
+      hello_(hello),
+      next_status_(Clock::now() + kStatusEvery),
+      next_hello_(Clock::now() + kHelloEvery) {}
 
 std::uint64_t PoseLink::micros(Clock::time_point t) {
   return static_cast<std::uint64_t>(
@@ -81,7 +84,7 @@ void PoseLink::note_source_drops(std::uint32_t camera, std::uint32_t pairing) {
 
 void PoseLink::frame(const FrameOutcome& o) {
   const auto now = Clock::now();
-  if (writer_.take_reopened() || now >= next_hello_) {
+  if (writer_.take_opened() || now >= next_hello_) {
     queue({0, micros(now), hello_});
     next_hello_ = now + kHelloEvery;
   }

@@ -11,7 +11,7 @@
 namespace sh::link {
 
 // The frame loop's side of the link: a hand message per frame, a status message each
-// second, a hello first, after each reopen of the device and every 2 s; all encoded
+// second, a hello whenever the device opens and every 2 s; all encoded
 // in place and queued on the writer. Allocates nothing per frame.
 class PoseLink final : public PoseSink {
  public:

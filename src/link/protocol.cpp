@@ -17,9 +17,13 @@ constexpr float kMm = 10;      // 0.1 mm steps
 constexpr float kRad = 10000;  // 0.0001 rad steps
 constexpr std::int16_t kNoTemperature = std::numeric_limits<std::int16_t>::min();
 
+// Rounded to the step, clamped to the field; what is not a number travels as 0.
+float on_wire(float v, float steps, float lo, float hi) {
+  return std::isfinite(v) ? std::clamp(std::round(v * steps), lo, hi) : 0.f;
+}
+
 std::int16_t to_i16(float v, float steps) {
-  const float s = std::round(v * steps);
-  return static_cast<std::int16_t>(std::clamp(s, -32768.f, 32767.f));
+  return static_cast<std::int16_t>(on_wire(v, steps, -32768.f, 32767.f));
 }
 
 // Bytes of one body, written in order.
@@ -92,10 +96,10 @@ void put_body(Writer& w, const HandPose& h) {
   for (const auto& j : h.joints_mm)
     for (float v : j) w.put(to_i16(v, kMm));
   for (int i = 0; i < kPoseParams; ++i) w.put(to_i16(h.pose[i], i < 3 ? kMm : kRad));
-  w.put(static_cast<std::uint16_t>(std::clamp(std::round(h.size * 10000), 0.f, 65535.f)));
+  w.put(static_cast<std::uint16_t>(on_wire(h.size, 10000, 0, 65535)));
   w.put(static_cast<std::uint8_t>(h.hand));
   w.put(static_cast<std::uint8_t>(h.state));
-  w.put(static_cast<std::uint8_t>(std::clamp(std::round(h.confidence * 255), 0.f, 255.f)));
+  w.put(static_cast<std::uint8_t>(on_wire(h.confidence, 255, 0, 255)));
   w.put(h.latency_us);
 }
 
@@ -204,9 +208,13 @@ std::size_t cobs_decode(std::span<const std::uint8_t> in, std::uint8_t* out) {
 
 }  // namespace
 
+// Cut at a character's start, so that a long name stays UTF-8.
 template <std::size_t N>
-ShortText<N>::ShortText(std::string_view s) : size(static_cast<std::uint8_t>(std::min(s.size(), N))) {
-  std::memcpy(bytes.data(), s.data(), size);
+ShortText<N>::ShortText(std::string_view s) {
+  std::size_t n = std::min(s.size(), N);
+  while (n < s.size() && n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  size = static_cast<std::uint8_t>(n);
+  std::memcpy(bytes.data(), s.data(), n);
 }
 template struct ShortText<40>;
 template struct ShortText<32>;
@@ -226,14 +234,16 @@ void encode(const Message& m, Frame& out) {
   seal({body.data(), w.size()}, out);
 }
 
-void seal(std::span<const std::uint8_t> body, Frame& out) {
-  std::array<std::uint8_t, kMaxFrame> with_crc;
-  const std::size_t n = std::min(body.size(), kMaxFrame - 6);
-  std::copy_n(body.begin(), n, with_crc.begin());
-  const std::uint32_t crc = crc32({with_crc.data(), n});
-  std::memcpy(with_crc.data() + n, &crc, sizeof crc);
-  out.size = cobs_encode({with_crc.data(), n + kCrcBytes}, out.bytes.data());
+bool seal(std::span<const std::uint8_t> body, Frame& out) {
+  out.size = 0;
+  if (body.size() > kMaxBody) return false;
+  std::array<std::uint8_t, kMaxBody + kCrcBytes> with_crc;
+  std::copy(body.begin(), body.end(), with_crc.begin());
+  const std::uint32_t crc = crc32(body);
+  std::memcpy(with_crc.data() + body.size(), &crc, sizeof crc);
+  out.size = cobs_encode({with_crc.data(), body.size() + kCrcBytes}, out.bytes.data());
   out.bytes[out.size++] = 0;
+  return true;
 }
 
 Decoded decode_frame(std::span<const std::uint8_t> cobs, Message& out) {

@@ -15,6 +15,9 @@ constexpr std::uint8_t kVersion = 1;
 constexpr std::size_t kHeaderBytes = 12;
 constexpr std::size_t kCrcBytes = 4;
 constexpr std::size_t kMaxFrame = 512;  // encoded, without the delimiter
+// The longest body (header and payload) whose frame fits: COBS adds a byte per 254.
+constexpr std::size_t kMaxBody = 505;
+static_assert(kMaxBody + kCrcBytes + (kMaxBody + kCrcBytes) / 254 + 1 <= kMaxFrame);
 constexpr int kJoints = 21;
 constexpr int kPoseParams = 26;
 constexpr int kStages = 5;
@@ -84,8 +87,9 @@ struct Frame {
 };
 
 void encode(const Message& m, Frame& out);
-// The frame of `body` (header and payload, at most kMaxFrame - 6 bytes): CRC, COBS, delimiter.
-void seal(std::span<const std::uint8_t> body, Frame& out);
+// The frame of `body` (header and payload): CRC, COBS, delimiter. False (and an empty
+// frame) when the body is longer than kMaxBody.
+bool seal(std::span<const std::uint8_t> body, Frame& out);
 
 // What became of one frame (its bytes between delimiters, the delimiter left off).
 enum class Decoded { accepted, empty, malformed, crc_error, skipped };
