@@ -53,7 +53,7 @@ find_package(PNG REQUIRED)
 # Kernels: NEON intrinsics, through SIMDe where the target is not ARM.
 add_library(sh_simd STATIC
   simd/background_gmm.cpp simd/colour.cpp simd/census.cpp simd/hamming_cost.cpp simd/guided_kernels.cpp simd/wta.cpp simd/semi_global.cpp
-  simd/constrained_pull.cpp)
+  simd/constrained_pull.cpp simd/remap.cpp)
 target_include_directories(sh_simd PUBLIC ${CMAKE_SOURCE_DIR})
 if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm)")
   find_path(SIMDE_INCLUDE_DIR simde/arm/neon.h REQUIRED)
@@ -75,6 +75,16 @@ target_link_libraries(sh_image PUBLIC sh_core sh_simd PRIVATE PNG::PNG)
 # Frame sources and the stereo rig; STB replay (sh_stb, below) needs libmatio.
 add_library(sh_input STATIC src/input/rig.cpp)
 target_link_libraries(sh_input PUBLIC sh_image)
+
+# Calibration files (yaml-cpp) and rectification: tables at start-up, a remap per frame.
+# Debian's libyaml-cpp-dev is not co-installable across architectures: the cross builds
+# take the headers from it (they are the same on every one) and link the target's
+# runtime library, libyaml-cpp0.7:<arch>.
+find_path(YAML_CPP_INCLUDE_DIR yaml-cpp/yaml.h REQUIRED)
+find_library(YAML_CPP_LIBRARY NAMES yaml-cpp libyaml-cpp.so.0.7 REQUIRED)
+add_library(sh_rectify STATIC src/rectify/calibration.cpp src/rectify/rectification.cpp src/rectify/rectifier.cpp)
+target_include_directories(sh_rectify SYSTEM PRIVATE ${YAML_CPP_INCLUDE_DIR})
+target_link_libraries(sh_rectify PUBLIC sh_input sh_simd PRIVATE ${YAML_CPP_LIBRARY} Eigen3::Eigen)
 
 add_library(sh_stereo STATIC
   src/stereo/census_cost.cpp src/stereo/guide.cpp src/stereo/guided_aggregation.cpp src/stereo/stereo.cpp
@@ -161,7 +171,7 @@ target_link_libraries(sh_cli PUBLIC sh_stereo sh_eval sh_synth)
 add_executable(stereohand
   src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp
   src/app/link_commands.cpp)
-target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval)
+target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval sh_rectify)
 if(TARGET sh_stb)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)

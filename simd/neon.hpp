@@ -22,6 +22,20 @@ inline uint8x16_t pairwise_add(uint8x16_t a, uint8x16_t b) {
 #endif
 }
 
+// One RGB pixel into lane `lane` of three planes (ARM's LD3 by lane); SIMDe 0.7 has no
+// vld3_lane_u8, so elsewhere it is three byte loads.
+template <int lane>
+inline uint8x8x3_t load_rgb_lane(const uint8_t* pixel, uint8x8x3_t planes) {
+#if defined(__ARM_NEON) || defined(__ARM_NEON__)
+  return vld3_lane_u8(pixel, planes, lane);
+#else
+  planes.val[0] = vld1_lane_u8(pixel, planes.val[0], lane);
+  planes.val[1] = vld1_lane_u8(pixel + 1, planes.val[1], lane);
+  planes.val[2] = vld1_lane_u8(pixel + 2, planes.val[2], lane);
+  return planes;
+#endif
+}
+
 // a / b per lane, rounded as the scalar division is: AArch64's FDIV, SSE's DIVPS under
 // SIMDe (0.7 has no vdivq_f32). ARMv7 NEON has no divide and its reciprocal estimate
 // would not match a scalar twin, so there the lanes go through VFP one by one.

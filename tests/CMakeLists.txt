@@ -75,6 +75,8 @@ sh_test(test_track unit test_track.cpp)
 sh_test(test_pipeline unit test_pipeline.cpp)
 sh_test(test_allocations unit test_allocations.cpp)
 target_link_libraries(test_allocations PRIVATE sh_link)
+sh_test(test_rectify unit test_rectify.cpp)
+target_link_libraries(test_rectify PRIVATE sh_rectify)
 sh_test(test_link unit test_link.cpp)
 target_link_libraries(test_link PRIVATE sh_link)
 # The test vectors are compared as JSON (nlohmann-json, host builds).

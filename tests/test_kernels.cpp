@@ -16,6 +16,7 @@
 #include "simd/constrained_pull.hpp"
 #include "simd/guided_kernels.hpp"
 #include "simd/hamming_cost.hpp"
+#include "simd/remap.hpp"
 #include "simd/semi_global.hpp"
 #include "simd/wta.hpp"
 
@@ -50,6 +51,50 @@ TEST(ColourKernel, GreyNeonMatchesScalar) {
   sh::simd::rgb_to_grey_neon(grey, 1, a.data() + 1);
   EXPECT_EQ(a[0], 255);
   EXPECT_EQ(a[1], 77);
+}
+
+// Random taps over a small source (blocks inside it), random fractions, and a count that
+// leaves a scalar tail; the extreme fractions and levels are included.
+struct RemapCase {
+  int width = 37, height = 11, n = 8 * 9 + 5;
+  std::vector<int32_t> tap;
+  std::vector<uint8_t> frac_x, frac_y;
+
+  explicit RemapCase(int channels) {
+    std::uniform_int_distribution<int> x(0, width - 2), y(0, height - 2);
+    for (int i = 0; i < n; ++i) tap.push_back(y(rng) * width + x(rng));
+    frac_x = random_vector<uint8_t>(n, 0, 31);
+    frac_y = random_vector<uint8_t>(n, 0, 31);
+    frac_x[0] = frac_y[0] = 31;
+    frac_x[1] = frac_y[1] = 0;
+    source = random_vector<uint8_t>(static_cast<std::size_t>(width) * height * channels, 0, 255);
+    std::fill(source.begin(), source.begin() + 2 * channels, uint8_t{255});
+  }
+  std::vector<uint8_t> source;
+};
+
+TEST(RemapKernel, RgbNeonMatchesScalar) {
+  const RemapCase c(3);
+  std::vector<uint8_t> a(3 * c.n), b(3 * c.n);
+  sh::simd::remap_rgb_neon(c.source.data(), c.width, c.tap.data(), c.frac_x.data(), c.frac_y.data(), c.n, a.data());
+  sh::simd::remap_rgb_scalar(c.source.data(), c.width, c.tap.data(), c.frac_x.data(), c.frac_y.data(), c.n, b.data());
+  EXPECT_EQ(a, b);
+}
+
+TEST(RemapKernel, GreyNeonMatchesScalar) {
+  const RemapCase c(1);
+  std::vector<uint8_t> a(c.n), b(c.n);
+  sh::simd::remap_grey_neon(c.source.data(), c.width, c.tap.data(), c.frac_x.data(), c.frac_y.data(), c.n, a.data());
+  sh::simd::remap_grey_scalar(c.source.data(), c.width, c.tap.data(), c.frac_x.data(), c.frac_y.data(), c.n, b.data());
+  EXPECT_EQ(a, b);
+}
+
+TEST(RemapKernel, BlendIsOpenCvsFixedPointBilinear) {
+  // Weights (32 - fx)(32 - fy) .. fx fy over 1024, rounded: a quarter of the way right
+  // and half way down between 0 | 100 over 200 | 40 is 0.375 * 0 + 0.125 * 100 + ...
+  EXPECT_EQ(sh::simd::bilinear_blend(0, 100, 200, 40, 8, 16), 93);  // 0 + 12.5 + 75 + 5 = 92.5 -> 93
+  EXPECT_EQ(sh::simd::bilinear_blend(255, 255, 255, 255, 31, 31), 255);
+  EXPECT_EQ(sh::simd::bilinear_blend(10, 20, 30, 40, 0, 0), 10);
 }
 
 struct CensusCase {
