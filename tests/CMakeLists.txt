@@ -92,6 +92,12 @@ sh_test(test_stereo_accuracy accuracy test_stereo_accuracy.cpp)
 sh_test(test_constrained_stereo_accuracy accuracy test_constrained_stereo_accuracy.cpp)
 sh_test(test_track_accuracy accuracy test_track_accuracy.cpp)
 
+# Chessboard calibration and our rectification of OpenCV's samples (host, with OpenCV).
+if(TARGET sh_lab_chessboard)
+  sh_test(test_rectify_accuracy accuracy test_rectify_accuracy.cpp)
+  target_link_libraries(test_rectify_accuracy PRIVATE sh_lab_chessboard)
+endif()
+
 # STB's layout needs libmatio (host builds).
 if(TARGET sh_stb)
   sh_test(test_stb unit test_stb.cpp)

@@ -120,7 +120,11 @@ TEST(Calibration, WrongShapeNamesTheField) {
   EXPECT_EQ(read_error(path), path + ": field R: is 2x3, expected 3x3");
   fields = opencv_fields();
   fields["D1"] = opencv_matrix(1, 6, "0., 0., 0., 0., 0., 0.");
-  EXPECT_NE(read_error(opencv_file(fields)).find("field D1: is 1x6, expected 4, 5 or 8"), std::string::npos);
+  EXPECT_NE(read_error(opencv_file(fields)).find("field D1: is 1x6, expected 4, 5, 8, 12 or 14"), std::string::npos);
+  fields["D1"] = opencv_matrix(1, 14, "-0.1, 0.01, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.001, 0.");
+  EXPECT_NE(read_error(opencv_file(fields)).find("field D1: thin-prism and tilt terms"), std::string::npos);
+  fields["D1"] = opencv_matrix(14, 1, "-0.1, 0.01, 0., 0., 0., 0.2, 0., 0., 0., 0., 0., 0., 0., 0.");
+  EXPECT_EQ(sh::read_calibration(opencv_file(fields)).left.distortion[5], 0.2);
   fields = opencv_fields();
   fields["T"] = opencv_matrix(3, 1, "-60., 0.5");
   EXPECT_NE(read_error(opencv_file(fields)).find("field T: 2 values for a 3x1 matrix"), std::string::npos);

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -101,11 +102,14 @@ std::array<double, N> read_shaped(const YAML::Node& root, const Where& where, in
 std::array<double, 8> read_distortion(const YAML::Node& root, const Where& where) {
   const Matrix m = read_matrix(root, where);
   const int n = m.rows * m.cols;
-  if ((m.rows != 1 && m.cols != 1) || (n != 4 && n != 5 && n != 8))
+  if ((m.rows != 1 && m.cols != 1) || (n != 4 && n != 5 && n != 8 && n != 12 && n != 14))
     throw where.error("is " + std::to_string(m.rows) + "x" + std::to_string(m.cols) +
-                      ", expected 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]])");
+                      ", expected 4, 5, 8, 12 or 14 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6 [s1..s4 [tx ty]]]])");
+  // stereoCalibrate writes all 14 terms even when it estimated only 8: the rest are 0.
+  for (int i = 8; i < n; ++i)
+    if (m.data[i] != 0.0) throw where.error("thin-prism and tilt terms (s1..s4, tx, ty) are not supported");
   std::array<double, 8> d{};
-  for (int i = 0; i < n; ++i) d[i] = m.data[i];
+  for (int i = 0; i < std::min(n, 8); ++i) d[i] = m.data[i];
   return d;
 }
 

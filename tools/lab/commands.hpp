@@ -26,5 +26,6 @@ void add_eval_seg(CLI::App& app);
 void add_seg_figure(CLI::App& app);
 void add_eval_track(CLI::App& app);
 void add_track_plot(CLI::App& app);
+void add_calibrate(CLI::App& app);  // where OpenCV is found
 
 }  // namespace sh::lab

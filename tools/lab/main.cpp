@@ -13,5 +13,8 @@ int main(int argc, char** argv) {
   sh::lab::add_seg_figure(app);
   sh::lab::add_eval_track(app);
   sh::lab::add_track_plot(app);
+#if defined(STEREOHAND_LAB_CALIBRATE)
+  sh::lab::add_calibrate(app);
+#endif
   return sh::app::run_cli(app, argc, argv, "stereohand-lab");
 }
