@@ -7,6 +7,9 @@ target_link_libraries(track_frames PRIVATE sh_pipeline sh_synth)
 # The background model's kernel twins, the same way.
 add_executable(background_frames background_frames.cpp)
 target_link_libraries(background_frames PRIVATE sh_skin sh_synth)
+# Rectification of raw pairs, the same way.
+add_executable(rectify_frames rectify_frames.cpp)
+target_link_libraries(rectify_frames PRIVATE sh_rectify)
 # The pose link's frame-loop side, the same way. Its writer is a thread: under qemu-user
 # that needs the multiarch runtime as the prefix (`-L /`, tests/CMakeLists.txt), which has
 # no libstdc++ of the target.
@@ -31,6 +34,8 @@ if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(bench_track PRIVATE sh_track sh_synth benchmark::benchmark)
   add_executable(bench_link bench_link.cpp)
   target_link_libraries(bench_link PRIVATE sh_link benchmark::benchmark)
+  add_executable(bench_rectify bench_rectify.cpp)
+  target_link_libraries(bench_rectify PRIVATE sh_rectify benchmark::benchmark)
   if(OpenCV_FOUND)
     target_link_libraries(bench_stereo PRIVATE ${OpenCV_LIBS})
     if(TARGET sh_stb)

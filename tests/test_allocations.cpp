@@ -10,6 +10,7 @@
 #include "eval/scene.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
+#include "rectify/rectifier.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
@@ -169,6 +170,24 @@ TEST(Allocations, SkinAndSegmentationFrameDoesNotAllocate) {
     };
     frame();
     EXPECT_EQ(allocations_during(frame), 0) << (aggregation == sh::Aggregation::guided ? "guided" : "semi-global");
+  }
+}
+
+TEST(Allocations, RectifiedFrameDoesNotAllocate) {
+  sh::StereoCalibration c;
+  c.source = "generated";
+  c.width = 160;
+  c.height = 120;
+  c.left.K = c.right.K = {150.0, 0.0, 80.0, 0.0, 150.0, 60.0, 0.0, 0.0, 1.0};
+  c.left.distortion = c.right.distortion = {-0.2, 0.05, 0.001, 0.0, 0.0, 0.0, 0.0, 0.0};
+  c.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+  c.T = {-60.0, 0.0, 0.0};
+  const sh::Rectifier rectifier(c, 160, 120);
+  for (const int channels : {1, 3}) {
+    const sh::ImageU8 raw(160, 120, channels, 90);
+    sh::ImageU8 left, right;
+    rectifier.rectify(raw, raw, left, right);  // sizes the outputs
+    EXPECT_EQ(allocations_during([&] { rectifier.rectify(raw, raw, left, right); }), 0) << channels << " channels";
   }
 }
 

@@ -4,12 +4,14 @@
 // difference 0.19 px mean, 0.88 px p99.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "lab/chessboard.hpp"
 #include "rectify/calibration.hpp"
+#include "rectify/rectification.hpp"
 
 namespace {
 
@@ -36,6 +38,19 @@ TEST(RectifyAccuracy, ChessboardRowsAgreeAfterOurRemap) {
   EXPECT_LT(check.mean, 0.3);
   EXPECT_LT(check.p99, 1.0);
   EXPECT_GE(check.remap_agreement, 0.99);
+
+  // Our Bouguet rectification of the same R, T against the file's (OpenCV's).
+  sh::StereoCalibration ours = loaded;
+  ours.rectified = false;
+  sh::stereo_rectify(ours);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_NEAR(ours.R1[i], loaded.R1[i], 1e-9) << "R1 " << i;
+    EXPECT_NEAR(ours.R2[i], loaded.R2[i], 1e-9) << "R2 " << i;
+  }
+  for (int i = 0; i < 12; ++i) {
+    EXPECT_NEAR(ours.P1[i], loaded.P1[i], 1e-3) << "P1 " << i;
+    EXPECT_NEAR(ours.P2[i], loaded.P2[i], 1e-6 * std::abs(loaded.P2[i]) + 1e-3) << "P2 " << i;
+  }
 }
 
 }  // namespace

@@ -28,8 +28,9 @@ YAML::Node load_yaml(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  // OpenCV's FileStorage writes "%YAML:1.0" as its first line, a directive YAML 1.2
-  // parsers (yaml-cpp) reject: drop that line, keep the line count for messages.
+  // OpenCV's FileStorage writes "%YAML:1.0" as its first line, not a valid YAML
+  // directive ("%YAML 1.0"); yaml-cpp 0.7 skips it as an unknown one, other parsers
+  // reject it: drop that line (keeping the line count for messages) rather than rely on it.
   if (yaml.rfind("%YAML:", 0) == 0) yaml.erase(0, yaml.find('\n'));
   try {
     YAML::Node root = YAML::Load(yaml);
@@ -191,7 +192,9 @@ RosCamera read_ros_camera(const std::string& path) {
   check_size(cam.width, cam.height, path, "image_width, image_height");
   cam.intrinsics.K = read_camera_matrix(root, {path, "camera_matrix"});
   const Where model{path, "distortion_model"};
-  const std::string name = required(root, model).as<std::string>();
+  const YAML::Node model_node = required(root, model);
+  if (!model_node.IsScalar()) throw model.error("expected a name");
+  const std::string name = model_node.Scalar();
   if (name != "plumb_bob" && name != "rational_polynomial")
     throw model.error("'" + name + "' is not supported (plumb_bob or rational_polynomial)");
   cam.intrinsics.distortion = read_distortion(root, {path, "distortion_coefficients"});

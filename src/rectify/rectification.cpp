@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "core/error.hpp"
 
@@ -34,18 +33,10 @@ Eigen::Vector3d rotation_vector_of(const Matrix3& R) {
   return aa.angle() * aa.axis();
 }
 
-// The focal length both rectified cameras share: the smaller vertical one, shrunk for
-// barrel distortion (k1 < 0) as stereoRectify does, so the corners stay in view.
+// The focal length both rectified cameras share: the mean of their vertical ones, as
+// OpenCV 4's stereoRectify (older versions shrank it for barrel distortion).
 double shared_focal(const StereoCalibration& c) {
-  const double nx = c.width, ny = c.height;
-  double focal = std::numeric_limits<double>::max();
-  for (const CameraIntrinsics* camera : {&c.left, &c.right}) {
-    const double k1 = camera->distortion[0];
-    double f = camera->K[4];
-    if (k1 < 0.0) f *= 1.0 + k1 * (nx * nx + ny * ny) / (4.0 * f * f);
-    focal = std::min(focal, f);
-  }
-  return focal;
+  return 0.5 * (c.left.K[4] + c.right.K[4]);
 }
 
 // The principal point that centres the camera's rectified image corners (stereoRectify).
