@@ -18,8 +18,6 @@ void BM_RectifyPair(benchmark::State& state) {
     benchmark::DoNotOptimize(left.pixels.data());
     benchmark::DoNotOptimize(right.pixels.data());
   }
-  state.counters["ms_per_pair"] =
-      benchmark::Counter(1e3, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 BENCHMARK(BM_RectifyPair)
