@@ -166,6 +166,14 @@ TEST_F(Cli, SynthBadOptions) {
   EXPECT_FALSE(std::filesystem::exists(path("synth") + "/images"));
 }
 
+TEST_F(Cli, CalibrateBadInputs) {
+  if (kLab.empty() || lab("calibrate --help").status != 0) GTEST_SKIP() << "no stereohand-lab calibrate (OpenCV)";
+  expect_failure(lab("calibrate " + path("one.png")), "give a folder of left*/right* images");
+  expect_failure(lab("calibrate --board 9by6 " + dir_.string()), "--board expects");
+  expect_failure(lab("calibrate " + dir_.string()), "no left*/right* image pairs");
+  expect_failure(lab("calibrate " + path("a.png") + " " + path("b.png")), "a.png: cannot read the image");
+}
+
 TEST_F(Cli, SynthSameSeedSameBytes) {
   const std::string opts = " --background B3 --poses random --frames 2 --training-frames 2 --rig rpi --seed 5";
   for (const char* d : {"a", "b"}) {
