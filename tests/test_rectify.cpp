@@ -77,7 +77,7 @@ std::string opencv_file(const std::map<std::string, std::string>& fields) {
   return write_file("opencv.yml", opencv_text(fields));
 }
 
-// The message of the Error that reading `path` throws.
+// The message of the Error that reading `spec` throws.
 std::string read_error(const std::string& spec) {
   try {
     sh::read_calibration(spec);

@@ -34,7 +34,7 @@ Eigen::Vector3d rotation_vector_of(const Matrix3& R) {
 }
 
 // The focal length both rectified cameras share: the mean of their vertical ones, as
-// OpenCV 4's stereoRectify (older versions shrank it for barrel distortion).
+// OpenCV 4's stereoRectify takes it.
 double shared_focal(const StereoCalibration& c) {
   return 0.5 * (c.left.K[4] + c.right.K[4]);
 }
