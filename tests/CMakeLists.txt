@@ -74,7 +74,9 @@ sh_test(test_synth unit test_synth.cpp)
 sh_test(test_track unit test_track.cpp)
 sh_test(test_pipeline unit test_pipeline.cpp)
 sh_test(test_allocations unit test_allocations.cpp)
-target_link_libraries(test_allocations PRIVATE sh_link)
+target_link_libraries(test_allocations PRIVATE sh_link sh_rectify)
+sh_test(test_rectify unit test_rectify.cpp)
+target_link_libraries(test_rectify PRIVATE sh_rectify)
 sh_test(test_link unit test_link.cpp)
 target_link_libraries(test_link PRIVATE sh_link)
 # The test vectors are compared as JSON (nlohmann-json, host builds).
@@ -89,6 +91,12 @@ endif()
 sh_test(test_stereo_accuracy accuracy test_stereo_accuracy.cpp)
 sh_test(test_constrained_stereo_accuracy accuracy test_constrained_stereo_accuracy.cpp)
 sh_test(test_track_accuracy accuracy test_track_accuracy.cpp)
+
+# Chessboard calibration and our rectification of OpenCV's samples (host, with OpenCV).
+if(TARGET sh_lab_chessboard)
+  sh_test(test_rectify_accuracy accuracy test_rectify_accuracy.cpp)
+  target_link_libraries(test_rectify_accuracy PRIVATE sh_lab_chessboard)
+endif()
 
 # STB's layout needs libmatio (host builds).
 if(TARGET sh_stb)
