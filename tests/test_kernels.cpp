@@ -52,6 +52,28 @@ TEST(ColourKernel, GreyNeonMatchesScalar) {
   EXPECT_EQ(a[1], 77);
 }
 
+// Every Y, U and V value, the clamps at both ends among them, and a tail shorter than
+// a vector.
+TEST(ColourKernel, YuyvNeonMatchesScalar) {
+  const int n = 16 * 40 + 6;
+  auto yuyv = random_vector<uint8_t>(2 * n, 0, 255);
+  for (int v = 0; v < 256; ++v) yuyv[v] = static_cast<uint8_t>(v);
+  std::vector<uint8_t> a(3 * n), b(3 * n);
+  sh::simd::yuyv_to_rgb_neon(yuyv.data(), n, a.data());
+  sh::simd::yuyv_to_rgb_scalar(yuyv.data(), n, b.data());
+  EXPECT_EQ(a, b);
+}
+
+TEST(ColourKernel, YuyvGivesBlackWhiteAndPrimaries) {
+  // Limited-range BT.601 codes of black, white, red, green and blue (two pixels each).
+  const uint8_t yuyv[] = {16, 128, 16, 128, 235, 128, 235, 128, 81, 90, 81, 240, 145, 54, 145, 34, 41, 240, 41, 110};
+  uint8_t rgb[30];
+  sh::simd::yuyv_to_rgb_neon(yuyv, 10, rgb);
+  const int expected[5][3] = {{0, 0, 0}, {255, 255, 255}, {255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+  for (int c = 0; c < 5; ++c)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(rgb[6 * c + k], expected[c][k], 3) << "colour " << c << " channel " << k;
+}
+
 struct CensusCase {
   int width, win_w, win_h;
 };
