@@ -8,8 +8,10 @@
 #include <thread>
 
 #include "eval/scene.hpp"
+#include "fake_camera.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
+#include "platform/stereo_capture.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
 #include "skin/skin_model.hpp"
@@ -184,6 +186,18 @@ TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   sh::synth::SynthSource source(o);
   source.next();
   EXPECT_EQ(allocations_during([&] { EXPECT_NE(source.next(), nullptr); }), 0);
+}
+
+// A captured frame (on a scripted device: the buffers are the driver's, as with mmap):
+// YUYV to RGB, the side-by-side split, the timestamp pairing.
+TEST(Allocations, CapturedFrameDoesNotAllocate) {
+  sh::platform::SideBySideSource side_by_side(std::make_unique<sh::test::FakeCamera>("sbs", 320, 120));
+  side_by_side.next();
+  EXPECT_EQ(allocations_during([&] { EXPECT_FALSE(side_by_side.next()->stale); }), 0);
+  sh::platform::PairedSource paired(std::make_unique<sh::test::FakeCamera>("left", 160, 120),
+                                    std::make_unique<sh::test::FakeCamera>("right", 160, 120));
+  paired.next();
+  EXPECT_EQ(allocations_during([&] { EXPECT_FALSE(paired.next()->stale); }), 0);
 }
 
 // A 160x120 synthetic sequence of three frames.

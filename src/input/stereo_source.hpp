@@ -12,6 +12,7 @@ struct StereoFrame {
   int index = 0;
   std::int64_t timestamp_ns = 0;  // capture time
   ImageU8 left, right;            // RGB
+  bool stale = false;             // a camera's last frame again: no fresh one came in time
   bool has_joints = false;
   HandJoints joints{};
   bool has_depth = false;

@@ -1,0 +1,188 @@
+#include "platform/stereo_capture.hpp"
+
+#include <algorithm>
+#include <thread>
+
+#include "core/error.hpp"
+#include "simd/colour.hpp"
+
+namespace sh::platform {
+namespace {
+
+using Clock = KeptCamera::Clock;
+
+std::string seconds_text(std::chrono::milliseconds t) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.2g s", t.count() / 1000.0);
+  return s;
+}
+
+// Pixels [x0, x0 + out.width) of every row of a YUYV buffer, as RGB.
+void convert_yuyv(const CapturedBuffer& buffer, const CaptureFormat& format, int x0, ImageU8& out) {
+  for (int y = 0; y < out.height; ++y)
+    simd::yuyv_to_rgb_neon(buffer.data + std::ptrdiff_t(y) * format.stride + 2 * x0, out.width, out.row(y));
+}
+
+void check_yuyv(const CaptureFormat& f, const std::string& name) {
+  if (f.pixel_format != kYuyv)
+    throw Error(name + ": " + fourcc_name(f.pixel_format) + " frames are not converted yet; YUYV is");
+}
+
+}  // namespace
+
+KeptCamera::KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters)
+    : device_(std::move(device)), options_(options), counters_(counters), backoff_(options.first_backoff) {
+  device_->open();
+  format_ = device_->format();
+}
+
+bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
+  for (;;) {
+    const auto now = Clock::now();
+    if (!device_->is_open() && now >= retry_at_) try_reopen(now);
+    if (!device_->is_open()) {
+      if (now >= deadline) return false;
+      std::this_thread::sleep_until(std::min(deadline, retry_at_));
+      continue;
+    }
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(std::max(deadline - now, Clock::duration{0}));
+    switch (device_->dequeue(left, out)) {
+      case Dequeued::frame:
+        if (have_sequence_ && out.sequence > last_sequence_ + 1)
+          counters_.dropped_camera += out.sequence - last_sequence_ - 1;
+        have_sequence_ = true;
+        last_sequence_ = out.sequence;
+        if (!status_.empty()) status_.clear();
+        return true;
+      case Dequeued::timeout:
+        if (Clock::now() >= deadline) return false;
+        break;
+      case Dequeued::corrupt:
+        ++counters_.corrupt;
+        status_ = device_->last_error();
+        break;
+      case Dequeued::lost: lose(now); break;
+    }
+  }
+}
+
+void KeptCamera::lose(Clock::time_point now) {
+  ++counters_.lost;
+  status_ = "camera lost: " + device_->last_error() + "; reopening in " + seconds_text(backoff_);
+  device_->close();
+  have_sequence_ = false;
+  retry_at_ = now + backoff_;
+}
+
+void KeptCamera::try_reopen(Clock::time_point now) {
+  try {
+    device_->open();
+    const CaptureFormat& f = device_->format();
+    if (f.pixel_format != format_.pixel_format || f.width != format_.width || f.height != format_.height) {
+      device_->close();
+      throw Error(device_->name() + " came back as " + describe(f) + ", not " + describe(format_));
+    }
+    format_ = f;  // the stride may differ
+    ++counters_.reopens;
+    backoff_ = options_.first_backoff;
+    status_ = "camera " + device_->name() + " reopened";
+  } catch (const Error& e) {
+    status_ = std::string("camera lost: ") + e.what() + "; next try in " + seconds_text(backoff_);
+    retry_at_ = now + backoff_;
+    backoff_ = std::min(backoff_ * 2, options_.max_backoff);
+  }
+}
+
+void CaptureSource::size_frame(int half_width, int height) {
+  frame_.left = ImageU8(half_width, height, 3);
+  frame_.right = ImageU8(half_width, height, 3);
+  frame_.index = -1;
+}
+
+const StereoFrame* CaptureSource::fresh(std::int64_t timestamp_ns) {
+  ++frame_.index;
+  frame_.timestamp_ns = timestamp_ns;
+  frame_.stale = false;
+  ++counters_.frames;
+  if (correction_) correction_->apply(frame_);
+  return &frame_;
+}
+
+const StereoFrame* CaptureSource::stale() {
+  frame_.stale = true;
+  ++counters_.stale;
+  return &frame_;
+}
+
+SideBySideSource::SideBySideSource(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options)
+    : CaptureSource(options), camera_(std::move(device), options, counters_) {
+  const CaptureFormat& f = camera_.format();
+  check_yuyv(f, f.card);
+  if (f.width % 4 != 0)
+    throw Error("a side-by-side frame " + std::to_string(f.width) + " pixels wide does not split into two YUYV halves");
+  size_frame(f.width / 2, f.height);
+}
+
+const StereoFrame* SideBySideSource::next() {
+  CapturedBuffer b;
+  if (!camera_.next(Clock::now() + options_.stall_timeout, b)) return stale();
+  convert_yuyv(b, camera_.format(), 0, frame_.left);
+  convert_yuyv(b, camera_.format(), frame_.left.width, frame_.right);
+  camera_.release(b);
+  return fresh(b.timestamp_ns);
+}
+
+std::string SideBySideSource::describe_format() const {
+  return describe(camera_.format()) + ", split into two " + std::to_string(width()) + "x" + std::to_string(height()) +
+         " views";
+}
+
+PairedSource::PairedSource(std::unique_ptr<CaptureDevice> left, std::unique_ptr<CaptureDevice> right,
+                           const CaptureOptions& options)
+    : CaptureSource(options), left_(std::move(left), options, counters_), right_(std::move(right), options, counters_) {
+  const CaptureFormat &l = left_.format(), &r = right_.format();
+  check_yuyv(l, l.card);
+  check_yuyv(r, r.card);
+  if (l.width != r.width || l.height != r.height)
+    throw Error("the two cameras differ in size: " + describe(l) + " and " + describe(r));
+  const double fps = l.fps > 0 ? l.fps : options.fallback_fps;
+  tolerance_ns_ = static_cast<std::int64_t>(options.pairing_tolerance * 1e9 / fps);
+  size_frame(l.width, l.height);
+}
+
+// The older of two unpaired buffers can only meet newer ones from the other camera,
+// all farther away: it is dropped.
+const StereoFrame* PairedSource::next() {
+  const auto deadline = Clock::now() + options_.stall_timeout;
+  for (;;) {
+    if (!holding_left_ && !(holding_left_ = left_.next(deadline, left_buffer_))) return stale();
+    if (!holding_right_ && !(holding_right_ = right_.next(deadline, right_buffer_))) return stale();
+    const std::int64_t gap = left_buffer_.timestamp_ns - right_buffer_.timestamp_ns;
+    if (gap <= tolerance_ns_ && gap >= -tolerance_ns_) break;
+    ++counters_.dropped_pairing;
+    if (gap < 0) {
+      left_.release(left_buffer_);
+      holding_left_ = false;
+    } else {
+      right_.release(right_buffer_);
+      holding_right_ = false;
+    }
+  }
+  convert_yuyv(left_buffer_, left_.format(), 0, frame_.left);
+  convert_yuyv(right_buffer_, right_.format(), 0, frame_.right);
+  left_.release(left_buffer_);
+  right_.release(right_buffer_);
+  holding_left_ = holding_right_ = false;
+  return fresh(left_buffer_.timestamp_ns);
+}
+
+const std::string& PairedSource::status() const {
+  return left_.status().empty() ? right_.status() : left_.status();
+}
+
+std::string PairedSource::describe_format() const {
+  return "left " + describe(left_.format()) + ", right " + describe(right_.format()) + ", paired within " +
+         std::to_string(tolerance_ns_ / 1000) + " us";
+}
+
+}  // namespace sh::platform

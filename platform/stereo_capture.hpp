@@ -1,0 +1,125 @@
+#pragma once
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "input/stereo_source.hpp"
+#include "platform/capture_device.hpp"
+
+// Stereo frames from cameras: one side-by-side device, or two devices paired by their
+// buffer timestamps. Both convert YUYV to RGB into frames sized at start-up (no
+// allocation per frame) and keep the frame loop alive when a camera goes away.
+//
+// A lost camera: next() never returns nullptr (a camera has no end of stream). It waits up
+// to `stall_timeout` for a frame; when none comes (camera gone, being reopened, or
+// silent) it returns the last frame again with `stale` set, so the loop, the status line
+// and the link keep running and the caller sees why in status(). The device is closed
+// and reopened with a doubling back-off; a reopened device must give the same format.
+namespace sh::platform {
+
+struct CaptureOptions {
+  std::chrono::milliseconds stall_timeout{1000};
+  std::chrono::milliseconds first_backoff{250};
+  std::chrono::milliseconds max_backoff{4000};
+  double pairing_tolerance = 0.5;  // of a frame period: the widest left-right timestamp gap paired
+  double fallback_fps = 30;        // the frame period's rate when the driver reports none
+};
+
+struct CaptureCounters {
+  std::uint32_t frames = 0;           // delivered fresh
+  std::uint32_t stale = 0;            // delivered again, no fresh frame in time
+  std::uint32_t dropped_camera = 0;   // sequence gaps: frames the driver dropped
+  std::uint32_t dropped_pairing = 0;  // frames with no partner within the tolerance
+  std::uint32_t corrupt = 0;          // buffers the driver flagged as bad
+  std::uint32_t lost = 0;             // times a camera went away
+  std::uint32_t reopens = 0;          // times it came back
+};
+
+// The seam for the rectification stage: applied to every fresh frame in place.
+class FrameCorrection {
+ public:
+  virtual ~FrameCorrection() = default;
+  virtual void apply(StereoFrame& frame) = 0;
+};
+
+// One camera kept streaming: reopened after a loss, its sequence gaps counted.
+class KeptCamera {
+ public:
+  using Clock = std::chrono::steady_clock;
+  KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters);
+  // A buffer by `deadline` (true; give it back with release()) or none (false).
+  bool next(Clock::time_point deadline, CapturedBuffer& out);
+  void release(const CapturedBuffer& buffer) { device_->requeue(buffer); }
+  const CaptureFormat& format() const { return format_; }
+  const std::string& status() const { return status_; }
+
+ private:
+  void lose(Clock::time_point now);
+  void try_reopen(Clock::time_point now);
+
+  std::unique_ptr<CaptureDevice> device_;
+  CaptureOptions options_;
+  CaptureCounters& counters_;
+  CaptureFormat format_;
+  std::string status_;
+  Clock::time_point retry_at_{};
+  std::chrono::milliseconds backoff_;
+  bool have_sequence_ = false;
+  std::uint32_t last_sequence_ = 0;
+};
+
+class CaptureSource : public StereoSource {
+ public:
+  int width() const override { return frame_.left.width; }
+  int height() const override { return frame_.left.height; }
+  const CaptureCounters& counters() const { return counters_; }
+  // Empty while streaming; else what went wrong, naming the device (the status line's and
+  // the link's status message's text).
+  virtual const std::string& status() const = 0;
+  // What each device agreed to, for the start-up report.
+  virtual std::string describe_format() const = 0;
+  void set_correction(FrameCorrection* correction) { correction_ = correction; }
+
+ protected:
+  explicit CaptureSource(const CaptureOptions& options) : options_(options) {}
+  void size_frame(int half_width, int height);
+  const StereoFrame* fresh(std::int64_t timestamp_ns);
+  const StereoFrame* stale();
+
+  CaptureOptions options_;
+  CaptureCounters counters_;
+  StereoFrame frame_;
+  FrameCorrection* correction_ = nullptr;
+};
+
+// One device whose frames hold the left view in their left half, the right in the right.
+class SideBySideSource final : public CaptureSource {
+ public:
+  // Opens the device (throws sh::Error naming it and what it could not give).
+  SideBySideSource(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options = {});
+  const StereoFrame* next() override;
+  const std::string& status() const override { return camera_.status(); }
+  std::string describe_format() const override;
+
+ private:
+  KeptCamera camera_;
+};
+
+// Two devices of the same format, paired by timestamp.
+class PairedSource final : public CaptureSource {
+ public:
+  PairedSource(std::unique_ptr<CaptureDevice> left, std::unique_ptr<CaptureDevice> right,
+               const CaptureOptions& options = {});
+  const StereoFrame* next() override;
+  const std::string& status() const override;
+  std::string describe_format() const override;
+
+ private:
+  KeptCamera left_, right_;
+  CapturedBuffer left_buffer_, right_buffer_;
+  bool holding_left_ = false, holding_right_ = false;
+  std::int64_t tolerance_ns_ = 0;
+};
+
+}  // namespace sh::platform
