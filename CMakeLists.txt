@@ -163,8 +163,8 @@ target_link_libraries(sh_cli PUBLIC sh_stereo sh_eval sh_synth)
 # The product: the main job and the stereo core; builds for every preset.
 add_executable(stereohand
   src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp
-  src/app/link_commands.cpp)
-target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval)
+  src/app/link_commands.cpp src/app/camera_commands.cpp)
+target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval sh_capture)
 if(TARGET sh_stb)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)

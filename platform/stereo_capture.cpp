@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "platform/v4l2_device.hpp"
 #include "simd/colour.hpp"
 
 namespace sh::platform {
@@ -30,8 +31,13 @@ void check_yuyv(const CaptureFormat& f, const std::string& name) {
 
 }  // namespace
 
-KeptCamera::KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters)
-    : device_(std::move(device)), options_(options), counters_(counters), backoff_(options.first_backoff) {
+KeptCamera::KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters,
+                       std::string& trouble)
+    : device_(std::move(device)),
+      options_(options),
+      counters_(counters),
+      trouble_(trouble),
+      backoff_(options.first_backoff) {
   device_->open();
   format_ = device_->format();
 }
@@ -59,7 +65,7 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
         break;
       case Dequeued::corrupt:
         ++counters_.corrupt;
-        status_ = device_->last_error();
+        status_ = trouble_ = device_->last_error();
         break;
       case Dequeued::lost: lose(now); break;
     }
@@ -68,7 +74,7 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
 
 void KeptCamera::lose(Clock::time_point now) {
   ++counters_.lost;
-  status_ = "camera lost: " + device_->last_error() + "; reopening in " + seconds_text(backoff_);
+  status_ = trouble_ = "camera lost: " + device_->last_error() + "; reopening in " + seconds_text(backoff_);
   device_->close();
   have_sequence_ = false;
   retry_at_ = now + backoff_;
@@ -87,7 +93,7 @@ void KeptCamera::try_reopen(Clock::time_point now) {
     backoff_ = options_.first_backoff;
     status_ = "camera " + device_->name() + " reopened";
   } catch (const Error& e) {
-    status_ = std::string("camera lost: ") + e.what() + "; next try in " + seconds_text(backoff_);
+    status_ = trouble_ = std::string("camera lost: ") + e.what() + "; next try in " + seconds_text(backoff_);
     retry_at_ = now + backoff_;
     backoff_ = std::min(backoff_ * 2, options_.max_backoff);
   }
@@ -115,7 +121,7 @@ const StereoFrame* CaptureSource::stale() {
 }
 
 SideBySideSource::SideBySideSource(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options)
-    : CaptureSource(options), camera_(std::move(device), options, counters_) {
+    : CaptureSource(options), camera_(std::move(device), options, counters_, trouble_) {
   const CaptureFormat& f = camera_.format();
   check_yuyv(f, f.card);
   if (f.width % 4 != 0)
@@ -139,7 +145,9 @@ std::string SideBySideSource::describe_format() const {
 
 PairedSource::PairedSource(std::unique_ptr<CaptureDevice> left, std::unique_ptr<CaptureDevice> right,
                            const CaptureOptions& options)
-    : CaptureSource(options), left_(std::move(left), options, counters_), right_(std::move(right), options, counters_) {
+    : CaptureSource(options),
+      left_(std::move(left), options, counters_, trouble_),
+      right_(std::move(right), options, counters_, trouble_) {
   const CaptureFormat &l = left_.format(), &r = right_.format();
   check_yuyv(l, l.card);
   check_yuyv(r, r.card);
@@ -158,7 +166,10 @@ const StereoFrame* PairedSource::next() {
     if (!holding_left_ && !(holding_left_ = left_.next(deadline, left_buffer_))) return stale();
     if (!holding_right_ && !(holding_right_ = right_.next(deadline, right_buffer_))) return stale();
     const std::int64_t gap = left_buffer_.timestamp_ns - right_buffer_.timestamp_ns;
-    if (gap <= tolerance_ns_ && gap >= -tolerance_ns_) break;
+    if (gap <= tolerance_ns_ && gap >= -tolerance_ns_) {
+      last_gap_ns_ = gap;
+      break;
+    }
     ++counters_.dropped_pairing;
     if (gap < 0) {
       left_.release(left_buffer_);
@@ -183,6 +194,22 @@ const std::string& PairedSource::status() const {
 std::string PairedSource::describe_format() const {
   return "left " + describe(left_.format()) + ", right " + describe(right_.format()) + ", paired within " +
          std::to_string(tolerance_ns_ / 1000) + " us";
+}
+
+std::unique_ptr<CaptureSource> open_v4l2_source(std::string_view devices, int width, int height, double fps,
+                                                const CaptureOptions& options) {
+  const auto comma = devices.find(',');
+  auto device = [&](std::string_view path) {
+    if (path.empty()) throw Error("v4l2:" + std::string(devices) + ": a device path is empty");
+    CaptureRequest request;
+    request.path = path;
+    request.width = width;
+    request.height = height;
+    request.fps = fps;
+    return std::make_unique<V4l2Device>(request);
+  };
+  if (comma == std::string_view::npos) return std::make_unique<SideBySideSource>(device(devices), options);
+  return std::make_unique<PairedSource>(device(devices.substr(0, comma)), device(devices.substr(comma + 1)), options);
 }
 
 }  // namespace sh::platform

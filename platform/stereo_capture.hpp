@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "input/stereo_source.hpp"
 #include "platform/capture_device.hpp"
@@ -47,7 +48,9 @@ class FrameCorrection {
 class KeptCamera {
  public:
   using Clock = std::chrono::steady_clock;
-  KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters);
+  // `counters` and `trouble` (the last loss, bad buffer or failed reopen) are the source's.
+  KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters,
+             std::string& trouble);
   // A buffer by `deadline` (true; give it back with release()) or none (false).
   bool next(Clock::time_point deadline, CapturedBuffer& out);
   void release(const CapturedBuffer& buffer) { device_->requeue(buffer); }
@@ -61,6 +64,7 @@ class KeptCamera {
   std::unique_ptr<CaptureDevice> device_;
   CaptureOptions options_;
   CaptureCounters& counters_;
+  std::string& trouble_;
   CaptureFormat format_;
   std::string status_;
   Clock::time_point retry_at_{};
@@ -77,6 +81,9 @@ class CaptureSource : public StereoSource {
   // Empty while streaming; else what went wrong, naming the device (the status line's and
   // the link's status message's text).
   virtual const std::string& status() const = 0;
+  // The last loss, bad buffer or failed reopen, kept after the camera recovers (which may
+  // happen within one next()): with the counters, what a report shows.
+  const std::string& last_trouble() const { return trouble_; }
   // What each device agreed to, for the start-up report.
   virtual std::string describe_format() const = 0;
   void set_correction(FrameCorrection* correction) { correction_ = correction; }
@@ -89,6 +96,7 @@ class CaptureSource : public StereoSource {
 
   CaptureOptions options_;
   CaptureCounters counters_;
+  std::string trouble_;
   StereoFrame frame_;
   FrameCorrection* correction_ = nullptr;
 };
@@ -114,12 +122,21 @@ class PairedSource final : public CaptureSource {
   const StereoFrame* next() override;
   const std::string& status() const override;
   std::string describe_format() const override;
+  // The last pair's left minus right timestamp.
+  std::int64_t last_gap_ns() const { return last_gap_ns_; }
 
  private:
   KeptCamera left_, right_;
   CapturedBuffer left_buffer_, right_buffer_;
   bool holding_left_ = false, holding_right_ = false;
   std::int64_t tolerance_ns_ = 0;
+  std::int64_t last_gap_ns_ = 0;
 };
+
+// --input v4l2:PATH (a side-by-side device; `width` x `height` is the whole frame) or
+// v4l2:LEFT,RIGHT (two devices of that size each), YUYV at `fps`. Throws sh::Error naming
+// the device and what it could not give.
+std::unique_ptr<CaptureSource> open_v4l2_source(std::string_view devices, int width, int height, double fps,
+                                                const CaptureOptions& options = {});
 
 }  // namespace sh::platform

@@ -102,9 +102,11 @@ std::string joined(const std::vector<std::string>& items) {
 }  // namespace
 
 std::string fourcc_name(std::uint32_t code) {
+  constexpr std::uint32_t kBigEndian = 1u << 31;  // V4L2_PIX_FMT_FLAG_BE
   std::string s;
-  for (int i = 0; i < 4; ++i) s += static_cast<char>((code >> (8 * i)) & 0xff);
-  return s;
+  for (int i = 0; i < 4; ++i) s += static_cast<char>((code & ~kBigEndian) >> (8 * i) & 0xff);
+  while (s.back() == ' ') s.pop_back();
+  return code & kBigEndian ? s + "-BE" : s;
 }
 
 std::string describe(const CaptureFormat& f) {

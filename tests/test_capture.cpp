@@ -87,6 +87,7 @@ TEST(SideBySideSource, ALostCameraGivesStaleFramesAndIsReopened) {
   EXPECT_EQ(source.counters().reopens, 1u);
   EXPECT_EQ(camera.opens, 5);
   EXPECT_TRUE(source.status().empty()) << source.status();
+  EXPECT_NE(source.last_trouble().find("/dev/video9: cannot open"), std::string::npos) << source.last_trouble();
 }
 
 TEST(SideBySideSource, RejectsAWidthThatDoesNotSplit) {

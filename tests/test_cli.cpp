@@ -320,13 +320,29 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   EXPECT_NE(r.output.find("3 frames,"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("mean joint error"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(path("o.png")));
-  expect_failure(run("run --input camera0"), "--input must be synth or stb:DIR");
+  expect_failure(run("run --input camera0"), "--input must be synth, stb:DIR, v4l2:DEVICE");
   expect_failure(run("run --frames 3 --overlay-frame 9"), "past the last frame");
   expect_failure(run("run --background B9"), "unknown background 'B9'");
   expect_failure(run("run --beta inf"), "--beta: must be a finite number >= 0");
   expect_failure(run("run --alpha 1x"), "--alpha: must be a finite number >= 0");
   expect_failure(run("run --hold -1"), "--hold: must be a finite number >= 0");
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
+}
+
+// Paths that are no cameras, checked before any training; the device listing on a folder
+// without video nodes and on one whose node is a plain file.
+TEST_F(Cli, CameraInputThatIsNoCamera) {
+  expect_failure(run("run --input v4l2:/dev/null"), "/dev/null is not a V4L2 device");
+  std::ofstream(path("video0")) << "not a camera\n";
+  expect_failure(run("run --input v4l2:" + path("video0")), path("video0") + " is not a V4L2 capture device");
+  expect_failure(run("run --input v4l2:/dev/null,"), "a device path is empty");
+  expect_failure(run("run --input v4l2:/dev/null --camera-size 640"), "--camera-size '640'");
+  const Outcome listed = run("cameras --dir " + dir_.string());
+  EXPECT_EQ(listed.status, 0) << listed.output;
+  EXPECT_NE(listed.output.find(path("video0") + ": not a V4L2 device"), std::string::npos) << listed.output;
+  std::filesystem::remove(path("video0"));
+  const Outcome none = run("cameras --dir " + dir_.string());
+  EXPECT_NE(none.output.find("no camera found"), std::string::npos) << none.output;
 }
 
 // The main job's first 30 frames, at full size and with its defaults (a drawn subject):

@@ -1,16 +1,16 @@
-# vm: a real USB serial link in one VM (tools/vm-usb-serial: Debian's kernel under
-# qemu-system-x86_64, dummy_hcd + g_serial on /dev/ttyGS0 + cdc-acm on /dev/ttyACM0). Host
-# builds only. The host test preset runs them; the others select no `vm` label.
+# vm: real drivers in a VM (tools/vm-run: Debian's kernel under qemu-system-x86_64): a USB
+# serial link (dummy_hcd + g_serial on /dev/ttyGS0 + cdc-acm on /dev/ttyACM0) and two V4L2
+# test cameras (vivid). Host builds only. The host test preset runs them; the others select no `vm` label.
 # Downloads (once, about 72 MB of Debian packages) and the initramfs are cached in
 # BUILD/vm. A missing prerequisite (qemu-system-x86, cpio, Debian's packages) exits 77:
-# shown as skipped, the reason in the test's output. The two share one VM slot.
+# shown as skipped, the reason in the test's output. They share one VM slot.
 option(STEREOHAND_VM_TESTS "The tests in a VM (label vm, host builds)" ON)
 if(CMAKE_CROSSCOMPILING OR NOT STEREOHAND_VM_TESTS)
   return()
 endif()
 
 add_test(NAME Vm.UsbSerialSmoke
-  COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-usb-serial --cache ${CMAKE_BINARY_DIR}/vm
+  COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-run --preset usb-serial --cache ${CMAKE_BINARY_DIR}/vm
           --log ${CMAKE_BINARY_DIR}/vm/smoke-console.log
           ${CMAKE_SOURCE_DIR}/tools/vm/usb-serial-smoke.sh)
 set_tests_properties(Vm.UsbSerialSmoke PROPERTIES
@@ -33,3 +33,20 @@ if(TARGET stereohand)
     LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm
     ENVIRONMENT "STEREOHAND_VM_PEER=$<TARGET_FILE:vm_link_peer>")
 endif()
+
+# vm: our V4L2 capture against the kernel's vivid driver (two test cameras) in the VM:
+# streaming, the side-by-side split, pairing, bad requests and injected faults
+# (tools/vm/vivid.sh). The probe is built for any x86-64, like the link peer.
+add_executable(vm_v4l2_probe vm_v4l2_probe.cpp
+  ${CMAKE_SOURCE_DIR}/platform/v4l2_device.cpp ${CMAKE_SOURCE_DIR}/platform/stereo_capture.cpp
+  ${CMAKE_SOURCE_DIR}/simd/colour.cpp)
+target_include_directories(vm_v4l2_probe PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
+target_include_directories(vm_v4l2_probe SYSTEM PRIVATE ${SIMDE_INCLUDE_DIR})
+target_compile_options(vm_v4l2_probe PRIVATE -march=x86-64 -mtune=generic)
+target_link_libraries(vm_v4l2_probe PRIVATE Threads::Threads)
+add_test(NAME Vm.V4l2Vivid
+  COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-run --preset vivid --cache ${CMAKE_BINARY_DIR}/vm
+          --log ${CMAKE_BINARY_DIR}/vm/vivid-console.log --copy $<TARGET_FILE:vm_v4l2_probe>
+          --env PROBE=$<TARGET_FILE:vm_v4l2_probe> ${CMAKE_SOURCE_DIR}/tools/vm/vivid.sh)
+set_tests_properties(Vm.V4l2Vivid PROPERTIES
+  LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm)

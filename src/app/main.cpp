@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   sh::app::add_demo(app);
   sh::app::add_stereo(app);
   sh::app::add_link_commands(app);
+  sh::app::add_cameras(app);
   // A reader that goes away (a closed pipe, a UDP port) is the link's failure to report,
   // not a reason to die.
   std::signal(SIGPIPE, SIG_IGN);

@@ -17,6 +17,7 @@
 #include "pipeline/runner.hpp"
 #include "pipeline/status_line.hpp"
 #include "pipeline/user_profile.hpp"
+#include "platform/stereo_capture.hpp"
 #include "skin/skin_training.hpp"
 #include "stereo/hand_stereo.hpp"
 #include "synth/synth_source.hpp"
@@ -39,6 +40,37 @@ struct Input {
   std::function<std::unique_ptr<StereoSource>()> training;
   int training_frames = 0;
   std::string training_name;
+  platform::CaptureSource* camera = nullptr;  // `source`, when it is a camera
+};
+
+// The cameras' trouble on the status stream when it happens (a lost camera, a bad buffer,
+// a reopen), and their counters after the last frame.
+class CameraReport final : public PoseSink {
+ public:
+  CameraReport(const platform::CaptureSource& camera, std::FILE* out) : camera_(camera), out_(out) {}
+  void frame(const FrameOutcome& outcome) override {
+    const platform::CaptureCounters& c = camera_.counters();
+    const std::uint32_t events = c.lost + c.corrupt + c.reopens;
+    if (events == events_ && outcome.frame.stale == stale_) return;
+    events_ = events;
+    stale_ = outcome.frame.stale;
+    const std::string& now = camera_.status();
+    std::fprintf(out_, "\n%s%s%s\n", camera_.last_trouble().c_str(),
+                 now.empty() ? "; streaming" : "; now: ", now.c_str());
+  }
+  void finish() override {
+    const platform::CaptureCounters& c = camera_.counters();
+    std::fprintf(out_,
+                 "camera: %u fresh frames, %u stale; dropped %u by the camera, %u unpaired; %u corrupt, lost %u "
+                 "times, reopened %u\n",
+                 c.frames, c.stale, c.dropped_camera, c.dropped_pairing, c.corrupt, c.lost, c.reopens);
+  }
+
+ private:
+  const platform::CaptureSource& camera_;
+  std::FILE* out_;
+  std::uint32_t events_ = 0;
+  bool stale_ = false;
 };
 
 // Checked before the training phase, which takes a while.
@@ -90,10 +122,43 @@ Input open_stb(const MainJobOptions& a, const std::string& dir) {
 #endif
 }
 
+// Until a calibration is read, the rig is the default one's intrinsics scaled to the
+// negotiated size, and no training phase: the generic skin model and the default hand
+// (or --profile).
+Input open_camera(const MainJobOptions& a, const std::string& devices) {
+  const bool side_by_side = devices.find(',') == std::string::npos;
+  std::string size = a.camera_size.empty() ? (side_by_side ? "2560x720" : "1280x720") : a.camera_size;
+  int width = 0, height = 0;
+  char tail = 0;
+  if (std::sscanf(size.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width <= 0 || height <= 0)
+    throw Error("--camera-size '" + size + "': expected WIDTHxHEIGHT, e.g. 2560x720");
+  if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
+  Input in;
+  auto camera = platform::open_v4l2_source(devices, width, height, a.camera_fps);
+  std::printf("camera: %s\n", camera->describe_format().c_str());
+  const StereoRig defaults;
+  const float sx = float(camera->width()) / defaults.width, sy = float(camera->height()) / defaults.height;
+  in.rig = defaults;
+  in.rig.width = camera->width();
+  in.rig.height = camera->height();
+  in.rig.fx *= sx;
+  in.rig.cx *= sx;
+  in.rig.fy *= sy;
+  in.rig.cy *= sy;
+  std::printf("rig: the default intrinsics scaled to %dx%d (no calibration read yet)\n", in.rig.width, in.rig.height);
+  std::printf("no training phase on camera input yet: the generic skin model and the default hand\n");
+  in.frames = a.synth.frames;
+  check_overlay_frame(a.overlay_frame, in.frames);
+  in.camera = camera.get();
+  in.source = std::move(camera);
+  return in;
+}
+
 Input open_input(const MainJobOptions& a) {
   if (a.input == "synth") return open_synth(a);
   if (a.input.rfind("stb:", 0) == 0) return open_stb(a, a.input.substr(4));
-  throw Error("--input must be synth or stb:DIR; got '" + a.input + "'");
+  if (a.input.rfind("v4l2:", 0) == 0) return open_camera(a, a.input.substr(5));
+  throw Error("--input must be synth, stb:DIR, v4l2:DEVICE or v4l2:LEFT,RIGHT; got '" + a.input + "'");
 }
 
 // A board learns once per user and scene: a saved profile that loads replaces the
@@ -164,6 +229,8 @@ void run_main_job(const MainJobOptions& a) {
   StatusLine status(status_out, in.frames, isatty(fileno(status_out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
   std::vector<PoseSink*> sinks{&status, &overlay};
+  std::optional<CameraReport> camera_report;
+  if (in.camera) sinks.push_back(&camera_report.emplace(*in.camera, status_out));
   std::optional<link::LinkWriter> writer;
   std::optional<link::PoseLink> poses;
   if (link_sink) {

@@ -14,8 +14,13 @@ void add_run(CLI::App& app) {
   a->synth.backgrounds = "B2";
   a->synth.frames = 90;
   a->synth.add(*cmd);
-  cmd->add_option("--input", a->input, "synth (a live synthetic scene, in memory) or stb:ROOT/images/SEQ")
+  cmd->add_option("--input", a->input,
+                  "synth (a live synthetic scene, in memory), stb:ROOT/images/SEQ, v4l2:/dev/video0 (a side-by-side "
+                  "camera) or v4l2:/dev/video0,/dev/video2 (two cameras, paired by timestamp)")
       ->capture_default_str();
+  cmd->add_option("--camera-size", a->camera_size,
+                  "A camera's frame, WIDTHxHEIGHT (default 2560x720 side-by-side, 1280x720 for each of two)");
+  cmd->add_option("--camera-fps", a->camera_fps, "The cameras' frame rate")->capture_default_str();
   cmd->add_option("--training-frames", a->training_frames,
                   "Frames of the training phase: skin model and hand shape (synth input)")
       ->capture_default_str();

@@ -1,4 +1,4 @@
-# Guest script for tools/vm-usb-serial (busybox sh): 64 KiB of random bytes, every byte
+# Guest script for tools/vm-run --preset usb-serial (busybox sh): 64 KiB of random bytes, every byte
 # value many times over (0x00, XON/XOFF, ^C, CR, LF among them), written to the gadget's
 # /dev/ttyGS0 must arrive unchanged on the host's /dev/ttyACM0. Both ports raw, no echo.
 size=${SMOKE_BYTES:-65536}
