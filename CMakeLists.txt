@@ -129,9 +129,13 @@ endif()
 add_library(sh_platform STATIC platform/byte_link.cpp platform/serial_port.cpp platform/serial_baud_linux.cpp
   platform/thermal.cpp)
 target_link_libraries(sh_platform PUBLIC sh_core)
-# Cameras: V4L2 capture and the stereo sources over it (side-by-side, paired).
-add_library(sh_capture STATIC platform/v4l2_device.cpp platform/stereo_capture.cpp)
-target_link_libraries(sh_capture PUBLIC sh_input sh_simd)
+# Cameras: V4L2 capture and the stereo sources over it (side-by-side, paired); MJPEG
+# through libjpeg-turbo (libturbojpeg0-dev, every preset).
+find_library(TURBOJPEG_LIBRARY turbojpeg REQUIRED)
+find_path(TURBOJPEG_INCLUDE_DIR turbojpeg.h REQUIRED)
+add_library(sh_capture STATIC platform/v4l2_device.cpp platform/stereo_capture.cpp platform/mjpeg_decoder.cpp)
+target_include_directories(sh_capture SYSTEM PRIVATE ${TURBOJPEG_INCLUDE_DIR})
+target_link_libraries(sh_capture PUBLIC sh_input sh_simd PRIVATE ${TURBOJPEG_LIBRARY})
 
 # The pose link (docs/protocol.md): encoding, the writer thread, the frame loop's sink,
 # and the decoder the host tools and tests share.

@@ -14,6 +14,7 @@ constexpr std::uint32_t fourcc(char a, char b, char c, char d) {
          static_cast<std::uint32_t>(d) << 24;
 }
 constexpr std::uint32_t kYuyv = fourcc('Y', 'U', 'Y', 'V');
+constexpr std::uint32_t kMjpeg = fourcc('M', 'J', 'P', 'G');
 std::string fourcc_name(std::uint32_t code);
 
 // What the configuration asks of a camera.
@@ -31,7 +32,7 @@ struct CaptureFormat {
   std::uint32_t pixel_format = 0;
   int width = 0;
   int height = 0;
-  int stride = 0;  // bytes per row
+  int stride = 0;  // bytes per row; 0 for compressed frames
   double fps = 0;  // 0: the driver does not say
   std::string driver, card;
 };

@@ -24,11 +24,6 @@ void convert_yuyv(const CapturedBuffer& buffer, const CaptureFormat& format, int
     simd::yuyv_to_rgb_neon(buffer.data + std::ptrdiff_t(y) * format.stride + 2 * x0, out.width, out.row(y));
 }
 
-void check_yuyv(const CaptureFormat& f, const std::string& name) {
-  if (f.pixel_format != kYuyv)
-    throw Error(name + ": " + fourcc_name(f.pixel_format) + " frames are not converted yet; YUYV is");
-}
-
 }  // namespace
 
 KeptCamera::KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters,
@@ -66,6 +61,7 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
       case Dequeued::corrupt:
         ++counters_.corrupt;
         status_ = trouble_ = device_->last_error();
+        if (Clock::now() >= deadline) return false;  // a stream of bad buffers must not hold the loop
         break;
       case Dequeued::lost: lose(now); break;
     }
@@ -114,6 +110,23 @@ const StereoFrame* CaptureSource::fresh(std::int64_t timestamp_ns) {
   return &frame_;
 }
 
+void CaptureSource::prepare_conversion(const CaptureFormat& f) {
+  if (f.pixel_format == kMjpeg && !mjpeg_) mjpeg_ = std::make_unique<MjpegDecoder>();
+  if (f.pixel_format != kYuyv && f.pixel_format != kMjpeg)
+    throw Error(f.card + ": " + fourcc_name(f.pixel_format) + " frames are not converted; YUYV and MJPG are");
+}
+
+bool CaptureSource::decode(const CapturedBuffer& buffer, const CaptureFormat& format, ImageU8& out) {
+  if (format.pixel_format == kYuyv) {
+    convert_yuyv(buffer, format, 0, out);
+    return true;
+  }
+  if (mjpeg_->decode(buffer.data, buffer.bytes, out)) return true;
+  ++counters_.corrupt;
+  trouble_ = "frame " + std::to_string(buffer.sequence) + ": " + mjpeg_->error();
+  return false;
+}
+
 const StereoFrame* CaptureSource::stale() {
   frame_.stale = true;
   ++counters_.stale;
@@ -123,19 +136,39 @@ const StereoFrame* CaptureSource::stale() {
 SideBySideSource::SideBySideSource(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options)
     : CaptureSource(options), camera_(std::move(device), options, counters_, trouble_) {
   const CaptureFormat& f = camera_.format();
-  check_yuyv(f, f.card);
+  prepare_conversion(f);
   if (f.width % 4 != 0)
-    throw Error("a side-by-side frame " + std::to_string(f.width) + " pixels wide does not split into two YUYV halves");
+    throw Error("a side-by-side frame " + std::to_string(f.width) + " pixels wide does not split into two halves");
   size_frame(f.width / 2, f.height);
+  if (f.pixel_format == kMjpeg) whole_ = ImageU8(f.width, f.height, 3);
 }
 
 const StereoFrame* SideBySideSource::next() {
-  CapturedBuffer b;
-  if (!camera_.next(Clock::now() + options_.stall_timeout, b)) return stale();
-  convert_yuyv(b, camera_.format(), 0, frame_.left);
-  convert_yuyv(b, camera_.format(), frame_.left.width, frame_.right);
-  camera_.release(b);
-  return fresh(b.timestamp_ns);
+  const auto deadline = Clock::now() + options_.stall_timeout;
+  for (;;) {
+    CapturedBuffer b;
+    if (!camera_.next(deadline, b)) return stale();
+    const bool converted = split(b);
+    camera_.release(b);
+    if (converted) return fresh(b.timestamp_ns);
+    if (Clock::now() >= deadline) return stale();
+  }
+}
+
+bool SideBySideSource::split(const CapturedBuffer& b) {
+  const CaptureFormat& f = camera_.format();
+  if (f.pixel_format == kYuyv) {
+    convert_yuyv(b, f, 0, frame_.left);
+    convert_yuyv(b, f, frame_.left.width, frame_.right);
+    return true;
+  }
+  if (!decode(b, f, whole_)) return false;
+  const std::size_t half = std::size_t(frame_.left.stride());
+  for (int y = 0; y < f.height; ++y) {
+    std::copy_n(whole_.row(y), half, frame_.left.row(y));
+    std::copy_n(whole_.row(y) + half, half, frame_.right.row(y));
+  }
+  return true;
 }
 
 std::string SideBySideSource::describe_format() const {
@@ -149,8 +182,8 @@ PairedSource::PairedSource(std::unique_ptr<CaptureDevice> left, std::unique_ptr<
       left_(std::move(left), options, counters_, trouble_),
       right_(std::move(right), options, counters_, trouble_) {
   const CaptureFormat &l = left_.format(), &r = right_.format();
-  check_yuyv(l, l.card);
-  check_yuyv(r, r.card);
+  prepare_conversion(l);
+  prepare_conversion(r);
   if (l.width != r.width || l.height != r.height)
     throw Error("the two cameras differ in size: " + describe(l) + " and " + describe(r));
   const double fps = l.fps > 0 ? l.fps : options.fallback_fps;
@@ -160,15 +193,14 @@ PairedSource::PairedSource(std::unique_ptr<CaptureDevice> left, std::unique_ptr<
 
 // The older of two unpaired buffers can only meet newer ones from the other camera,
 // all farther away: it is dropped.
-const StereoFrame* PairedSource::next() {
-  const auto deadline = Clock::now() + options_.stall_timeout;
+bool PairedSource::take_pair(Clock::time_point deadline) {
   for (;;) {
-    if (!holding_left_ && !(holding_left_ = left_.next(deadline, left_buffer_))) return stale();
-    if (!holding_right_ && !(holding_right_ = right_.next(deadline, right_buffer_))) return stale();
+    if (!holding_left_ && !(holding_left_ = left_.next(deadline, left_buffer_))) return false;
+    if (!holding_right_ && !(holding_right_ = right_.next(deadline, right_buffer_))) return false;
     const std::int64_t gap = left_buffer_.timestamp_ns - right_buffer_.timestamp_ns;
     if (gap <= tolerance_ns_ && gap >= -tolerance_ns_) {
       last_gap_ns_ = gap;
-      break;
+      return true;
     }
     ++counters_.dropped_pairing;
     if (gap < 0) {
@@ -179,12 +211,20 @@ const StereoFrame* PairedSource::next() {
       holding_right_ = false;
     }
   }
-  convert_yuyv(left_buffer_, left_.format(), 0, frame_.left);
-  convert_yuyv(right_buffer_, right_.format(), 0, frame_.right);
-  left_.release(left_buffer_);
-  right_.release(right_buffer_);
-  holding_left_ = holding_right_ = false;
-  return fresh(left_buffer_.timestamp_ns);
+}
+
+const StereoFrame* PairedSource::next() {
+  const auto deadline = Clock::now() + options_.stall_timeout;
+  for (;;) {
+    if (!take_pair(deadline)) return stale();
+    const bool converted =
+        decode(left_buffer_, left_.format(), frame_.left) && decode(right_buffer_, right_.format(), frame_.right);
+    left_.release(left_buffer_);
+    right_.release(right_buffer_);
+    holding_left_ = holding_right_ = false;
+    if (converted) return fresh(left_buffer_.timestamp_ns);
+    if (Clock::now() >= deadline) return stale();
+  }
 }
 
 const std::string& PairedSource::status() const {
@@ -196,13 +236,14 @@ std::string PairedSource::describe_format() const {
          std::to_string(tolerance_ns_ / 1000) + " us";
 }
 
-std::unique_ptr<CaptureSource> open_v4l2_source(std::string_view devices, int width, int height, double fps,
-                                                const CaptureOptions& options) {
+std::unique_ptr<CaptureSource> open_v4l2_source(std::string_view devices, std::uint32_t pixel_format, int width,
+                                                int height, double fps, const CaptureOptions& options) {
   const auto comma = devices.find(',');
   auto device = [&](std::string_view path) {
     if (path.empty()) throw Error("v4l2:" + std::string(devices) + ": a device path is empty");
     CaptureRequest request;
     request.path = path;
+    request.pixel_format = pixel_format;
     request.width = width;
     request.height = height;
     request.fps = fps;

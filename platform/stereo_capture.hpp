@@ -7,10 +7,13 @@
 
 #include "input/stereo_source.hpp"
 #include "platform/capture_device.hpp"
+#include "platform/mjpeg_decoder.hpp"
 
 // Stereo frames from cameras: one side-by-side device, or two devices paired by their
-// buffer timestamps. Both convert YUYV to RGB into frames sized at start-up (no
-// allocation per frame) and keep the frame loop alive when a camera goes away.
+// buffer timestamps. Both convert YUYV (or decode MJPEG) to RGB into frames sized at
+// start-up (no buffer allocated per frame; libjpeg-turbo's own working memory aside) and
+// keep the frame loop alive when a camera goes away. A frame that does not decode is
+// counted as corrupt and skipped.
 //
 // A lost camera: next() never returns nullptr (a camera has no end of stream). It waits up
 // to `stall_timeout` for a frame; when none comes (camera gone, being reopened, or
@@ -93,12 +96,18 @@ class CaptureSource : public StereoSource {
   void size_frame(int half_width, int height);
   const StereoFrame* fresh(std::int64_t timestamp_ns);
   const StereoFrame* stale();
+  // Throws for a pixel format that is not converted (YUYV and MJPEG are).
+  void prepare_conversion(const CaptureFormat& format);
+  // The whole of `buffer` into `out` (its size) as RGB; false, counted and kept as the
+  // trouble, when it does not decode.
+  bool decode(const CapturedBuffer& buffer, const CaptureFormat& format, ImageU8& out);
 
   CaptureOptions options_;
   CaptureCounters counters_;
   std::string trouble_;
   StereoFrame frame_;
   FrameCorrection* correction_ = nullptr;
+  std::unique_ptr<MjpegDecoder> mjpeg_;
 };
 
 // One device whose frames hold the left view in their left half, the right in the right.
@@ -111,7 +120,10 @@ class SideBySideSource final : public CaptureSource {
   std::string describe_format() const override;
 
  private:
+  bool split(const CapturedBuffer& buffer);
+
   KeptCamera camera_;
+  ImageU8 whole_;  // a decoded MJPEG frame before the split
 };
 
 // Two devices of the same format, paired by timestamp.
@@ -126,6 +138,9 @@ class PairedSource final : public CaptureSource {
   std::int64_t last_gap_ns() const { return last_gap_ns_; }
 
  private:
+  // Holds a left and a right buffer within the tolerance, or false at `deadline`.
+  bool take_pair(KeptCamera::Clock::time_point deadline);
+
   KeptCamera left_, right_;
   CapturedBuffer left_buffer_, right_buffer_;
   bool holding_left_ = false, holding_right_ = false;
@@ -134,9 +149,9 @@ class PairedSource final : public CaptureSource {
 };
 
 // --input v4l2:PATH (a side-by-side device; `width` x `height` is the whole frame) or
-// v4l2:LEFT,RIGHT (two devices of that size each), YUYV at `fps`. Throws sh::Error naming
-// the device and what it could not give.
-std::unique_ptr<CaptureSource> open_v4l2_source(std::string_view devices, int width, int height, double fps,
-                                                const CaptureOptions& options = {});
+// v4l2:LEFT,RIGHT (two devices of that size each), `pixel_format` at `fps`. Throws
+// sh::Error naming the device and what it could not give.
+std::unique_ptr<CaptureSource> open_v4l2_source(std::string_view devices, std::uint32_t pixel_format, int width,
+                                                int height, double fps, const CaptureOptions& options = {});
 
 }  // namespace sh::platform

@@ -177,13 +177,14 @@ void V4l2Device::negotiate_format() {
                 " sizes it offers: " + joined(frame_sizes(fd_, request_.pixel_format)));
   if (p.field != V4L2_FIELD_NONE && p.field != V4L2_FIELD_ANY)
     throw Error(path + " gives interlaced frames (field order " + std::to_string(p.field) + "): not supported");
-  if (p.bytesperline < p.width * 2 || p.sizeimage < p.bytesperline * p.height)
+  const bool compressed = p.pixelformat == kMjpeg;
+  if (!compressed && (p.bytesperline < p.width * 2 || p.sizeimage < p.bytesperline * p.height))
     throw Error(path + ": the driver's row stride " + std::to_string(p.bytesperline) + " and image size " +
                 std::to_string(p.sizeimage) + " do not hold " + size_text(p.width, p.height) + " " + asked);
   format_.pixel_format = p.pixelformat;
   format_.width = int(p.width);
   format_.height = int(p.height);
-  format_.stride = int(p.bytesperline);
+  format_.stride = compressed ? 0 : int(p.bytesperline);
 }
 
 void V4l2Device::negotiate_frame_rate() {
@@ -259,7 +260,7 @@ Dequeued V4l2Device::dequeue(std::chrono::milliseconds timeout, CapturedBuffer& 
     return lose("poll gave an error and no buffer");
   }
   out = {static_cast<const std::uint8_t*>(mappings_[b.index].start), b.bytesused, 0, b.sequence, int(b.index)};
-  const std::size_t expected = std::size_t(format_.stride) * format_.height;
+  const std::size_t expected = std::max<std::size_t>(1, std::size_t(format_.stride) * format_.height);
   if (b.flags & V4L2_BUF_FLAG_ERROR || b.bytesused < expected) {
     last_error_ = request_.path + ": buffer " + std::to_string(b.sequence) +
                   (b.flags & V4L2_BUF_FLAG_ERROR ? " flagged as bad by the driver" : " came back short");

@@ -33,6 +33,12 @@ class FakeCamera final : public platform::CaptureDevice {
       }
   }
 
+  // Every frame is `payload`, a compressed frame of `pixel_format`.
+  FakeCamera(std::string name, int width, int height, std::uint32_t pixel_format, std::vector<std::uint8_t> payload)
+      : name_(std::move(name)), pixels_(std::move(payload)) {
+    format_ = {pixel_format, width, height, 0, 30, "fake", "fake camera"};
+  }
+
   // Events are played in order; when none are left, frames follow one period apart.
   std::deque<Event> script;
   int failing_opens = 0;  // opens that throw before one succeeds

@@ -8,6 +8,8 @@
 #include <memory>
 #include <thread>
 
+#include <turbojpeg.h>
+
 #include "expect_error.hpp"
 #include "fake_camera.hpp"
 #include "platform/stereo_capture.hpp"
@@ -104,6 +106,49 @@ TEST(SideBySideSource, HandsFreshFramesToTheCorrection) {
   source.next();
   source.next();
   EXPECT_EQ(count.calls, 2);
+}
+
+// A side-by-side frame, white on the left and black on the right, as a JPEG.
+std::vector<std::uint8_t> side_by_side_jpeg(int width, int height) {
+  std::vector<std::uint8_t> rgb(std::size_t(width) * height * 3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) rgb[(std::size_t(y) * width + x) * 3 + c] = x < width / 2 ? 255 : 0;
+  tjhandle h = tjInitCompress();
+  unsigned char* jpeg = nullptr;
+  unsigned long bytes = 0;
+  tjCompress2(h, rgb.data(), width, width * 3, height, TJPF_RGB, &jpeg, &bytes, TJSAMP_422, 95, 0);
+  std::vector<std::uint8_t> out(jpeg, jpeg + bytes);
+  tjFree(jpeg);
+  tjDestroy(h);
+  return out;
+}
+
+TEST(SideBySideSource, DecodesMjpegAndSplitsIt) {
+  SideBySideSource source(
+      std::make_unique<FakeCamera>("mjpeg", 64, 16, sh::platform::kMjpeg, side_by_side_jpeg(64, 16)), quick_options());
+  const sh::StereoFrame* f = source.next();
+  ASSERT_FALSE(f->stale) << source.last_trouble();
+  // Away from the edge between the halves, where the DCT rings.
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 24; ++x) {
+      ASSERT_GE(f->left.at(x, y, 1), 250) << x << "," << y;
+      ASSERT_LE(f->right.at(x + 8, y, 1), 5) << x << "," << y;
+    }
+}
+
+TEST(SideBySideSource, ACorruptJpegIsCountedAndSkipped) {
+  std::vector<std::uint8_t> garbage(300, 0x5a);
+  SideBySideSource source(std::make_unique<FakeCamera>("mjpeg", 64, 16, sh::platform::kMjpeg, garbage),
+                          quick_options());
+  EXPECT_TRUE(source.next()->stale);
+  EXPECT_GT(source.counters().corrupt, 0u);
+  EXPECT_NE(source.last_trouble().find("no JPEG header"), std::string::npos) << source.last_trouble();
+  auto wrong_size = side_by_side_jpeg(32, 16);
+  SideBySideSource other(std::make_unique<FakeCamera>("mjpeg", 64, 16, sh::platform::kMjpeg, wrong_size),
+                         quick_options());
+  EXPECT_TRUE(other.next()->stale);
+  EXPECT_NE(other.last_trouble().find("a JPEG of 32x16 in a 64x16 stream"), std::string::npos) << other.last_trouble();
 }
 
 TEST(PairedSource, PairsWithinHalfAPeriodAndDropsTheRest) {

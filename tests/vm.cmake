@@ -39,11 +39,11 @@ endif()
 # (tools/vm/vivid.sh). The probe is built for any x86-64, like the link peer.
 add_executable(vm_v4l2_probe vm_v4l2_probe.cpp
   ${CMAKE_SOURCE_DIR}/platform/v4l2_device.cpp ${CMAKE_SOURCE_DIR}/platform/stereo_capture.cpp
-  ${CMAKE_SOURCE_DIR}/simd/colour.cpp)
+  ${CMAKE_SOURCE_DIR}/platform/mjpeg_decoder.cpp ${CMAKE_SOURCE_DIR}/simd/colour.cpp)
 target_include_directories(vm_v4l2_probe PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
 target_include_directories(vm_v4l2_probe SYSTEM PRIVATE ${SIMDE_INCLUDE_DIR})
 target_compile_options(vm_v4l2_probe PRIVATE -march=x86-64 -mtune=generic)
-target_link_libraries(vm_v4l2_probe PRIVATE Threads::Threads)
+target_link_libraries(vm_v4l2_probe PRIVATE Threads::Threads ${TURBOJPEG_LIBRARY})
 add_test(NAME Vm.V4l2Vivid
   COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-run --preset vivid --cache ${CMAKE_BINARY_DIR}/vm
           --log ${CMAKE_BINARY_DIR}/vm/vivid-console.log --copy $<TARGET_FILE:vm_v4l2_probe>

@@ -134,7 +134,8 @@ Input open_camera(const MainJobOptions& a, const std::string& devices) {
     throw Error("--camera-size '" + size + "': expected WIDTHxHEIGHT, e.g. 2560x720");
   if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
   Input in;
-  auto camera = platform::open_v4l2_source(devices, width, height, a.camera_fps);
+  const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
+  auto camera = platform::open_v4l2_source(devices, format, width, height, a.camera_fps);
   std::printf("camera: %s\n", camera->describe_format().c_str());
   const StereoRig defaults;
   const float sx = float(camera->width()) / defaults.width, sy = float(camera->height()) / defaults.height;

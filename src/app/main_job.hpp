@@ -13,6 +13,7 @@ struct MainJobOptions {
   std::string input = "synth";  // or stb:ROOT/images/SEQ, v4l2:DEVICE, v4l2:LEFT,RIGHT
   std::string camera_size;      // WxH of a device's frame; empty: 2560x720 side-by-side, else 1280x720
   double camera_fps = 30;
+  std::string camera_format = "yuyv";  // or mjpeg
   std::string tracker = "icppso";
   std::string stereo = "constrained";
   std::string overlay = "stereohand-run.png";

@@ -21,6 +21,9 @@ void add_run(CLI::App& app) {
   cmd->add_option("--camera-size", a->camera_size,
                   "A camera's frame, WIDTHxHEIGHT (default 2560x720 side-by-side, 1280x720 for each of two)");
   cmd->add_option("--camera-fps", a->camera_fps, "The cameras' frame rate")->capture_default_str();
+  cmd->add_option("--camera-format", a->camera_format, "What the cameras send: yuyv or mjpeg")
+      ->check(CLI::IsMember({"yuyv", "mjpeg"}))
+      ->capture_default_str();
   cmd->add_option("--training-frames", a->training_frames,
                   "Frames of the training phase: skin model and hand shape (synth input)")
       ->capture_default_str();
