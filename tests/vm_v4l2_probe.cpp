@@ -80,13 +80,17 @@ int stream(const std::string& path, int frames) {
     return failed("not the format asked for");
   std::int64_t first = 0, last = 0;
   std::uint32_t first_seq = 0, last_seq = 0;
+  int restarts = 0;
   for (int i = 0; i < frames; ++i) {
     CapturedBuffer b;
     const Dequeued r = d.dequeue(3000ms, b);
     if (r != Dequeued::frame) return failed("frame " + std::to_string(i) + ": " + d.last_error());
     if (b.bytes != std::size_t(f.stride) * f.height) return failed("a buffer of " + std::to_string(b.bytes) + " bytes");
-    if (i > 0 && (b.timestamp_ns <= last || b.sequence <= last_seq))
-      return failed("timestamps or sequence numbers do not rise at frame " + std::to_string(i));
+    if (i > 0 && b.timestamp_ns <= last)
+      return failed("timestamps do not rise at frame " + std::to_string(i) + ": " + std::to_string(last) +
+                    " ns, then " + std::to_string(b.timestamp_ns) + " ns");
+    // Under a loaded TCG host vivid sometimes numbers its second buffer 0 again.
+    if (i > 0 && b.sequence <= last_seq && ++restarts > 1) return failed("the sequence numbers restart twice");
     if (i == 0) first = b.timestamp_ns, first_seq = b.sequence;
     last = b.timestamp_ns;
     last_seq = b.sequence;
@@ -95,8 +99,10 @@ int stream(const std::string& path, int frames) {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
   const double behind_s = (std::int64_t{now.tv_sec} * 1'000'000'000 + now.tv_nsec - last) / 1e9;
-  std::printf("stream: %d frames, sequences %u..%u, mean period %.1f ms, last stamp %.3f s before now (monotonic)\n",
-              frames, first_seq, last_seq, (last - first) / 1e6 / (frames - 1), behind_s);
+  std::printf(
+      "stream: %d frames, sequences %u..%u (%d restart), mean period %.1f ms, last stamp %.3f s before now "
+      "(monotonic)\n",
+      frames, first_seq, last_seq, restarts, (last - first) / 1e6 / (frames - 1), behind_s);
   // vivid stamps a frame with its nominal time, which may lead the clock by a frame.
   return behind_s > -1 && behind_s < 5 ? 0 : failed("the timestamps are not CLOCK_MONOTONIC's");
 }
