@@ -136,6 +136,19 @@ int paired(const std::string& left, const std::string& right, int frames) {
   return widest * kFps <= 500'000'000 ? 0 : failed("a pair beyond the tolerance");
 }
 
+// What `stereohand cameras` prints of the node: vivid's driver, YUYV among its formats,
+// 640x360 among YUYV's sizes with 30 fps among its rates.
+int cameras(const std::string& path) {
+  const CameraInfo c = query_camera(path);
+  bool found = false;
+  for (const CameraInfo::Format& f : c.formats)
+    for (const std::string& size : f.sizes)
+      found |= f.fourcc == "YUYV" && size.starts_with("640x360 @") && size.find(" 30,") != std::string::npos;
+  std::printf("cameras: %s: %s, driver %s, %zu formats; YUYV 640x360 at 30 fps listed: %s\n", path.c_str(),
+              c.card.c_str(), c.driver.c_str(), c.formats.size(), found ? "yes" : "no");
+  return c.capture && c.driver == "vivid" && found ? 0 : failed("not listed as a vivid capture device: " + c.error);
+}
+
 // Asking for what the device cannot give: each a clear error naming it.
 int bad_requests(const std::string& path) {
   auto expect = [&](CaptureRequest r, const char* needle) {
@@ -225,6 +238,7 @@ int main(int argc, char** argv) {
     if (cmd == "side-by-side") return side_by_side(a, argc > 3 ? std::atoi(argv[3]) : 30);
     if (cmd == "paired") return paired(a, argc > 3 ? argv[3] : "/dev/video1", argc > 4 ? std::atoi(argv[4]) : 30);
     if (cmd == "bad-requests") return bad_requests(a);
+    if (cmd == "cameras") return cameras(a);
     if (cmd == "buffer-error") return buffer_error(a);
     if (cmd == "streamon-error") return streamon_error(a);
     if (cmd == "fatal-error") return fatal_error(a);
@@ -232,8 +246,9 @@ int main(int argc, char** argv) {
   } catch (const sh::Error& e) {
     return failed(cmd + ": " + e.what());
   }
-  std::fprintf(stderr,
-               "usage: vm_v4l2_probe stream|side-by-side|paired|bad-requests|buffer-error|streamon-error|fatal-error|"
-               "disconnect DEVICE [DEVICE] [FRAMES]\n");
+  std::fprintf(
+      stderr,
+      "usage: vm_v4l2_probe stream|side-by-side|paired|cameras|bad-requests|buffer-error|streamon-error|fatal-error|"
+      "disconnect DEVICE [DEVICE] [FRAMES]\n");
   return 2;
 }

@@ -1,6 +1,6 @@
 # Guest script for tools/vm-run --preset vivid (busybox sh): our V4L2 capture against two
 # vivid cameras (/dev/video0, /dev/video1), one check of tests/vm_v4l2_probe per line:
-# streaming, the side-by-side split, pairing, bad requests, then the faults vivid
+# streaming, the side-by-side split, pairing, the device listing, bad requests, then the faults vivid
 # injects (a bad buffer, a failed STREAMON, a fatal streaming error, an unplug, last as it
 # removes the node). Environment: PROBE (the binary), FRAMES (per streaming check).
 : "${PROBE:?}"
@@ -20,6 +20,7 @@ check() { # check ARGS...: one probe command, its output and time kept
   check stream /dev/video0 "$frames"
   check side-by-side /dev/video0 "$frames"
   check paired /dev/video0 /dev/video1 "$frames"
+  check cameras /dev/video0
   check bad-requests /dev/video0
   check buffer-error /dev/video0
   check streamon-error /dev/video0
