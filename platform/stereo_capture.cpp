@@ -95,9 +95,9 @@ void KeptCamera::try_reopen(Clock::time_point now) {
   }
 }
 
-void CaptureSource::size_frame(int half_width, int height) {
-  frame_.left = ImageU8(half_width, height, 3);
-  frame_.right = ImageU8(half_width, height, 3);
+void CaptureSource::size_frame(int view_width, int height) {
+  frame_.left = ImageU8(view_width, height, 3);
+  frame_.right = ImageU8(view_width, height, 3);
   frame_.index = -1;
 }
 

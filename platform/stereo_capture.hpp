@@ -93,7 +93,7 @@ class CaptureSource : public StereoSource {
 
  protected:
   explicit CaptureSource(const CaptureOptions& options) : options_(options) {}
-  void size_frame(int half_width, int height);
+  void size_frame(int view_width, int height);
   const StereoFrame* fresh(std::int64_t timestamp_ns);
   const StereoFrame* stale();
   // Throws for a pixel format that is not converted (YUYV and MJPEG are).
