@@ -12,6 +12,7 @@ struct StereoFrame {
   int index = 0;
   std::int64_t timestamp_ns = 0;  // capture time
   ImageU8 left, right;            // RGB
+  bool stale = false;             // a camera's last frame again: no fresh one came in time
   bool has_joints = false;
   HandJoints joints{};
   bool has_depth = false;
@@ -25,6 +26,12 @@ struct StereoFrame {
   float hand_scale = 1.0f;
 };
 
+// Frames a source lost before handing them on, since it started.
+struct SourceDrops {
+  std::uint32_t camera = 0;   // the driver's sequence gaps
+  std::uint32_t pairing = 0;  // a side without its partner
+};
+
 // Every frame source (replayed files, generated scenes, cameras) behind one interface.
 // The source owns the frame it returns and reuses it for the next one.
 class StereoSource {
@@ -32,6 +39,7 @@ class StereoSource {
   virtual ~StereoSource() = default;
   virtual int width() const = 0;
   virtual int height() const = 0;
+  virtual SourceDrops drops() const { return {}; }  // files and generated scenes lose none
   // The next frame, or nullptr at the end. Throws sh::Error on unreadable input.
   virtual const StereoFrame* next() = 0;
 };

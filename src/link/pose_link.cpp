@@ -77,11 +77,6 @@ void PoseLink::queue(Message m) {
   writer_.push(frame_);
 }
 
-void PoseLink::note_source_drops(std::uint32_t camera, std::uint32_t pairing) {
-  status_.dropped_camera += camera;
-  status_.dropped_pairing += pairing;
-}
-
 void PoseLink::frame(const FrameOutcome& o) {
   const auto now = Clock::now();
   if (writer_.take_opened() || now >= next_hello_) {
@@ -100,8 +95,10 @@ void PoseLink::frame(const FrameOutcome& o) {
   message_.t_us = static_cast<std::uint64_t>(std::max<std::int64_t>(o.frame.timestamp_ns, 0) / 1000);
   queue(message_);
 
-  ++status_.frames_in;
   ++status_.frames_out;
+  status_.dropped_camera = o.drops.camera;
+  status_.dropped_pairing = o.drops.pairing;
+  status_.frames_in = status_.frames_out + o.drops.pairing;  // what the cameras delivered
   const bool tracking = r.state == track::TrackState::tracking;
   status_.tracking_losses += was_tracking_ && !tracking;
   was_tracking_ = tracking;

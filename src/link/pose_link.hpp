@@ -19,9 +19,6 @@ class PoseLink final : public PoseSink {
   void frame(const FrameOutcome& outcome) override;
   void finish() override;  // a last status, then what is queued is sent
 
-  // Frames the source lost before the pipeline saw them (live capture).
-  void note_source_drops(std::uint32_t camera, std::uint32_t pairing);
-
  private:
   using Clock = std::chrono::steady_clock;
   // One second of a stage's latencies, in microseconds.

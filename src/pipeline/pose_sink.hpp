@@ -14,6 +14,7 @@ struct FrameOutcome {
   double stereo_share = 0;  // share of the image the stereo matched
   int disparities = 0;      // disparities it searched
   StageSeconds stages{};
+  SourceDrops drops{};  // the source's, so far
 };
 
 // Where poses go: the status line, the overlay PNG, the serial link. A sink sees every
