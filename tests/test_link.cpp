@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -16,6 +17,7 @@
 #include "expect_error.hpp"
 #include "link/decoder.hpp"
 #include "link/link_writer.hpp"
+#include "link/pose_link.hpp"
 #include "link/protocol.hpp"
 #include "platform/byte_link.hpp"
 #include "platform/serial_port.hpp"
@@ -544,6 +546,58 @@ TEST(LinkTty, WriterSurvivesThePortClosingMidStream) {
   RecordProperty("longest_push_us", static_cast<int>(longest.count() / 1000));
   std::printf("longest push %.1f us, %u dropped, %u failures\n", longest.count() / 1e3, writer.dropped(),
               writer.failures());
+}
+
+}  // namespace
+
+namespace {
+
+// The frame loop's side: a hand message per frame, a hello once the device opens, and a
+// status at the end carrying the source's drops.
+TEST(LinkPoses, SendsHandsHelloAndTheSourcesDrops) {
+  const auto path = std::filesystem::temp_directory_path() / ("sh-poses-" + std::to_string(::getpid()) + ".bin");
+  {
+    LinkWriter writer(sh::platform::make_sink("file:" + path.string()));
+    PoseLink poses(writer, make_hello(640, 480, 800, 800, 320, 240, 60));
+    sh::StereoFrame frame;
+    sh::track::TrackResult result;
+    result.state = sh::track::TrackState::tracking;
+    result.confidence = 0.5f;
+    for (int n = 0; n < 3; ++n) {
+      frame.timestamp_ns = n * 33'000'000LL;
+      poses.frame({frame, result, n, 0.02, 1, 64, {}, {static_cast<std::uint32_t>(n), 2}});
+      if (n == 0) {
+        ASSERT_TRUE(writer.flush(5s));  // opened by now: this frame or the next brings the hello
+      }
+    }
+    poses.finish();
+  }
+  std::ifstream in(path, std::ios::binary);
+  const Bytes bytes{std::istreambuf_iterator<char>(in), {}};
+  std::filesystem::remove(path);
+  Decoder d;
+  std::vector<Message> got = decode_all(bytes, d);
+  ASSERT_EQ(got.size(), 5u);  // three hands and a hello, then the status
+  std::vector<std::uint64_t> hand_times;
+  int hellos = 0;
+  for (std::size_t i = 0; i + 1 < got.size(); ++i) {
+    if (got[i].type() == MessageType::hello) {
+      ++hellos;
+      EXPECT_EQ(std::get<Hello>(got[i].body).width, 640);
+    } else {
+      ASSERT_EQ(got[i].type(), MessageType::hand);
+      EXPECT_EQ(std::get<HandPose>(got[i].body).state, State::tracking);
+      hand_times.push_back(got[i].t_us);
+    }
+  }
+  EXPECT_EQ(hellos, 1);
+  EXPECT_EQ(hand_times, (std::vector<std::uint64_t>{0, 33'000, 66'000}));
+  const auto& status = std::get<Status>(got[4].body);
+  EXPECT_EQ(status.frames_out, 3u);
+  EXPECT_EQ(status.dropped_camera, 2u);
+  EXPECT_EQ(status.dropped_pairing, 2u);
+  EXPECT_EQ(status.frames_in, 5u);
+  EXPECT_EQ(d.counts().gaps, 0u);
 }
 
 }  // namespace

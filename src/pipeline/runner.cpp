@@ -16,7 +16,8 @@ int run_frames(StereoSource& source, HandPipeline& pipeline, int frames, std::sp
     const auto t0 = std::chrono::steady_clock::now();
     const track::TrackResult& r = pipeline.process(f->left, f->right);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const FrameOutcome outcome{*f, r, done, seconds, stereo_share, disparities, pipeline.stage_seconds(), source.drops()};
+    const FrameOutcome outcome{
+        *f, r, done, seconds, stereo_share, disparities, pipeline.stage_seconds(), source.drops()};
     for (PoseSink* sink : sinks) sink->frame(outcome);
   }
   for (PoseSink* sink : sinks) sink->finish();
