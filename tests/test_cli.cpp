@@ -476,3 +476,15 @@ TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
 }
 
 }  // namespace
+
+namespace {
+
+// A calibration file's typo is reported, naming the file, before any camera is opened.
+TEST_F(Cli, CameraCalibrationIsCheckedFirst) {
+  std::ofstream(path("calib.yml"))
+      << "%YAML:1.0\nK1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1, 0 ]\n";
+  expect_failure(run("run --input v4l2:/dev/video99 --calibration " + path("calib.yml")), "calib.yml");
+  expect_failure(run("run --input v4l2:/dev/video99 --calibration " + path("missing.yml")), "missing.yml");
+}
+
+}  // namespace

@@ -18,6 +18,7 @@
 #include "pipeline/status_line.hpp"
 #include "pipeline/user_profile.hpp"
 #include "platform/stereo_capture.hpp"
+#include "rectify/rectifier.hpp"
 #include "skin/skin_training.hpp"
 #include "stereo/hand_stereo.hpp"
 #include "synth/synth_source.hpp"
@@ -34,6 +35,7 @@ namespace fs = std::filesystem;
 // training phase's frames (a fresh source each pass), else (STB data without a training
 // sequence) the generic skin model and the default hand.
 struct Input {
+  std::unique_ptr<platform::FrameCorrection> correction;  // outlives the source that calls it
   std::unique_ptr<StereoSource> source;
   StereoRig rig;
   int frames = 0;
@@ -128,10 +130,44 @@ Input open_stb(const MainJobOptions& a, const std::string& dir) {
 #endif
 }
 
-// Until a calibration is read, the rig is the default one's intrinsics scaled to the
-// negotiated size, and no training phase: the generic skin model and the default hand
-// (or --profile).
+// Each fresh camera frame rectified in place (the scratch pair swapped in: no copy, no
+// allocation after the first frame).
+class Rectification final : public platform::FrameCorrection {
+ public:
+  Rectification(const StereoCalibration& calibration, int width, int height) : rectifier_(calibration, width, height) {}
+  void apply(StereoFrame& frame) override {
+    rectifier_.rectify(frame.left, frame.right, left_, right_);
+    std::swap(frame.left, left_);
+    std::swap(frame.right, right_);
+  }
+  const StereoRig& rig() const { return rectifier_.rig(); }
+
+ private:
+  Rectifier rectifier_;
+  ImageU8 left_, right_;
+};
+
+// The default rig's intrinsics scaled to the camera's size, for cameras without a calibration.
+StereoRig scaled_default_rig(int width, int height) {
+  StereoRig rig;
+  const float sx = float(width) / rig.width, sy = float(height) / rig.height;
+  rig.width = width;
+  rig.height = height;
+  rig.fx *= sx;
+  rig.cx *= sx;
+  rig.fy *= sy;
+  rig.cy *= sy;
+  return rig;
+}
+
+// With --calibration the frames are rectified and the rig is the rectified one; else the
+// default rig scaled to the negotiated size. No training phase: the generic skin model and
+// the default hand (or --profile).
 Input open_camera(const MainJobOptions& a, const std::string& devices) {
+  std::FILE* const out = report_to(a);
+  // A calibration file's typo is reported before any device is touched.
+  const std::optional<StereoCalibration> calibration =
+      a.calibration.empty() ? std::nullopt : std::optional(read_calibration(a.calibration));
   const bool side_by_side = devices.find(',') == std::string::npos;
   std::string size = a.camera_size.empty() ? (side_by_side ? "2560x720" : "1280x720") : a.camera_size;
   int width = 0, height = 0;
@@ -142,18 +178,20 @@ Input open_camera(const MainJobOptions& a, const std::string& devices) {
   Input in;
   const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
   auto camera = platform::open_v4l2_source(devices, format, width, height, a.camera_fps);
-  std::printf("camera: %s\n", camera->describe_format().c_str());
-  const StereoRig defaults;
-  const float sx = float(camera->width()) / defaults.width, sy = float(camera->height()) / defaults.height;
-  in.rig = defaults;
-  in.rig.width = camera->width();
-  in.rig.height = camera->height();
-  in.rig.fx *= sx;
-  in.rig.cx *= sx;
-  in.rig.fy *= sy;
-  in.rig.cy *= sy;
-  std::printf("rig: the default intrinsics scaled to %dx%d (no calibration read yet)\n", in.rig.width, in.rig.height);
-  std::printf("no training phase on camera input yet: the generic skin model and the default hand\n");
+  std::fprintf(out, "camera: %s\n", camera->describe_format().c_str());
+  if (calibration) {
+    require_image_size(*calibration, camera->width(), camera->height());
+    auto rectification = std::make_unique<Rectification>(*calibration, camera->width(), camera->height());
+    in.rig = rectification->rig();
+    camera->set_correction(rectification.get());
+    in.correction = std::move(rectification);
+    std::fprintf(out, "rig: rectified from %s: fx %.1f, cx %.1f, cy %.1f, baseline %.1f mm\n", a.calibration.c_str(),
+                 in.rig.fx, in.rig.cx, in.rig.cy, in.rig.baseline_mm);
+  } else {
+    in.rig = scaled_default_rig(camera->width(), camera->height());
+    std::fprintf(out, "rig: the default intrinsics scaled to %dx%d (no --calibration)\n", in.rig.width, in.rig.height);
+  }
+  std::fprintf(out, "no training phase on camera input yet: the generic skin model and the default hand\n");
   in.frames = a.synth.frames;
   check_overlay_frame(a.overlay_frame, in.frames);
   in.camera = camera.get();

@@ -14,6 +14,7 @@ struct MainJobOptions {
   std::string camera_size;      // WxH of a device's frame; empty: 2560x720 side-by-side, else 1280x720
   double camera_fps = 30;
   std::string camera_format = "yuyv";  // or mjpeg
+  std::string calibration;             // the cameras' stereo calibration (OpenCV YAML, or ROS LEFT,RIGHT)
   std::string tracker = "icppso";
   std::string stereo = "constrained";
   std::string overlay = "stereohand-run.png";

@@ -24,6 +24,9 @@ void add_run(CLI::App& app) {
   cmd->add_option("--camera-format", a->camera_format, "What the cameras send: yuyv or mjpeg")
       ->check(CLI::IsMember({"yuyv", "mjpeg"}))
       ->capture_default_str();
+  cmd->add_option("--calibration", a->calibration,
+                  "The cameras' stereo calibration: an OpenCV FileStorage YAML (stereoCalibrate / stereoRectify, as "
+                  "stereohand-lab calibrate writes it) or LEFT.yaml,RIGHT.yaml (ROS camera_info)");
   cmd->add_option("--training-frames", a->training_frames,
                   "Frames of the training phase: skin model and hand shape (synth input)")
       ->capture_default_str();
