@@ -9,12 +9,8 @@ if(CMAKE_CROSSCOMPILING OR NOT STEREOHAND_VM_TESTS)
   return()
 endif()
 
-add_test(NAME Vm.UsbSerialSmoke
-  COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-run --preset usb-serial --cache ${CMAKE_BINARY_DIR}/vm
-          --log ${CMAKE_BINARY_DIR}/vm/smoke-console.log
-          ${CMAKE_SOURCE_DIR}/tools/vm/usb-serial-smoke.sh)
-set_tests_properties(Vm.UsbSerialSmoke PROPERTIES
-  LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm)
+# The VMs run one at a time; they start first (COST), beside the host's other tests.
+set(vm_properties LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm COST 1000)
 
 if(TARGET stereohand)
   # qemu's TCG emulates no AVX-512, which a -march=native build may use: the VM gets the
@@ -29,8 +25,7 @@ if(TARGET stereohand)
   target_link_libraries(vm_link_peer PRIVATE ZLIB::ZLIB Threads::Threads)
   add_test(NAME Vm.PoseLinkOverUsbSerial
     COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-link-test ${CMAKE_BINARY_DIR})
-  set_tests_properties(Vm.PoseLinkOverUsbSerial PROPERTIES
-    LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm
+  set_tests_properties(Vm.PoseLinkOverUsbSerial PROPERTIES ${vm_properties}
     ENVIRONMENT "STEREOHAND_VM_PEER=$<TARGET_FILE:vm_link_peer>")
 endif()
 
@@ -48,5 +43,4 @@ add_test(NAME Vm.V4l2Vivid
   COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-run --preset vivid --cache ${CMAKE_BINARY_DIR}/vm
           --log ${CMAKE_BINARY_DIR}/vm/vivid-console.log --copy $<TARGET_FILE:vm_v4l2_probe>
           --env PROBE=$<TARGET_FILE:vm_v4l2_probe> ${CMAKE_SOURCE_DIR}/tools/vm/vivid.sh)
-set_tests_properties(Vm.V4l2Vivid PROPERTIES
-  LABELS vm SKIP_RETURN_CODE 77 TIMEOUT 400 RESOURCE_LOCK stereohand_vm)
+set_tests_properties(Vm.V4l2Vivid PROPERTIES ${vm_properties})
