@@ -1,6 +1,8 @@
 #pragma once
 // A scripted CaptureDevice: YUYV frames with given timestamps and sequence numbers, losses
 // and failed reopens, from buffers made at construction (no allocation per frame).
+#include <turbojpeg.h>
+
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -12,6 +14,18 @@
 #include "platform/capture_device.hpp"
 
 namespace sh::test {
+
+// An RGB image as a 4:2:2 JPEG, as an MJPEG camera sends it.
+inline std::vector<std::uint8_t> jpeg_of(std::vector<std::uint8_t> rgb, int width, int height, int quality = 90) {
+  tjhandle h = tjInitCompress();
+  unsigned char* jpeg = nullptr;
+  unsigned long bytes = 0;
+  tjCompress2(h, rgb.data(), width, width * 3, height, TJPF_RGB, &jpeg, &bytes, TJSAMP_422, quality, 0);
+  std::vector<std::uint8_t> out(jpeg, jpeg + bytes);
+  tjFree(jpeg);
+  tjDestroy(h);
+  return out;
+}
 
 class FakeCamera final : public platform::CaptureDevice {
  public:

@@ -7,8 +7,6 @@
 #include <new>
 #include <thread>
 
-#include <turbojpeg.h>
-
 #include "eval/scene.hpp"
 #include "fake_camera.hpp"
 #include "link/pose_link.hpp"
@@ -209,18 +207,6 @@ TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   EXPECT_EQ(allocations_during([&] { EXPECT_NE(source.next(), nullptr); }), 0);
 }
 
-std::vector<std::uint8_t> mjpeg_frame(int width, int height) {
-  std::vector<std::uint8_t> rgb(std::size_t(width) * height * 3, 128);
-  tjhandle h = tjInitCompress();
-  unsigned char* jpeg = nullptr;
-  unsigned long bytes = 0;
-  tjCompress2(h, rgb.data(), width, width * 3, height, TJPF_RGB, &jpeg, &bytes, TJSAMP_422, 90, 0);
-  std::vector<std::uint8_t> out(jpeg, jpeg + bytes);
-  tjFree(jpeg);
-  tjDestroy(h);
-  return out;
-}
-
 // A captured frame (on a scripted device: the buffers are the driver's, as with mmap):
 // YUYV to RGB, the side-by-side split, the timestamp pairing.
 TEST(Allocations, CapturedFrameDoesNotAllocate) {
@@ -237,7 +223,7 @@ TEST(Allocations, CapturedFrameDoesNotAllocate) {
 // pools inside every decode, 9 blocks a frame (no growth: the same 9 each frame). Our
 // side (the output image, the split) allocates nothing on top of them.
 TEST(Allocations, MjpegFrameAllocatesOnlyLibjpegsPools) {
-  std::vector<std::uint8_t> jpeg = mjpeg_frame(320, 120);
+  std::vector<std::uint8_t> jpeg = sh::test::jpeg_of(std::vector<std::uint8_t>(320 * 120 * 3, 128), 320, 120);
   sh::platform::SideBySideSource source(
       std::make_unique<sh::test::FakeCamera>("mjpeg", 320, 120, sh::platform::kMjpeg, jpeg));
   source.next();

@@ -8,8 +8,6 @@
 #include <memory>
 #include <thread>
 
-#include <turbojpeg.h>
-
 #include "expect_error.hpp"
 #include "fake_camera.hpp"
 #include "platform/stereo_capture.hpp"
@@ -114,14 +112,7 @@ std::vector<std::uint8_t> side_by_side_jpeg(int width, int height) {
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x)
       for (int c = 0; c < 3; ++c) rgb[(std::size_t(y) * width + x) * 3 + c] = x < width / 2 ? 255 : 0;
-  tjhandle h = tjInitCompress();
-  unsigned char* jpeg = nullptr;
-  unsigned long bytes = 0;
-  tjCompress2(h, rgb.data(), width, width * 3, height, TJPF_RGB, &jpeg, &bytes, TJSAMP_422, 95, 0);
-  std::vector<std::uint8_t> out(jpeg, jpeg + bytes);
-  tjFree(jpeg);
-  tjDestroy(h);
-  return out;
+  return sh::test::jpeg_of(std::move(rgb), width, height, 95);
 }
 
 TEST(SideBySideSource, DecodesMjpegAndSplitsIt) {
