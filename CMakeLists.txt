@@ -146,6 +146,19 @@ find_path(TURBOJPEG_INCLUDE_DIR turbojpeg.h REQUIRED)
 add_library(sh_capture STATIC platform/v4l2_device.cpp platform/stereo_capture.cpp platform/mjpeg_decoder.cpp)
 target_include_directories(sh_capture SYSTEM PRIVATE ${TURBOJPEG_INCLUDE_DIR})
 target_link_libraries(sh_capture PUBLIC sh_input sh_simd PRIVATE ${TURBOJPEG_LIBRARY})
+# libcamera (libcamera-dev, every preset; Debian 12 has 0.0.3): CSI sensors on the boards.
+# Its headers are architecture-independent, its libraries per architecture.
+option(STEREOHAND_LIBCAMERA "The libcamera source (--input libcamera:...)" ON)
+if(STEREOHAND_LIBCAMERA)
+  find_path(LIBCAMERA_INCLUDE_DIR libcamera/camera_manager.h PATH_SUFFIXES libcamera REQUIRED)
+  find_library(LIBCAMERA_LIBRARY camera REQUIRED)
+  find_library(LIBCAMERA_BASE_LIBRARY camera-base REQUIRED)
+  target_sources(sh_capture PRIVATE platform/libcamera_device.cpp)
+  target_include_directories(sh_capture SYSTEM PRIVATE ${LIBCAMERA_INCLUDE_DIR})
+  target_link_libraries(sh_capture PRIVATE ${LIBCAMERA_LIBRARY} ${LIBCAMERA_BASE_LIBRARY})
+else()
+  target_sources(sh_capture PRIVATE platform/libcamera_absent.cpp)
+endif()
 
 # The pose link (docs/protocol.md): encoding, the writer thread, the frame loop's sink,
 # and the decoder the host tools and tests share.

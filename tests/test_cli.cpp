@@ -329,6 +329,7 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   EXPECT_NE(r.output.find("mean joint error"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(path("o.png")));
   expect_failure(run("run --input camera0"), "--input must be synth, stb:DIR, v4l2:DEVICE");
+  expect_failure(run("run --input libcamera"), "libcamera:A or libcamera:A,B");
   expect_failure(run("run --frames 3 --overlay-frame 9"), "past the last frame");
   expect_failure(run("run --background B9"), "unknown background 'B9'");
   expect_failure(run("run --beta inf"), "--beta: must be a finite number >= 0");
@@ -351,6 +352,19 @@ TEST_F(Cli, CameraInputThatIsNoCamera) {
   std::filesystem::remove(path("video0"));
   const Outcome none = run("cameras --dir " + dir_.string());
   EXPECT_NE(none.output.find("no camera found"), std::string::npos) << none.output;
+}
+
+// libcamera finds its cameras through the media controller: with no /dev/media* node
+// there is none, and both a pair and a single camera give a clear error.
+TEST_F(Cli, LibcameraInputWithoutACamera) {
+  for (const auto& entry : std::filesystem::directory_iterator("/dev"))
+    if (entry.path().filename().string().starts_with("media"))
+      GTEST_SKIP() << entry.path() << " exists: this machine may have a libcamera camera";
+  expect_failure(run("run --input libcamera:0,1"), "libcamera:0,1: no camera found");
+  expect_failure(run("run --input libcamera:0"), "libcamera:0: no camera found");
+  const Outcome listed = run("cameras --dir " + dir_.string());
+  EXPECT_EQ(listed.status, 0) << listed.output;
+  EXPECT_NE(listed.output.find("libcamera v0."), std::string::npos) << listed.output;
 }
 
 // The main job's first 30 frames, at full size and with its defaults (a drawn subject):

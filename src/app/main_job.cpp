@@ -17,6 +17,7 @@
 #include "pipeline/runner.hpp"
 #include "pipeline/status_line.hpp"
 #include "pipeline/user_profile.hpp"
+#include "platform/libcamera_device.hpp"
 #include "platform/stereo_capture.hpp"
 #include "rectify/rectifier.hpp"
 #include "skin/skin_training.hpp"
@@ -163,7 +164,8 @@ StereoRig scaled_default_rig(int width, int height) {
 // With --calibration the frames are rectified and the rig is the rectified one; else the
 // default rig scaled to the negotiated size. No training phase: the generic skin model and
 // the default hand (or --profile).
-Input open_camera(const MainJobOptions& a, const std::string& devices) {
+// `devices` after "v4l2:" or "libcamera:": one side-by-side camera, or two with a comma.
+Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& devices) {
   std::FILE* const out = report_to(a);
   // A calibration file's typo is reported before any device is touched.
   const std::optional<StereoCalibration> calibration =
@@ -177,7 +179,8 @@ Input open_camera(const MainJobOptions& a, const std::string& devices) {
   if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
   Input in;
   const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
-  auto camera = platform::open_v4l2_source(devices, format, width, height, a.camera_fps);
+  auto camera = libcamera ? platform::open_libcamera_source(devices, format, width, height, a.camera_fps)
+                          : platform::open_v4l2_source(devices, format, width, height, a.camera_fps);
   std::fprintf(out, "camera: %s\n", camera->describe_format().c_str());
   if (calibration) {
     require_image_size(*calibration, camera->width(), camera->height());
@@ -202,8 +205,10 @@ Input open_camera(const MainJobOptions& a, const std::string& devices) {
 Input open_input(const MainJobOptions& a) {
   if (a.input == "synth") return open_synth(a);
   if (a.input.rfind("stb:", 0) == 0) return open_stb(a, a.input.substr(4));
-  if (a.input.rfind("v4l2:", 0) == 0) return open_camera(a, a.input.substr(5));
-  throw Error("--input must be synth, stb:DIR, v4l2:DEVICE or v4l2:LEFT,RIGHT; got '" + a.input + "'");
+  if (a.input.rfind("v4l2:", 0) == 0) return open_camera(a, false, a.input.substr(5));
+  if (a.input.rfind("libcamera:", 0) == 0) return open_camera(a, true, a.input.substr(10));
+  throw Error("--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A or libcamera:A,B; got '" +
+              a.input + "'");
 }
 
 // A board learns once per user and scene: a saved profile that loads replaces the
