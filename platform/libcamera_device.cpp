@@ -1,6 +1,7 @@
 #include "platform/libcamera_device.hpp"
 
 #include <sys/mman.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -84,6 +85,15 @@ std::string resolve_camera(const lc::CameraManager& manager, std::string_view na
     if (c->id() == name) return c->id();
   throw Error("libcamera:" + std::string(spec) + ": no camera " + std::string(name) + "; found " +
               camera_list(manager));
+}
+
+// CLOCK_BOOTTIME (libcamera's sensor timestamps) ahead of CLOCK_MONOTONIC (the V4L2
+// source's and the link's): the time the board spent suspended.
+std::int64_t boottime_ahead_ns() {
+  timespec boot{}, mono{};
+  ::clock_gettime(CLOCK_BOOTTIME, &boot);
+  ::clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (std::int64_t{boot.tv_sec} - mono.tv_sec) * 1'000'000'000 + (boot.tv_nsec - mono.tv_nsec);
 }
 
 }  // namespace
@@ -269,7 +279,8 @@ Dequeued LibcameraDevice::dequeue(std::chrono::milliseconds timeout, CapturedBuf
   const auto index = static_cast<std::size_t>(request->cookie());
   const std::size_t bytes = m.planes().empty() ? 0 : m.planes()[0].bytesused;
   const auto sensor_ns = request->metadata().get(lc::controls::SensorTimestamp);
-  out = {s.mappings[index].data, bytes, sensor_ns.value_or(std::int64_t(m.timestamp)), m.sequence, int(index)};
+  const std::int64_t monotonic_ns = sensor_ns ? *sensor_ns - boottime_ahead_ns() : std::int64_t(m.timestamp);
+  out = {s.mappings[index].data, bytes, monotonic_ns, m.sequence, int(index)};
   const std::size_t expected = std::max<std::size_t>(1, std::size_t(format_.stride) * format_.height);
   if (m.status != lc::FrameMetadata::FrameSuccess || bytes < expected) {
     last_error_ = "libcamera camera " + request_.path + ": frame " + std::to_string(m.sequence) +

@@ -19,7 +19,8 @@ class LibcameraManager;
 // One camera of the manager. Buffers come from libcamera's FrameBufferAllocator and are
 // mapped at open(); one Request per buffer cycles between the camera and us, so nothing
 // of ours is allocated per frame. Timestamps are the sensor's (controls::SensorTimestamp:
-// start of exposure, CLOCK_BOOTTIME), the buffer's when the pipeline gives none.
+// start of exposure), moved from CLOCK_BOOTTIME to CLOCK_MONOTONIC like the V4L2 source's;
+// the buffer's when the pipeline gives none.
 class LibcameraDevice final : public CaptureDevice {
  public:
   // `request.path` is the camera's libcamera id.
