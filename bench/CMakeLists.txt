@@ -10,6 +10,10 @@ target_link_libraries(background_frames PRIVATE sh_skin sh_synth)
 # Rectification of raw pairs, the same way.
 add_executable(rectify_frames rectify_frames.cpp)
 target_link_libraries(rectify_frames PRIVATE sh_rectify)
+# YUYV and MJPEG frames to RGB, the same way; the MJPEG frame is encoded at start-up.
+add_executable(capture_frames capture_frames.cpp)
+target_include_directories(capture_frames SYSTEM PRIVATE ${TURBOJPEG_INCLUDE_DIR})
+target_link_libraries(capture_frames PRIVATE sh_capture sh_synth ${TURBOJPEG_LIBRARY})
 # The pose link's frame-loop side, the same way. Its writer is a thread: under qemu-user
 # that needs the multiarch runtime as the prefix (`-L /`, tests/CMakeLists.txt), which has
 # no libstdc++ of the target.
@@ -37,7 +41,8 @@ if(STEREOHAND_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
   add_executable(bench_rectify bench_rectify.cpp)
   target_link_libraries(bench_rectify PRIVATE sh_rectify benchmark::benchmark)
   add_executable(bench_capture bench_capture.cpp)
-  target_link_libraries(bench_capture PRIVATE sh_simd benchmark::benchmark)
+  target_include_directories(bench_capture SYSTEM PRIVATE ${TURBOJPEG_INCLUDE_DIR})
+  target_link_libraries(bench_capture PRIVATE sh_capture sh_synth ${TURBOJPEG_LIBRARY} benchmark::benchmark)
   if(OpenCV_FOUND)
     target_link_libraries(bench_stereo PRIVATE ${OpenCV_LIBS})
     if(TARGET sh_stb)
