@@ -1,6 +1,7 @@
 # vm: real drivers in a VM (tools/vm-run: Debian's kernel under qemu-system-x86_64): a USB
-# serial link (dummy_hcd + g_serial on /dev/ttyGS0 + cdc-acm on /dev/ttyACM0) and two V4L2
-# test cameras (vivid). Host builds only. The host test preset runs them; the others select no `vm` label.
+# serial link (dummy_hcd + g_serial on /dev/ttyGS0 + cdc-acm on /dev/ttyACM0) and V4L2
+# test devices (vivid: two cameras, an HDMI capture and output pair). Host builds only.
+# The host test preset runs them; the others select no `vm` label.
 # Downloads (once, about 72 MB of Debian packages) and the initramfs are cached in
 # BUILD/vm. A missing prerequisite (qemu-system-x86, cpio, Debian's packages) exits 77:
 # shown as skipped, the reason in the test's output. They share one VM slot.
@@ -29,9 +30,11 @@ if(TARGET stereohand)
     ENVIRONMENT "STEREOHAND_VM_PEER=$<TARGET_FILE:vm_link_peer>")
 endif()
 
-# vm: our V4L2 capture against the kernel's vivid driver (two test cameras) in the VM:
-# streaming, the side-by-side split, pairing, bad requests and injected faults
-# (tools/vm/vivid.sh). The probe is built for any x86-64, like the link peer.
+# vm: our V4L2 capture against the kernel's vivid driver in the VM (two test cameras, an
+# HDMI capture and output pair): streaming, the side-by-side split, pairing, a known frame
+# looped back through vivid and compared, a 2560x720 side-by-side stream, bad requests
+# and injected faults (tools/vm/vivid.sh). The probe is built for any x86-64, like the
+# link peer.
 add_executable(vm_v4l2_probe vm_v4l2_probe.cpp
   ${CMAKE_SOURCE_DIR}/platform/v4l2_device.cpp ${CMAKE_SOURCE_DIR}/platform/stereo_capture.cpp
   ${CMAKE_SOURCE_DIR}/platform/mjpeg_decoder.cpp ${CMAKE_SOURCE_DIR}/simd/colour.cpp)
