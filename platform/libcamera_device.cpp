@@ -3,12 +3,12 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include <libcamera/libcamera.h>
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <condition_variable>
 #include <cstring>
-#include <libcamera/libcamera.h>
 #include <mutex>
 
 #include "core/error.hpp"
@@ -238,9 +238,13 @@ void LibcameraDevice::start() {
       throw Error("libcamera camera " + id + ": queueRequest: " + std::strerror(-r));
   const lc::StreamConfiguration& c = s.config->at(0);
   const auto model = s.camera->properties().get(lc::properties::Model);
-  format_ = {c.pixelFormat.fourcc(), int(c.size.width), int(c.size.height),
-             c.pixelFormat == lc::PixelFormat(kMjpeg) ? 0 : int(c.stride), rate_control ? request_.fps : 0,
-             "libcamera " + lc::CameraManager::version(), model.value_or(id)};
+  format_ = {c.pixelFormat.fourcc(),
+             int(c.size.width),
+             int(c.size.height),
+             c.pixelFormat == lc::PixelFormat(kMjpeg) ? 0 : int(c.stride),
+             rate_control ? request_.fps : 0,
+             "libcamera " + lc::CameraManager::version(),
+             model.value_or(id)};
 }
 
 void LibcameraDevice::close() {

@@ -40,7 +40,8 @@ void print_libcameras(const platform::LibcameraList& list) {
 }  // namespace
 
 void add_cameras(CLI::App& app) {
-  auto* cmd = app.add_subcommand("cameras", "List the V4L2 devices (driver, formats, sizes, frame rates) and the libcamera cameras");
+  auto* cmd = app.add_subcommand(
+      "cameras", "List the V4L2 devices (driver, formats, sizes, frame rates) and the libcamera cameras");
   auto dir = std::make_shared<std::string>("/dev");
   cmd->add_option("--dir", *dir, "Where the video* nodes are")->capture_default_str();
   cmd->callback([dir] {

@@ -14,10 +14,11 @@ void add_run(CLI::App& app) {
   a->synth.backgrounds = "B2";
   a->synth.frames = 90;
   a->synth.add(*cmd);
-  cmd->add_option("--input", a->input,
-                  "synth (a live synthetic scene, in memory), stb:ROOT/images/SEQ, v4l2:/dev/video0 (a side-by-side "
-                  "camera), v4l2:/dev/video0,/dev/video2 (two cameras, paired by timestamp), libcamera:0,1 (two libcamera "
-                  "cameras by index or id, paired by sensor timestamp) or libcamera:0 (a side-by-side one)")
+  cmd->add_option(
+         "--input", a->input,
+         "synth (a live synthetic scene, in memory), stb:ROOT/images/SEQ, v4l2:/dev/video0 (a side-by-side "
+         "camera), v4l2:/dev/video0,/dev/video2 (two cameras, paired by timestamp), libcamera:0,1 (two libcamera "
+         "cameras by index or id, paired by sensor timestamp) or libcamera:0 (a side-by-side one)")
       ->capture_default_str();
   cmd->add_option("--camera-size", a->camera_size,
                   "A camera's frame, WIDTHxHEIGHT (default 2560x720 side-by-side, 1280x720 for each of two)");
