@@ -28,11 +28,10 @@ class LibcameraManager {
   LibcameraManager() {
     if (const int r = manager.start(); r < 0) throw Error(std::string("libcamera cannot start: ") + std::strerror(-r));
   }
-  ~LibcameraManager() { manager.stop(); }
   LibcameraManager(const LibcameraManager&) = delete;
   LibcameraManager& operator=(const LibcameraManager&) = delete;
 
-  lc::CameraManager manager;
+  lc::CameraManager manager;  // its destructor stops it
 };
 
 namespace {
