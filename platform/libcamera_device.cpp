@@ -13,9 +13,9 @@
 
 #include "core/error.hpp"
 
-// Only API common to Debian 12's libcamera 0.0.3 and the boards' 0.1+ is used: a braced
-// list of stream roles (0.0.3 takes a vector, 0.1+ a Span or an initializer_list), no
-// transform or orientation, controls read through std::optional.
+// Only API common to Debian 12's libcamera 0.0.3 and the boards' newer ones is used
+// (compiled against 0.0.3, 0.4 and 0.7 headers): a braced list of stream roles (0.0.3
+// takes a vector, 0.1+ a Span or an initializer_list), no transform or orientation.
 static_assert(LIBCAMERA_VERSION_MAJOR > 0 || LIBCAMERA_VERSION_MINOR > 0 || LIBCAMERA_VERSION_PATCH >= 3,
               "libcamera 0.0.3 or newer is needed");
 
@@ -173,6 +173,12 @@ void configure(const std::string& id, lc::Camera& camera, const CaptureRequest& 
     throw Error("libcamera camera " + id + ": configure: " + std::strerror(-r));
 }
 
+// properties::Model is a std::string in 0.0.3 and 0.4, a std::string_view in 0.7.
+std::string camera_model(const lc::Camera& camera, const std::string& fallback) {
+  const auto model = camera.properties().get(lc::properties::Model);
+  return model ? std::string(*model) : fallback;
+}
+
 }  // namespace
 
 void LibcameraDevice::open() {
@@ -236,14 +242,13 @@ void LibcameraDevice::start() {
     if (const int r = s.camera->queueRequest(request.get()); r < 0)
       throw Error("libcamera camera " + id + ": queueRequest: " + std::strerror(-r));
   const lc::StreamConfiguration& c = s.config->at(0);
-  const auto model = s.camera->properties().get(lc::properties::Model);
   format_ = {c.pixelFormat.fourcc(),
              int(c.size.width),
              int(c.size.height),
              c.pixelFormat == lc::PixelFormat(kMjpeg) ? 0 : int(c.stride),
              rate_control ? request_.fps : 0,
              "libcamera " + lc::CameraManager::version(),
-             model.value_or(id)};
+             camera_model(*s.camera, id)};
 }
 
 void LibcameraDevice::close() {
@@ -307,7 +312,7 @@ LibcameraList list_libcameras() {
   try {
     const auto manager = shared_manager();
     for (const auto& camera : manager->manager.cameras()) {
-      LibcameraInfo info{camera->id(), camera->properties().get(lc::properties::Model).value_or("?"), {}};
+      LibcameraInfo info{camera->id(), camera_model(*camera, "?"), {}};
       const auto config = camera->generateConfiguration({lc::StreamRole::VideoRecording});
       if (config && !config->empty()) info.formats.push_back(offered_formats(config->at(0).formats()));
       list.cameras.push_back(std::move(info));

@@ -24,6 +24,7 @@ endif()
 #   accuracy  whole frames, sequences, real data in ../shared/data: host only
 #   cli       the binaries' commands on small inputs: host only (under ASan both binaries'
 #             CLI11 units would build again: CI's costliest compiles)
+#   vm, api   real drivers in a VM (vm.cmake); other libraries' headers (below): host only
 # tests-<label> builds every executable that holds tests of that label. In a parallel
 # ctest run the costlier labels start first (ctest has no timings yet in a clean build).
 foreach(label unit accuracy cli)
@@ -130,3 +131,12 @@ sh_test_label(test_cli cli TEST_FILTER "-${cli_accuracy}")
 sh_test_label(test_cli accuracy TEST_FILTER "${cli_accuracy}")
 include(link_python.cmake)
 include(vm.cmake)
+
+# api: the libcamera source compiled against newer libcamera headers than the build's
+# (Debian 13's and unstable's; downloaded once into BUILD/libcamera-api, skipped without
+# the network). Host builds.
+if(NOT CMAKE_CROSSCOMPILING AND STEREOHAND_LIBCAMERA)
+  add_test(NAME Api.LibcameraNewerHeaders
+    COMMAND ${CMAKE_SOURCE_DIR}/tools/libcamera-api-check ${CMAKE_BINARY_DIR}/libcamera-api ${CMAKE_CXX_COMPILER})
+  set_tests_properties(Api.LibcameraNewerHeaders PROPERTIES LABELS api SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -12,7 +12,7 @@ host_packages=(
   libsimde-dev libeigen3-dev libpng-dev libcli11-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev curl xz-utils
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
 )
 # The VM tests' emulator, without its desktop and firmware recommends.
