@@ -12,6 +12,7 @@
 #include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "platform/stereo_capture.hpp"
+#include "quarter_rig.hpp"
 #include "rectify/rectifier.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
@@ -196,11 +197,7 @@ TEST(Allocations, RectifiedFrameDoesNotAllocate) {
 TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b5;  // animated
-  o.rig.width = 160;
-  o.rig.height = 120;
-  o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f;
-  o.rig.cy = 62.6f;
+  o.rig = sh::test::quarter_rig();
   o.frames = 3;
   sh::synth::SynthSource source(o);
   source.next();
@@ -234,11 +231,7 @@ TEST(Allocations, MjpegFrameAllocatesOnlyLibjpegsPools) {
 sh::synth::SynthOptions small_synthetic(sh::synth::Background background) {
   sh::synth::SynthOptions o;
   o.background = background;
-  o.rig.width = 160;
-  o.rig.height = 120;
-  o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f;
-  o.rig.cy = 62.6f;
+  o.rig = sh::test::quarter_rig();
   o.frames = 3;
   return o;
 }

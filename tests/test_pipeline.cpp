@@ -10,6 +10,7 @@
 #include "expect_error.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "pipeline/user_profile.hpp"
+#include "quarter_rig.hpp"
 #include "synth/synth_source.hpp"
 
 namespace {
@@ -80,11 +81,7 @@ TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
 TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {
   synth::SynthOptions o;
   o.background = synth::Background::b2;
-  o.rig.width = 160;
-  o.rig.height = 120;
-  o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f;
-  o.rig.cy = 62.6f;
+  o.rig = sh::test::quarter_rig();
   o.frames = 1;
   synth::SynthSource source(o);
   const sh::StereoFrame* f = source.next();
