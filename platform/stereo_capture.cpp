@@ -95,6 +95,20 @@ void KeptCamera::try_reopen(Clock::time_point now) {
   }
 }
 
+CaptureSource::CaptureSource(const CaptureOptions& options)
+    : options_(options), no_fresh_frame_("no fresh frame in " + seconds_text(options.stall_timeout)) {}
+
+SourceHealth CaptureSource::health() const {
+  const CaptureCounters& c = counters_;
+  SourceHealth h{{c.dropped_camera, c.dropped_pairing}, CameraState::streaming, c.lost, c.reopens, {}};
+  if (c.lost != c.reopens)
+    h.camera = CameraState::lost;
+  else if (frame_.stale)
+    h.camera = CameraState::stalled;
+  if (h.camera != CameraState::streaming) h.trouble = status().empty() ? no_fresh_frame_ : status();
+  return h;
+}
+
 void CaptureSource::size_frame(int view_width, int height) {
   frame_.left = ImageU8(view_width, height, 3);
   frame_.right = ImageU8(view_width, height, 3);

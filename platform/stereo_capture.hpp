@@ -81,7 +81,10 @@ class CaptureSource : public StereoSource {
   int width() const override { return frame_.left.width; }
   int height() const override { return frame_.left.height; }
   const CaptureCounters& counters() const { return counters_; }
-  SourceDrops drops() const override { return {counters_.dropped_camera, counters_.dropped_pairing}; }
+  // Lost from a loss until the reopen; stalled while frames are stale; the trouble is
+  // status(), or for a stale frame that no camera explains (silent, or frames that did
+  // not decode or pair) that no fresh frame came in time.
+  SourceHealth health() const override;
   // Empty while streaming; else what went wrong, naming the device (the status line's and
   // the link's status message's text).
   virtual const std::string& status() const = 0;
@@ -93,7 +96,7 @@ class CaptureSource : public StereoSource {
   void set_correction(FrameCorrection* correction) { correction_ = correction; }
 
  protected:
-  explicit CaptureSource(const CaptureOptions& options) : options_(options) {}
+  explicit CaptureSource(const CaptureOptions& options);
   void size_frame(int view_width, int height);
   const StereoFrame* fresh(std::int64_t timestamp_ns);
   const StereoFrame* stale();
@@ -106,6 +109,7 @@ class CaptureSource : public StereoSource {
   CaptureOptions options_;
   CaptureCounters counters_;
   std::string trouble_;
+  std::string no_fresh_frame_;  // the trouble of a stale frame that no camera explains
   StereoFrame frame_;
   FrameCorrection* correction_ = nullptr;
   std::unique_ptr<MjpegDecoder> mjpeg_;

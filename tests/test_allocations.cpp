@@ -283,12 +283,13 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
 
   // With the pose link on: a hand message every frame, and on this one (2 s on) a hello
-  // and a status message too.
+  // and a status message too, with a camera's trouble.
   sh::link::LinkWriter writer(sh::platform::make_sink("file:/dev/null"));
   sh::link::PoseLink poses(writer, sh::link::make_hello(160, 120, o.rig.fx, o.rig.fy, o.rig.cx, o.rig.cy, 120));
+  const sh::SourceHealth health{{1, 2}, sh::CameraState::stalled, 1, 1, "camera /dev/video0 reopened"};
   const auto frame = [&] {
     const sh::track::TrackResult& r = pipeline.process(f->left, f->right);
-    poses.frame({*f, r, 0, 0.03, 1, 64, pipeline.stage_seconds()});
+    poses.frame({*f, r, 0, 0.03, 1, 64, pipeline.stage_seconds(), health});
   };
   frame();
   std::this_thread::sleep_for(std::chrono::milliseconds(2100));

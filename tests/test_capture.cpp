@@ -15,6 +15,7 @@
 
 namespace {
 
+using sh::CameraState;
 using sh::platform::CaptureOptions;
 using sh::platform::PairedSource;
 using sh::platform::SideBySideSource;
@@ -88,6 +89,37 @@ TEST(SideBySideSource, ALostCameraGivesStaleFramesAndIsReopened) {
   EXPECT_EQ(camera.opens, 5);
   EXPECT_TRUE(source.status().empty()) << source.status();
   EXPECT_NE(source.last_trouble().find("/dev/video9: cannot open"), std::string::npos) << source.last_trouble();
+}
+
+// The health the link's status carries: stalled while the camera is silent, lost until it
+// is reopened, then streaming without trouble.
+TEST(SideBySideSource, ReportsTheCamerasHealth) {
+  auto owned = std::make_unique<FakeCamera>("/dev/video9", 16, 2);
+  FakeCamera& camera = *owned;
+  camera.script = {{Kind::frame, 0, 0}, {Kind::silent, 0, 0}, {Kind::lost, 0, 0}};
+  SideBySideSource source(std::move(owned), quick_options());
+  EXPECT_FALSE(source.next()->stale);
+  EXPECT_EQ(source.health().camera, CameraState::streaming);
+  EXPECT_TRUE(source.health().trouble.empty());
+  EXPECT_TRUE(source.next()->stale);
+  EXPECT_EQ(source.health().camera, CameraState::stalled);
+  EXPECT_EQ(source.health().trouble, "no fresh frame in 0.03 s");
+  camera.failing_opens = 1000;
+  EXPECT_TRUE(source.next()->stale);
+  sh::SourceHealth h = source.health();
+  EXPECT_EQ(h.camera, CameraState::lost);
+  EXPECT_EQ(h.losses, 1u);
+  EXPECT_EQ(h.reopens, 0u);
+  EXPECT_EQ(h.trouble, source.status());
+  EXPECT_TRUE(h.trouble.starts_with("camera lost: /dev/video9")) << h.trouble;
+  camera.failing_opens = 0;
+  for (int i = 0; i < 10 && source.next()->stale; ++i) {
+  }
+  h = source.health();
+  EXPECT_EQ(h.camera, CameraState::streaming);
+  EXPECT_EQ(h.losses, 1u);
+  EXPECT_EQ(h.reopens, 1u);
+  EXPECT_TRUE(h.trouble.empty()) << h.trouble;
 }
 
 TEST(SideBySideSource, RejectsAWidthThatDoesNotSplit) {

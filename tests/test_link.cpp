@@ -1,5 +1,6 @@
 // The pose link: the protocol's encoding, the stream decoder under damage, the writer's
-// queue and reopening, and a real tty (a pseudo-terminal pair) with the device's termios.
+// queue and reopening, a real tty (a pseudo-terminal pair) with the device's termios, and
+// the frame loop's side with a camera that goes away and frames that come stale.
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <pty.h>
@@ -15,13 +16,19 @@
 #include <thread>
 
 #include "expect_error.hpp"
+#include "fake_camera.hpp"
 #include "link/decoder.hpp"
 #include "link/link_writer.hpp"
 #include "link/pose_link.hpp"
 #include "link/protocol.hpp"
+#include "pipeline/runner.hpp"
+#include "pipeline/status_line.hpp"
 #include "platform/byte_link.hpp"
 #include "platform/serial_port.hpp"
+#include "platform/stereo_capture.hpp"
 #include "platform/thermal.hpp"
+#include "quarter_rig.hpp"
+#include "synth/synth_source.hpp"
 
 namespace {
 
@@ -57,6 +64,14 @@ HandPose random_hand(std::mt19937& rng) {
   return h;
 }
 
+// Up to `chars` characters of one to four bytes of UTF-8, some of them escaped in JSON.
+std::string random_utf8(std::mt19937& rng, std::uint32_t chars) {
+  static constexpr std::string_view pieces[] = {"a", "\"", "\\", "\n", "\xc3\xa9", "\xe2\x80\x94", "\xf0\x9d\x84\x9e"};
+  std::string s;
+  for (std::uint32_t i = 0, n = rng() % (chars + 1); i < n; ++i) s += pieces[rng() % std::size(pieces)];
+  return s;
+}
+
 Status random_status(std::mt19937& rng) {
   Status s;
   for (std::uint32_t* v : {&s.frames_in, &s.frames_out, &s.dropped_camera, &s.dropped_pairing, &s.dropped_link,
@@ -64,6 +79,10 @@ Status random_status(std::mt19937& rng) {
     *v = static_cast<std::uint32_t>(rng());
   for (StageLatency& l : s.latency) l = {static_cast<std::uint32_t>(rng()), static_cast<std::uint32_t>(rng())};
   if (rng() % 2) s.cpu_temp_c = std::uniform_real_distribution<float>(-40, 125)(rng);
+  s.camera = static_cast<Camera>(rng() % 4);
+  s.camera_losses = static_cast<std::uint32_t>(rng());
+  s.camera_reopens = static_cast<std::uint32_t>(rng());
+  s.camera_trouble = std::string_view(random_utf8(rng, 40));  // cut to 80 bytes
   return s;
 }
 
@@ -132,16 +151,60 @@ TEST(LinkProtocol, QuantisesAsTheSpecificationSays) {
   EXPECT_FLOAT_EQ(q.confidence, 204 / 255.f);
 }
 
+// The camera's fields travel as they are; a trouble text too long is cut on a character's
+// start, so that it stays UTF-8.
+TEST(LinkProtocol, StatusCarriesTheCamera) {
+  Status s;
+  s.camera = Camera::lost;
+  s.camera_losses = 3;
+  s.camera_reopens = 2;
+  s.camera_trouble = std::string_view("camera lost: /dev/video0: VIDIOC_DQBUF: No such device; reopening in 0.5 s");
+  EXPECT_EQ(std::get<Status>(quantised({1, 2, s}).body), s);
+  std::string text = "x";
+  for (int i = 0; i < 50; ++i) text += "\xc3\xa9";  // 2 bytes each: byte 80 is a second byte
+  s.camera_trouble = std::string_view(text);
+  EXPECT_EQ(s.camera_trouble.view(), std::string_view(text).substr(0, 79));
+  EXPECT_EQ(std::get<Status>(quantised({1, 2, s}).body), s);
+  EXPECT_EQ(Status{}.camera, Camera::none);
+}
+
+// A status body whose camera fields are `camera` and the trouble's bytes, CRC made right.
+Decoded decode_status_camera(std::uint8_t camera, std::string_view trouble) {
+  constexpr std::size_t kBeforeCamera = 70;  // counters, latencies, temperature
+  Bytes body{kVersion, static_cast<std::uint8_t>(MessageType::status)};
+  body.resize(kHeaderBytes + kBeforeCamera);
+  body.push_back(camera);
+  body.resize(body.size() + 8);  // losses, reopens
+  body.push_back(static_cast<std::uint8_t>(trouble.size()));
+  body.insert(body.end(), trouble.begin(), trouble.end());
+  Frame f;
+  EXPECT_TRUE(seal(body, f));
+  Message m;
+  return decode_frame({f.bytes.data(), f.size - 1}, m);
+}
+
+TEST(LinkDecoder, RejectsAStatusWithABadCamera) {
+  EXPECT_EQ(decode_status_camera(3, ""), Decoded::accepted);
+  EXPECT_EQ(decode_status_camera(2, std::string(80, 't')), Decoded::accepted);
+  EXPECT_EQ(decode_status_camera(4, ""), Decoded::malformed);  // no such state
+  EXPECT_EQ(decode_status_camera(2, std::string(81, 't')), Decoded::malformed);
+  for (std::string_view bad : {"lost: \xc3", "\xff", "\xed\xa0\x80", "\xc0\xaf"})  // cut, invalid, surrogate, overlong
+    EXPECT_EQ(decode_status_camera(2, bad), Decoded::malformed) << bad;
+}
+
 TEST(LinkProtocol, FitsTheUartBudget) {
   std::mt19937 rng(2);
   const std::size_t hand = wire({0, 0, random_hand(rng)}).size();
-  const std::size_t status = wire({0, 0, random_status(rng)}).size();
+  Status longest_status = random_status(rng);
+  longest_status.camera_trouble = std::string_view(std::string(kMaxTrouble, 't'));
+  const std::size_t status = wire({0, 0, longest_status}).size();
   Hello longest = sample_hello();
   longest.firmware = std::string_view(std::string(40, 'v'));
   longest.board = std::string_view(std::string(32, 'b'));
   const std::size_t hello = wire({0, 0, longest}).size();
   EXPECT_EQ(hand, 205u);
-  EXPECT_EQ(status, 88u);
+  EXPECT_EQ(status, 178u);
+  EXPECT_EQ(wire({0, 0, Status{}}).size(), 98u);  // no trouble
   EXPECT_EQ(hello, 117u);
   EXPECT_EQ(wire({0, 0, sample_hello()}).size(), 45u + 16 + 4);
   // 115200 baud 8N1 carries 11520 bytes/s; the spec promises 40 % to spare.
@@ -552,31 +615,55 @@ TEST(LinkTty, WriterSurvivesThePortClosingMidStream) {
 
 namespace {
 
+// A file for a link to write, its messages decoded once the link is gone.
+class LinkFile {
+ public:
+  explicit LinkFile(const std::string& name)
+      : path_(std::filesystem::temp_directory_path() / ("sh-" + name + "-" + std::to_string(::getpid()) + ".bin")) {}
+  std::string spec() const { return "file:" + path_.string(); }
+  std::vector<Message> messages(Decoder& decoder) const {
+    std::ifstream in(path_, std::ios::binary);
+    const Bytes bytes{std::istreambuf_iterator<char>(in), {}};
+    std::filesystem::remove(path_);
+    return decode_all(bytes, decoder);
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+template <typename Body>
+std::vector<Body> bodies_of(const std::vector<Message>& messages) {
+  std::vector<Body> out;
+  for (const Message& m : messages)
+    if (const Body* b = std::get_if<Body>(&m.body)) out.push_back(*b);
+  return out;
+}
+
 // The frame loop's side: a hand message per frame, a hello once the device opens, and a
 // status at the end carrying the source's drops.
 TEST(LinkPoses, SendsHandsHelloAndTheSourcesDrops) {
-  const auto path = std::filesystem::temp_directory_path() / ("sh-poses-" + std::to_string(::getpid()) + ".bin");
+  const LinkFile file("poses");
   {
-    LinkWriter writer(sh::platform::make_sink("file:" + path.string()));
+    LinkWriter writer(sh::platform::make_sink(file.spec()));
     PoseLink poses(writer, make_hello(640, 480, 800, 800, 320, 240, 60));
     sh::StereoFrame frame;
     sh::track::TrackResult result;
     result.state = sh::track::TrackState::tracking;
     result.confidence = 0.5f;
+    sh::SourceHealth health;
     for (int n = 0; n < 3; ++n) {
       frame.timestamp_ns = n * 33'000'000LL;
-      poses.frame({frame, result, n, 0.02, 1, 64, {}, {static_cast<std::uint32_t>(n), 2}});
+      health.drops = {static_cast<std::uint32_t>(n), 2};
+      poses.frame({frame, result, n, 0.02, 1, 64, {}, health});
       if (n == 0) {
         ASSERT_TRUE(writer.flush(5s));  // opened by now: this frame or the next brings the hello
       }
     }
     poses.finish();
   }
-  std::ifstream in(path, std::ios::binary);
-  const Bytes bytes{std::istreambuf_iterator<char>(in), {}};
-  std::filesystem::remove(path);
   Decoder d;
-  std::vector<Message> got = decode_all(bytes, d);
+  std::vector<Message> got = file.messages(d);
   ASSERT_EQ(got.size(), 5u);  // three hands and a hello, then the status
   std::vector<std::uint64_t> hand_times;
   int hellos = 0;
@@ -597,7 +684,143 @@ TEST(LinkPoses, SendsHandsHelloAndTheSourcesDrops) {
   EXPECT_EQ(status.dropped_camera, 2u);
   EXPECT_EQ(status.dropped_pairing, 2u);
   EXPECT_EQ(status.frames_in, 5u);
+  EXPECT_EQ(status.camera, Camera::none);
+  EXPECT_TRUE(status.camera_trouble.view().empty());
   EXPECT_EQ(d.counts().gaps, 0u);
+}
+
+// A camera unplugged mid-stream for longer than a second, then back: the status sent
+// while it is gone says so and names it, the last one says it streams again; stale frames
+// send no hand.
+TEST(LinkPoses, StatusShowsALostCameraAndItsReturn) {
+  using sh::test::FakeCamera;
+  const LinkFile file("camera-poses");
+  {
+    auto owned = std::make_unique<FakeCamera>("/dev/video9", 16, 2);
+    FakeCamera& camera = *owned;
+    camera.script = {{FakeCamera::Kind::frame, 0, 0}, {FakeCamera::Kind::lost, 0, 0}};
+    sh::platform::SideBySideSource source(std::move(owned),
+                                          {.stall_timeout = 30ms, .first_backoff = 5ms, .max_backoff = 20ms});
+    LinkWriter writer(sh::platform::make_sink(file.spec()));
+    PoseLink poses(writer, make_hello(8, 2, 10, 10, 4, 1, 60));
+    const sh::track::TrackResult result;
+    int n = 0;
+    const auto stale = [&] {
+      const sh::StereoFrame* f = source.next();
+      poses.frame({*f, result, n++, 0.02, 1, 64, {}, source.health()});
+      return f->stale;
+    };
+    ASSERT_FALSE(stale());
+    camera.failing_opens = 1'000'000;
+    for (const auto back = std::chrono::steady_clock::now() + 1200ms; std::chrono::steady_clock::now() < back;)
+      ASSERT_TRUE(stale());    // past the first status, a second after the start
+    camera.failing_opens = 0;  // plugged back in
+    for (int i = 0; i < 100 && stale(); ++i) {
+    }
+    poses.finish();
+  }
+  Decoder d;
+  const std::vector<Message> got = file.messages(d);
+  EXPECT_EQ(bodies_of<HandPose>(got).size(), 2u);  // the frames before and after
+  const std::vector<Status> statuses = bodies_of<Status>(got);
+  ASSERT_GE(statuses.size(), 2u);
+  const Status& gone = statuses.front();
+  EXPECT_EQ(gone.camera, Camera::lost);
+  EXPECT_EQ(gone.camera_losses, 1u);
+  EXPECT_EQ(gone.camera_reopens, 0u);
+  EXPECT_EQ(gone.frames_out, 1u);
+  EXPECT_NE(gone.camera_trouble.view().find("camera lost: /dev/video9"), std::string_view::npos)
+      << gone.camera_trouble.view();
+  const Status& back = statuses.back();
+  EXPECT_EQ(back.camera, Camera::streaming);
+  EXPECT_EQ(back.camera_losses, 1u);
+  EXPECT_EQ(back.camera_reopens, 1u);
+  EXPECT_EQ(back.frames_out, 2u);
+  EXPECT_TRUE(back.camera_trouble.view().empty()) << back.camera_trouble.view();
+  EXPECT_EQ(d.counts().malformed + d.counts().crc_errors, 0u);
+}
+
+// Generated frames, some stale as a camera source marks them: the last fresh frame again
+// (a blank one before the first).
+class StallingSource final : public sh::StereoSource {
+ public:
+  StallingSource(const sh::synth::SynthOptions& o, std::vector<bool> stale) : synth_(o), stale_(std::move(stale)) {
+    frame_.left = frame_.right = sh::ImageU8(o.rig.width, o.rig.height, 3);
+  }
+  int width() const override { return synth_.width(); }
+  int height() const override { return synth_.height(); }
+  const sh::StereoFrame* next() override {
+    if (next_ == stale_.size()) return nullptr;
+    const bool stale = stale_[next_++];
+    if (!stale) frame_ = *synth_.next();
+    frame_.stale = stale;
+    return &frame_;
+  }
+
+ private:
+  sh::synth::SynthSource synth_;
+  std::vector<bool> stale_;
+  std::size_t next_ = 0;
+  sh::StereoFrame frame_;
+};
+
+// What the sinks were given, frame by frame.
+struct Outcomes final : sh::PoseSink {
+  std::vector<double> seconds;
+  std::vector<sh::track::TrackResult> results;
+  std::vector<std::uint64_t> times_us;
+  void frame(const sh::FrameOutcome& o) override {
+    seconds.push_back(o.seconds + o.stages.skin + o.stages.track);
+    results.push_back(o.result);
+    times_us.push_back(static_cast<std::uint64_t>(o.frame.timestamp_ns / 1000));
+  }
+};
+
+// A stale frame is not processed again: the sinks get the last fresh frame's result (the
+// tracker's initial one before any) and no pipeline time, the link sends no hand for it.
+TEST(LinkPoses, StaleFramesAreNotProcessedAgain) {
+  sh::synth::SynthOptions o;
+  o.rig = sh::test::quarter_rig();
+  o.frames = 2;
+  sh::StereoConfig c;
+  c.width = 160;
+  c.height = 120;
+  c.num_disparities = 64;
+  sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  StallingSource source(o, {true, false, true, true, false});
+  Outcomes outcomes;
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* out = open_memstream(&text, &size);
+  sh::StatusLine status(out, 5, true);
+  const LinkFile file("stale-poses");
+  {
+    LinkWriter writer(sh::platform::make_sink(file.spec()));
+    PoseLink poses(writer, make_hello(160, 120, o.rig.fx, o.rig.fy, o.rig.cx, o.rig.cy, 120));
+    sh::PoseSink* const sinks[] = {&outcomes, &status, &poses};
+    EXPECT_EQ(sh::run_frames(source, pipeline, 5, sinks), 5);
+  }
+  std::fclose(out);
+  const std::string printed(text, size);
+  std::free(text);
+  ASSERT_EQ(outcomes.seconds.size(), 5u);
+  for (int stale : {0, 2, 3}) EXPECT_EQ(outcomes.seconds[stale], 0) << stale;
+  for (int fresh : {1, 4}) EXPECT_GT(outcomes.seconds[fresh], 0) << fresh;
+  EXPECT_EQ(outcomes.results[0].state, sh::track::TrackState::searching);
+  EXPECT_EQ(outcomes.results[0].smoothed, sh::track::TrackResult{}.smoothed);
+  for (int stale : {2, 3}) EXPECT_EQ(outcomes.results[stale].smoothed, outcomes.results[1].smoothed) << stale;
+  Decoder d;
+  const std::vector<Message> got = file.messages(d);
+  std::vector<std::uint64_t> hand_times;
+  for (const Message& m : got)
+    if (m.type() == MessageType::hand) hand_times.push_back(m.t_us);
+  EXPECT_EQ(hand_times, (std::vector<std::uint64_t>{outcomes.times_us[1], outcomes.times_us[4]}));
+  EXPECT_NE(outcomes.times_us[1], outcomes.times_us[4]);
+  ASSERT_FALSE(bodies_of<Status>(got).empty());
+  EXPECT_EQ(bodies_of<Status>(got).back().frames_out, 2u);
+  EXPECT_NE(printed.find("frame    1/5    0.0 fps  stale: no fresh frame"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("3 stale frames"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("\n2 frames, "), std::string::npos) << printed;
 }
 
 }  // namespace

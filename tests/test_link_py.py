@@ -154,7 +154,7 @@ class Vectors(unittest.TestCase):
 
 def _message(kind, seq, t_us, rng):
     if kind == "hello":
-        return {"type": "hello", "seq": seq, "t_us": t_us, "protocol": 1,
+        return {"type": "hello", "seq": seq, "t_us": t_us, "protocol": link.VERSION,
                 "firmware": "v" * rng.randrange(41), "board": "b" * rng.randrange(33),
                 "width": rng.randrange(65536), "height": rng.randrange(65536),
                 "fx": rng.uniform(100, 2000), "fy": rng.uniform(100, 2000), "cx": rng.uniform(0, 640),
@@ -170,7 +170,10 @@ def _message(kind, seq, t_us, rng):
     return {"type": "status", "seq": seq, "t_us": t_us,
             **{c: rng.randrange(2**32) for c in link.COUNTERS},
             "latency_us": {s: [rng.randrange(2**32), rng.randrange(2**32)] for s in link.STAGES},
-            "cpu_temp_c": rng.choice((None, rng.uniform(-40, 120)))}
+            "cpu_temp_c": rng.choice((None, rng.uniform(-40, 120))),
+            "camera": rng.choice(link.CAMERAS), "camera_losses": rng.randrange(2**32),
+            "camera_reopens": rng.randrange(2**32),
+            "camera_trouble": rng.choice(("", "é" * rng.randrange(41), "\0\"" * rng.randrange(41)))}
 
 
 def _wire_of(kind, seq, t_us, rng):
@@ -273,7 +276,9 @@ class Sequence(unittest.TestCase):
         for seq in seqs:
             wire = link.encode({"type": "status", "seq": seq, "t_us": 0,
                                 **dict.fromkeys(link.COUNTERS, 0),
-                                "latency_us": {s: [0, 0] for s in link.STAGES}, "cpu_temp_c": None})
+                                "latency_us": {s: [0, 0] for s in link.STAGES}, "cpu_temp_c": None,
+                                "camera": "none", "camera_losses": 0, "camera_reopens": 0,
+                                "camera_trouble": ""})
             (message,) = decoder.feed(wire)
             gaps.append(message["gap"])
         return gaps, decoder
@@ -305,6 +310,9 @@ class Encoder(unittest.TestCase):
             link.encode({**hello, "board": "é" * 17})  # 34 bytes of UTF-8
         with self.assertRaises(ValueError):
             link.encode({**hello, "seq": 65536})
+        (name, _, status), = [v for v in read_vectors() if v[0] == "status_camera_trouble_80"]
+        with self.assertRaises(ValueError):
+            link.encode({**status, "camera_trouble": status["camera_trouble"] + "x"})
 
     def test_clamps(self):
         (name, _, hand), = [v for v in read_vectors() if v[0] == "hand_left_tracking"]

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Decoder of the stereohand pose link, version 1 (docs/protocol.md).
+"""Decoder of the stereohand pose link, version 2 (docs/protocol.md).
 
 Command line:
 
@@ -38,21 +38,23 @@ import struct
 import sys
 import zlib
 
-VERSION = 1
+VERSION = 2
 MAX_ENCODED = 512
 HEADER = struct.Struct("<BBHQ")
 CRC = struct.Struct("<I")
 MIN_BODY = HEADER.size + CRC.size
 HAND = struct.Struct("<63h26hHBBBI")
-STATUS = struct.Struct("<7I10Ih")
+STATUS = struct.Struct("<7I10IhBII")
+STATUS_FIXED = STATUS.size + 1  # and the trouble's length: payload = 80 + n
 RIG = struct.Struct("<HH5f")
 HELLO_FIXED = 3 + RIG.size  # version, n, m and the rig: payload = 27 + n + m
-MAX_FIRMWARE, MAX_BOARD = 40, 32
+MAX_FIRMWARE, MAX_BOARD, MAX_TROUBLE = 40, 32, 80
 
 TYPE_CODES = {"hello": 1, "hand": 2, "status": 3}
 TYPE_NAMES = {code: name for name, code in TYPE_CODES.items()}
 HANDS = ("left", "right")
 STATES = ("searching", "tracking", "lost")
+CAMERAS = ("streaming", "stalled", "lost", "none")
 STAGES = ("skin", "stereo", "segment", "track", "frame")
 COUNTERS = ("frames_in", "frames_out", "dropped_camera", "dropped_pairing",
             "dropped_link", "tracking_losses", "link_drops")
@@ -112,6 +114,13 @@ def _f32(value: float) -> float | None:
     return value
 
 
+def _utf8(raw: bytes) -> str | None:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return None
+
+
 def _parse_hello(p: bytes) -> dict | None:
     if len(p) < 2:
         return None
@@ -121,10 +130,8 @@ def _parse_hello(p: bytes) -> dict | None:
     m = p[2 + n]
     if m > MAX_BOARD or len(p) != HELLO_FIXED + n + m:
         return None
-    try:
-        firmware = p[2:2 + n].decode("utf-8")
-        board = p[3 + n:3 + n + m].decode("utf-8")
-    except UnicodeDecodeError:
+    firmware, board = _utf8(p[2:2 + n]), _utf8(p[3 + n:3 + n + m])
+    if firmware is None or board is None:
         return None
     width, height, *rig = RIG.unpack_from(p, 3 + n + m)
     fx, fy, cx, cy, baseline = (_f32(v) for v in rig)
@@ -147,14 +154,23 @@ def _parse_hand(p: bytes) -> dict | None:
 
 
 def _parse_status(p: bytes) -> dict | None:
-    if len(p) != STATUS.size:
+    if len(p) < STATUS_FIXED:
         return None
-    values = STATUS.unpack(p)
+    n = p[STATUS.size]
+    if n > MAX_TROUBLE or len(p) != STATUS_FIXED + n:
+        return None
+    values = STATUS.unpack_from(p)
+    camera, losses, reopens = values[18:]
+    trouble = _utf8(p[STATUS_FIXED:])
+    if camera >= len(CAMERAS) or trouble is None:
+        return None
     message = dict(zip(COUNTERS, values[:7]))
     stages = values[7:17]
     message["latency_us"] = {s: [stages[2 * i], stages[2 * i + 1]] for i, s in enumerate(STAGES)}
     temperature = values[17]
     message["cpu_temp_c"] = None if temperature == NO_TEMPERATURE else temperature / CELSIUS
+    message.update(camera=CAMERAS[camera], camera_losses=losses, camera_reopens=reopens,
+                   camera_trouble=trouble)
     return message
 
 
@@ -294,7 +310,9 @@ def _status_payload(m: dict) -> bytes:
     stages = [v for s in STAGES for v in m["latency_us"][s]]
     t = m["cpu_temp_c"]
     temperature = NO_TEMPERATURE if t is None else max(-32767, min(32767, _round(t * CELSIUS)))
-    return STATUS.pack(*(m[c] for c in COUNTERS), *stages, temperature)
+    return (STATUS.pack(*(m[c] for c in COUNTERS), *stages, temperature, CAMERAS.index(m["camera"]),
+                        m["camera_losses"], m["camera_reopens"])
+            + _text(m["camera_trouble"], MAX_TROUBLE, "camera trouble"))
 
 
 PAYLOADS = {"hello": _hello_payload, "hand": _hand_payload, "status": _status_payload}
@@ -359,7 +377,9 @@ def to_line(m: dict) -> str:
                 f"{m['dropped_camera']} pairing {m['dropped_pairing']} link {m['dropped_link']}"
                 f"  losses {m['tracking_losses']}  link drops {m['link_drops']}  frame p50 "
                 f"{frame[0] / 1000:.1f} ms max {frame[1] / 1000:.1f} ms"
-                f"  cpu {'-' if t is None else f'{t:.2f} C'}")
+                f"  cpu {'-' if t is None else f'{t:.2f} C'}  camera {m['camera']} (lost "
+                f"{m['camera_losses']}, reopened {m['camera_reopens']})"
+                + (f": {m['camera_trouble']}" if m["camera_trouble"] else ""))
     gap = f"  gap {m['gap']}" if m["gap"] else ""
     return f"{head}  {body}{gap}"
 

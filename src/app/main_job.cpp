@@ -57,9 +57,10 @@ class CameraReport final : public PoseSink {
     if (events == events_ && outcome.frame.stale == stale_) return;
     events_ = events;
     stale_ = outcome.frame.stale;
-    const std::string& now = camera_.status();
-    std::fprintf(out_, "\n%s%s%s\n", camera_.last_trouble().c_str(),
-                 now.empty() ? "; streaming" : "; now: ", now.c_str());
+    const std::string& last = camera_.last_trouble();
+    const std::string_view now = outcome.health.trouble;
+    std::fprintf(out_, "\n%s%s%s%.*s\n", last.c_str(), last.empty() ? "" : "; ",
+                 now.empty() ? "streaming" : "now: ", static_cast<int>(now.size()), now.data());
   }
   void finish() override {
     const platform::CaptureCounters& c = camera_.counters();

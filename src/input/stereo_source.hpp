@@ -1,6 +1,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <string_view>
 
 #include "core/hand_joints.hpp"
 #include "image/image.hpp"
@@ -32,6 +33,22 @@ struct SourceDrops {
   std::uint32_t pairing = 0;  // a side without its partner
 };
 
+// What the source's camera is doing: the last frame came fresh, no fresh frame came in
+// time (the camera still open), or a camera went away and is being reopened. `none`:
+// the source is no camera (files, generated scenes).
+enum class CameraState : std::uint8_t { streaming, stalled, lost, none };
+
+// A source's health since it started, as the status line and the link report it.
+struct SourceHealth {
+  SourceDrops drops;
+  CameraState camera = CameraState::none;
+  std::uint32_t losses = 0;   // times a camera went away
+  std::uint32_t reopens = 0;  // times it came back
+  // What is wrong now, empty while streaming: the source's own text, valid until its
+  // next next().
+  std::string_view trouble;
+};
+
 // Every frame source (replayed files, generated scenes, cameras) behind one interface.
 // The source owns the frame it returns and reuses it for the next one.
 class StereoSource {
@@ -39,7 +56,7 @@ class StereoSource {
   virtual ~StereoSource() = default;
   virtual int width() const = 0;
   virtual int height() const = 0;
-  virtual SourceDrops drops() const { return {}; }  // files and generated scenes lose none
+  virtual SourceHealth health() const { return {}; }  // files and generated scenes: no camera
   // The next frame, or nullptr at the end. Throws sh::Error on unreadable input.
   virtual const StereoFrame* next() = 0;
 };

@@ -19,6 +19,16 @@ const char* state_name(State s) {
   return "searching";
 }
 
+const char* camera_name(Camera c) {
+  switch (c) {
+    case Camera::streaming: return "streaming";
+    case Camera::stalled: return "stalled";
+    case Camera::lost: return "lost";
+    case Camera::none: break;
+  }
+  return "none";
+}
+
 void write_time(std::FILE* out) {
   const auto now = std::chrono::system_clock::now();
   const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
@@ -30,7 +40,7 @@ void write_time(std::FILE* out) {
   std::fprintf(out, "{\"time\":\"%s.%03dZ\"", text, static_cast<int>(ms));
 }
 
-// The firmware and board names are the device's own; anything not printable is escaped.
+// The names and the camera's trouble are the device's own; anything not printable is escaped.
 void write_string(std::FILE* out, std::string_view s) {
   std::fputc('"', out);
   for (char c : s) {
@@ -79,6 +89,9 @@ void write_body(std::FILE* out, const Status& s) {
     std::fprintf(out, "},\"cpu_temp_c\":%.2f", *s.cpu_temp_c);
   else
     std::fputs("},\"cpu_temp_c\":null", out);
+  std::fprintf(out, ",\"camera\":\"%s\",\"camera_losses\":%u,\"camera_reopens\":%u,\"camera_trouble\":",
+               camera_name(s.camera), s.camera_losses, s.camera_reopens);
+  write_string(out, s.camera_trouble.view());
 }
 
 }  // namespace

@@ -28,6 +28,16 @@ State link_state(track::TrackState s) {
   return State::searching;
 }
 
+Camera link_camera(CameraState s) {
+  switch (s) {
+    case CameraState::streaming: return Camera::streaming;
+    case CameraState::stalled: return Camera::stalled;
+    case CameraState::lost: return Camera::lost;
+    case CameraState::none: break;
+  }
+  return Camera::none;
+}
+
 }  // namespace
 
 Hello make_hello(int width, int height, float fx, float fy, float cx, float cy, float baseline_mm) {
@@ -83,6 +93,15 @@ void PoseLink::frame(const FrameOutcome& o) {
     queue({0, micros(now), hello_});
     next_hello_ = now + kHelloEvery;
   }
+  // A stale frame's pose went out with its fresh one: the host sees the camera's trouble
+  // in the status instead.
+  if (!o.frame.stale) send_hand(o);
+  note_source(o.health);
+  unreported_ = true;
+  if (now >= next_status_) send_status(now);
+}
+
+void PoseLink::send_hand(const FrameOutcome& o) {
   const track::TrackResult& r = o.result;
   HandPose& hand = message_.body.emplace<HandPose>();
   hand.joints_mm = r.smoothed;
@@ -96,9 +115,6 @@ void PoseLink::frame(const FrameOutcome& o) {
   queue(message_);
 
   ++status_.frames_out;
-  status_.dropped_camera = o.drops.camera;
-  status_.dropped_pairing = o.drops.pairing;
-  status_.frames_in = status_.frames_out + o.drops.pairing;  // what the cameras delivered
   const bool tracking = r.state == track::TrackState::tracking;
   status_.tracking_losses += was_tracking_ && !tracking;
   was_tracking_ = tracking;
@@ -107,7 +123,16 @@ void PoseLink::frame(const FrameOutcome& o) {
        {std::pair{Stage::skin, s.skin}, std::pair{Stage::stereo, s.stereo}, std::pair{Stage::segment, s.segment},
         std::pair{Stage::track, s.track}, std::pair{Stage::frame, o.seconds}})
     windows_[static_cast<std::size_t>(stage)].add(seconds);
-  if (now >= next_status_) send_status(now);
+}
+
+void PoseLink::note_source(const SourceHealth& h) {
+  status_.dropped_camera = h.drops.camera;
+  status_.dropped_pairing = h.drops.pairing;
+  status_.frames_in = status_.frames_out + h.drops.pairing;  // what the cameras delivered
+  status_.camera = link_camera(h.camera);
+  status_.camera_losses = h.losses;
+  status_.camera_reopens = h.reopens;
+  status_.camera_trouble = h.trouble;
 }
 
 void PoseLink::send_status(Clock::time_point now) {
@@ -117,10 +142,11 @@ void PoseLink::send_status(Clock::time_point now) {
   status_.cpu_temp_c = thermometer_.celsius();
   queue({0, micros(now), status_});
   next_status_ = now + kStatusEvery;
+  unreported_ = false;
 }
 
 void PoseLink::finish() {
-  if (windows_[0].count > 0) send_status(Clock::now());
+  if (unreported_) send_status(Clock::now());
   writer_.flush(std::chrono::seconds(2));
 }
 

@@ -10,9 +10,9 @@
 
 namespace sh::link {
 
-// The frame loop's side of the link: a hand message per frame, a status message each
-// second, a hello whenever the device opens and every 2 s; all encoded
-// in place and queued on the writer. Allocates nothing per frame.
+// The frame loop's side of the link: a hand message per fresh frame, a status message
+// (with the source's camera) each second, a hello whenever the device opens and every
+// 2 s; all encoded in place and queued on the writer. Allocates nothing per frame.
 class PoseLink final : public PoseSink {
  public:
   PoseLink(LinkWriter& writer, const Hello& hello);
@@ -29,6 +29,8 @@ class PoseLink final : public PoseSink {
     StageLatency take();
   };
   void queue(Message m);
+  void send_hand(const FrameOutcome& o);
+  void note_source(const SourceHealth& h);
   void send_status(Clock::time_point now);
   static std::uint64_t micros(Clock::time_point t);
 
@@ -41,6 +43,7 @@ class PoseLink final : public PoseSink {
   Status status_;
   std::array<Window, kStages> windows_;
   bool was_tracking_ = false;
+  bool unreported_ = false;  // frames since the last status
   Clock::time_point next_status_, next_hello_;
 };
 

@@ -113,6 +113,10 @@ void put_body(Writer& w, const Status& s) {
   }
   const float t = s.cpu_temp_c.value_or(0);
   w.put(s.cpu_temp_c ? std::max(to_i16(t, 100), static_cast<std::int16_t>(kNoTemperature + 1)) : kNoTemperature);
+  w.put(static_cast<std::uint8_t>(s.camera));
+  w.put(s.camera_losses);
+  w.put(s.camera_reopens);
+  w.text(s.camera_trouble.view());
 }
 
 // Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
@@ -169,7 +173,12 @@ bool get_body(Reader& r, Status& s) {
   const auto t = r.get<std::int16_t>();
   s.cpu_temp_c.reset();
   if (t != kNoTemperature) s.cpu_temp_c = t / 100.f;
-  return r.done();
+  const auto camera = r.get<std::uint8_t>();
+  s.camera = static_cast<Camera>(camera);
+  s.camera_losses = r.get<std::uint32_t>();
+  s.camera_reopens = r.get<std::uint32_t>();
+  s.camera_trouble = r.text<kMaxTrouble>();
+  return r.done() && camera <= static_cast<std::uint8_t>(Camera::none) && is_utf8(s.camera_trouble.view());
 }
 
 // COBS: each run of non-zero bytes (at most 254) is preceded by its length + 1.
@@ -218,6 +227,7 @@ ShortText<N>::ShortText(std::string_view s) {
 }
 template struct ShortText<40>;
 template struct ShortText<32>;
+template struct ShortText<kMaxTrouble>;
 
 std::uint32_t crc32(std::span<const std::uint8_t> bytes) {
   return static_cast<std::uint32_t>(::crc32(0, bytes.data(), static_cast<uInt>(bytes.size())));

@@ -7,11 +7,11 @@
 #include <string_view>
 #include <variant>
 
-// The pose link's wire format, version 1 (docs/protocol.md): messages, their encoding
+// The pose link's wire format, version 2 (docs/protocol.md): messages, their encoding
 // into COBS frames with a CRC-32, and the decoding of one frame. No allocation.
 namespace sh::link {
 
-constexpr std::uint8_t kVersion = 1;
+constexpr std::uint8_t kVersion = 2;
 constexpr std::size_t kHeaderBytes = 12;
 constexpr std::size_t kCrcBytes = 4;
 constexpr std::size_t kMaxFrame = 512;  // encoded, without the delimiter
@@ -21,11 +21,13 @@ static_assert(kMaxBody + kCrcBytes + (kMaxBody + kCrcBytes) / 254 + 1 <= kMaxFra
 constexpr int kJoints = 21;
 constexpr int kPoseParams = 26;
 constexpr int kStages = 5;
+constexpr std::size_t kMaxTrouble = 80;  // bytes of the camera's trouble text
 
 enum class MessageType : std::uint8_t { hello = 1, hand = 2, status = 3 };
 enum class Hand : std::uint8_t { left = 0, right = 1 };
 enum class State : std::uint8_t { searching = 0, tracking = 1, lost = 2 };
 enum class Stage : std::uint8_t { skin, stereo, segment, track, frame };
+enum class Camera : std::uint8_t { streaming = 0, stalled = 1, lost = 2, none = 3 };
 
 // A short UTF-8 string held in place.
 template <std::size_t N>
@@ -69,6 +71,9 @@ struct Status {
                 tracking_losses = 0, link_drops = 0;
   std::array<StageLatency, kStages> latency{};
   std::optional<float> cpu_temp_c;  // in 0.01 degC steps
+  Camera camera = Camera::none;
+  std::uint32_t camera_losses = 0, camera_reopens = 0;
+  ShortText<kMaxTrouble> camera_trouble;  // empty while streaming
   bool operator==(const Status&) const = default;
 };
 

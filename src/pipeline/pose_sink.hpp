@@ -5,16 +5,18 @@
 
 namespace sh {
 
-// What one frame gave, as the sinks see it.
+// What one frame gave, as the sinks see it. A stale frame (frame.stale) is not processed
+// again: its result is the last fresh frame's (the tracker's initial one before any), and
+// the pipeline's figures (seconds, share, disparities, stages) are 0.
 struct FrameOutcome {
   const StereoFrame& frame;
   const track::TrackResult& result;
-  int number = 0;           // frames before this one in the run
+  int number = 0;           // frames before this one in the run, stale ones included
   double seconds = 0;       // the pipeline's time on this frame
   double stereo_share = 0;  // share of the image the stereo matched
   int disparities = 0;      // disparities it searched
   StageSeconds stages{};
-  SourceDrops drops{};  // the source's, so far
+  SourceHealth health{};  // the source's, so far
 };
 
 // Where poses go: the status line, the overlay PNG, the serial link. A sink sees every

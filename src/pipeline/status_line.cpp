@@ -36,37 +36,53 @@ JointError joint_error(const HandJoints& a, const HandJoints& b) {
 StatusLine::StatusLine(std::FILE* out, int frames, bool terminal) : out_(out), frames_(frames), terminal_(terminal) {}
 
 void StatusLine::frame(const FrameOutcome& o) {
+  const float error = o.frame.stale ? -1 : add(o);
+  stale_ += o.frame.stale;
+  if (terminal_ || o.number % 30 == 29 || o.number + 1 == frames_) print_frame(o, error);
+}
+
+float StatusLine::add(const FrameOutcome& o) {
   stereo_share_ += o.stereo_share;
   disparities_ += o.disparities;
   seconds_ += o.seconds;
   ++done_;
   tracking_ += o.result.state == track::TrackState::tracking;
-  float error = -1;
-  if (o.frame.has_joints) {
-    const JointError e = joint_error(o.result.smoothed, o.frame.joints);
-    error = e.mean;
-    error_sum_ += e.mean;
-    ++with_truth_;
-    below20_ += e.max < 20;
-    below50_ += e.max < 50;
-  }
-  if (terminal_ || o.number % 30 == 29 || o.number + 1 == frames_) print_frame(o, error);
+  if (!o.frame.has_joints) return -1;
+  const JointError e = joint_error(o.result.smoothed, o.frame.joints);
+  error_sum_ += e.mean;
+  ++with_truth_;
+  below20_ += e.max < 20;
+  below50_ += e.max < 50;
+  return e.mean;
 }
 
 void StatusLine::print_frame(const FrameOutcome& o, float error_mm) {
-  // The hand the tracker found, while it tracks one.
-  const bool tracking = o.result.state == track::TrackState::tracking;
-  const char* hand = !tracking ? "" : o.result.shape.side == track::Handedness::left ? " left" : " right";
-  std::fprintf(out_, "%sframe %4d/%d  %5.1f fps  %s%-*s  confidence %.2f", terminal_ ? "\r" : "", o.number + 1, frames_,
-               done_ / seconds_, state_name(o.result.state),
-               14 - static_cast<int>(std::strlen(state_name(o.result.state))), hand, o.result.confidence);
-  if (error_mm >= 0) std::fprintf(out_, "  error %6.1f mm", error_mm);
+  std::fprintf(out_, "%sframe %4d/%d  %5.1f fps  ", terminal_ ? "\r" : "", o.number + 1, frames_,
+               seconds_ > 0 ? done_ / seconds_ : 0.0);
+  if (o.frame.stale)  // padded to a result's width, which a terminal's line overwrites
+    std::fprintf(out_, "%-31s", o.health.camera == CameraState::lost ? "stale: camera lost" : "stale: no fresh frame");
+  else
+    print_result(o.result, error_mm);
   std::fprintf(out_, terminal_ ? "   " : "\n");
   std::fflush(out_);
 }
 
+void StatusLine::print_result(const track::TrackResult& r, float error_mm) {
+  // The hand the tracker found, while it tracks one.
+  const bool tracking = r.state == track::TrackState::tracking;
+  const char* hand = !tracking ? "" : r.shape.side == track::Handedness::left ? " left" : " right";
+  std::fprintf(out_, "%s%-*s  confidence %.2f", state_name(r.state),
+               14 - static_cast<int>(std::strlen(state_name(r.state))), hand, r.confidence);
+  if (error_mm >= 0) std::fprintf(out_, "  error %6.1f mm", error_mm);
+}
+
 void StatusLine::finish() {
   if (terminal_) std::fprintf(out_, "\n");
+  if (stale_) std::fprintf(out_, "%d stale frames (a camera's last frame again), not processed again\n", stale_);
+  if (done_ == 0) {
+    std::fprintf(out_, "no frame processed\n");
+    return;
+  }
   std::fprintf(out_, "%d frames, %.1f frames/s (%.0f ms per frame), tracking in %.0f %% of them\n", done_,
                done_ / seconds_, 1000 * seconds_ / done_, 100.0 * tracking_ / done_);
   std::fprintf(out_, "the stereo matched %.0f %% of the image (the hand's region) and %.0f disparities on average\n",

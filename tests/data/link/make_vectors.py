@@ -1,16 +1,19 @@
 #!/usr/bin/env python3
-"""Writes vectors.txt beside this file: the pose link's test vectors (docs/protocol.md).
+"""Writes vectors.txt beside this file: the pose link's test vectors (docs/protocol.md);
+and from them the link decoder's seed corpus, tests/fuzz/corpus/link_decoder/: each
+vector's frame, and all of them in a row.
 
 The messages are chosen by hand. Every frame is made by tools/stereohand_link.py's
 encoder; before a line is written, the decoded message is checked against the values
 chosen here (exact for integers and strings, within the field's resolution for the
 rest), so a vector never merely repeats what the decoder happens to print.
 
-    python3 tests/data/link/make_vectors.py          # rewrites vectors.txt
+    python3 tests/data/link/make_vectors.py          # rewrites vectors.txt and the corpus
 """
 import json
 import math
 import pathlib
+import struct
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -18,7 +21,7 @@ sys.path.insert(0, str(HERE.parents[2] / "tools"))
 import stereohand_link as link  # noqa: E402
 
 HEADER = """\
-# Test vectors of the pose link, protocol version 1 (docs/protocol.md).
+# Test vectors of the pose link, protocol version 2 (docs/protocol.md).
 # Written by make_vectors.py; edit that, not this file.
 #
 # One vector a line: NAME HEX JSON, separated by single spaces.
@@ -32,6 +35,7 @@ HEADER = """\
 # Numbers: mm = i16 / 10, rad = i16 / 10000, size = u16 / 10000, confidence = byte / 255
 # rounded to 4 decimals, cpu_temp_c = i16 / 100 (-32768: null); f32 fields as the
 # shortest decimal that reads back as the same binary32 (822.79041 is sent as 822.7904).
+# Strings (firmware, board, camera_trouble) as JSON strings of their UTF-8.
 # Compare floats within 1e-3 relative or 1e-4 absolute.
 # The unknown-type frames carry type 9 and an arbitrary payload; the Python encoder
 # makes them from {"type":"unknown","type_code":9,"seq":...,"t_us":...,"payload_hex":...}.
@@ -67,7 +71,7 @@ FAR_POSE_SENT = [3276.7, -3276.8, 3276.7, 3.2767, -3.2768, 3.2767] + [-3.2768] *
 
 
 def hello(seq, t_us, firmware, board, rig):
-    return {"type": "hello", "seq": seq, "t_us": t_us, "protocol": 1,
+    return {"type": "hello", "seq": seq, "t_us": t_us, "protocol": link.VERSION,
             "firmware": firmware, "board": board, **rig}
 
 
@@ -77,9 +81,12 @@ def hand(seq, t_us, joints, pose, size, side, state, confidence, latency_us):
             "latency_us": latency_us}
 
 
-def status(seq, t_us, counters, latency, cpu_temp_c):
+def status(seq, t_us, counters, latency, cpu_temp_c, camera):
+    state, losses, reopens, trouble = camera
     return {"type": "status", "seq": seq, "t_us": t_us, **dict(zip(link.COUNTERS, counters)),
-            "latency_us": dict(zip(link.STAGES, latency)), "cpu_temp_c": cpu_temp_c}
+            "latency_us": dict(zip(link.STAGES, latency)), "cpu_temp_c": cpu_temp_c,
+            "camera": state, "camera_losses": losses, "camera_reopens": reopens,
+            "camera_trouble": trouble}
 
 
 HELLO = hello(1, 1_000_000, "v0.1-12-gabcdef0", "rpi5", STB_RIG)
@@ -87,7 +94,13 @@ HAND_LEFT = hand(7, 1_234_567, LEFT_JOINTS, LEFT_POSE, 1.0213, "left", "tracking
 HAND_ZERO = hand(0, 0, [[0.0] * 3] * 21, [0.0] * 26, 0.0, "left", "searching", 0.0, 0)
 STATUS = status(120, 60_000_000, [3600, 3587, 4, 9, 2, 3, 1],
                 [[2100, 3400], [8700, 12100], [1500, 2600], [14200, 21800], [27900, 39400]],
-                47.25)
+                47.25, ("streaming", 1, 1, ""))
+STATUS_LOST = status(
+    130, 70_000_000, [3900, 3610, 4, 9, 2, 3, 1], [[0, 0]] * 5, 46.5,
+    ("lost", 2, 1, "camera lost: /dev/video0: VIDIOC_DQBUF: No such device; reopening in 0.5 s"))
+# The longest trouble: 80 bytes of UTF-8, with characters of 2 and 3 bytes and ones JSON escapes.
+TROUBLE_80 = 'camera "Straße \\ links" lost: no fresh frame in 1 s — reopening in 4 s ……'
+assert len(TROUBLE_80.encode("utf-8")) == link.MAX_TROUBLE
 
 # name, message, what it must decode to where encoding changes it (None: itself)
 POSITIVE = [
@@ -103,11 +116,17 @@ POSITIVE = [
      {"joints": FAR_JOINTS_SENT, "pose": FAR_POSE_SENT, "confidence": 0.0196}),
     ("hand_all_zero_searching", HAND_ZERO, None),
     ("status_cpu_47_25", STATUS, None),
-    ("status_no_temperature",
-     status(121, 61_000_000, [4_294_967_295, 0, 0, 0, 0, 0, 0], [[0, 0]] * 5, None), None),
-    ("status_cold", status(5, 5_000_000, [150, 149, 0, 1, 0, 0, 0],
-                           [[2000, 2100], [9000, 9100], [1400, 1500], [0, 0], [30000, 30100]],
-                           -12.5), None),
+    ("status_no_temperature_no_camera",
+     status(121, 61_000_000, [4_294_967_295, 0, 0, 0, 0, 0, 0], [[0, 0]] * 5, None,
+            ("none", 0, 0, "")), None),
+    ("status_cold_stalled",
+     status(5, 5_000_000, [150, 149, 0, 1, 0, 0, 0],
+            [[2000, 2100], [9000, 9100], [1400, 1500], [0, 0], [30000, 30100]],
+            -12.5, ("stalled", 0, 0, "no fresh frame in 1 s")), None),
+    ("status_camera_lost", STATUS_LOST, None),
+    ("status_camera_trouble_80",
+     status(131, 71_000_000, [3930, 3610, 4, 9, 2, 3, 1], [[0, 0]] * 5, 46.5,
+            ("lost", 4_294_967_295, 4_294_967_294, TROUBLE_80)), None),
 ]
 
 
@@ -116,7 +135,7 @@ def _unknown(seq, payload):
                         "payload_hex": payload.hex()})
 
 
-def _payload_frame(message, cut=0, extra=b"", version=1):
+def _payload_frame(message, cut=0, extra=b"", version=link.VERSION):
     """The message's frame with its payload cut or extended, the CRC still correct."""
     body = link.cobs_decode(link.encode(message)[:-1])
     payload = body[link.HEADER.size:-link.CRC.size]
@@ -136,9 +155,15 @@ def _bit_flipped(message):
     return flipped
 
 
+def _status_camera(code: int, trouble: bytes):
+    """STATUS's frame with its camera's fields given as bytes: the state's code and the trouble."""
+    fields = bytes([code]) + struct.pack("<II", 1, 1) + bytes([len(trouble)]) + trouble
+    return _payload_frame(STATUS, cut=10, extra=fields)
+
+
 def _hello_payload(firmware: bytes):
     rig = link.RIG.pack(640, 480, 822.79041, 822.79041, 318.47345, 250.31296, 120.054)
-    return b"\x01" + bytes([len(firmware)]) + firmware + b"\x04rpi5" + rig
+    return bytes([link.VERSION, len(firmware)]) + firmware + b"\x04rpi5" + rig
 
 
 NEGATIVE = [
@@ -147,12 +172,17 @@ NEGATIVE = [
     ("malformed_short_hand", _payload_frame(HAND_LEFT, cut=1)),
     ("malformed_long_hand", _payload_frame(HAND_LEFT, extra=b"\x01")),
     ("malformed_long_status", _payload_frame(STATUS, extra=b"\x01")),
+    ("malformed_short_status_trouble", _payload_frame(STATUS_LOST, cut=1)),
+    ("malformed_status_trouble_81", _status_camera(2, b"x" * 81)),
+    ("malformed_status_trouble_bad_utf8", _status_camera(2, "lost: é".encode("utf-8")[:-1])),
+    ("malformed_status_camera_4", _status_camera(4, b"")),
     ("malformed_hello_length", _payload_frame(HELLO, cut=1)),
     ("malformed_hello_firmware_41", link.encode_frame(1, 3, 3, _hello_payload(b"v" * 41))),
     ("malformed_hello_bad_utf8", link.encode_frame(1, 3, 3, _hello_payload(b"v0.1-\xff"))),
     ("malformed_hand_state_3",
      _payload_frame(HAND_LEFT, cut=7, extra=bytes([0, 3, 204]) + (31000).to_bytes(4, "little"))),
-    ("malformed_version_2", _payload_frame(HELLO, version=2)),
+    ("malformed_version_1", _payload_frame(HELLO, version=1)),
+    ("malformed_version_3", _payload_frame(HELLO, version=3)),
     ("malformed_bad_cobs", bytes([0x20, 1, 2, 3, 4, 5, 0])),
     ("malformed_too_short", link.cobs_encode(bytes([1, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0])
                                              + link.CRC.pack(link.crc32(b"x"))[:3]) + b"\0"),
@@ -215,5 +245,17 @@ def lines() -> list[str]:
     return out
 
 
+def write_corpus(vector_lines: list[str]) -> None:
+    corpus = HERE.parents[1] / "fuzz" / "corpus" / "link_decoder"
+    for old in corpus.glob("*.bin"):
+        old.unlink()
+    frames = [line.split(" ")[:2] for line in vector_lines if not line.startswith("#")]
+    for name, wire in frames:
+        (corpus / f"{name}.bin").write_bytes(bytes.fromhex(wire))
+    (corpus / "all_vectors_in_a_row.bin").write_bytes(b"".join(bytes.fromhex(w) for _, w in frames))
+
+
 if __name__ == "__main__":
-    (HERE / "vectors.txt").write_text("\n".join(lines()) + "\n")
+    written = lines()
+    (HERE / "vectors.txt").write_text("\n".join(written) + "\n")
+    write_corpus(written)
