@@ -12,6 +12,7 @@
 #include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "platform/stereo_capture.hpp"
+#include "quarter_rig.hpp"
 #include "rectify/rectifier.hpp"
 #include "segment/hand_segmenter.hpp"
 #include "skin/background_gmm.hpp"
@@ -196,11 +197,7 @@ TEST(Allocations, RectifiedFrameDoesNotAllocate) {
 TEST(Allocations, SyntheticFrameDoesNotAllocate) {
   sh::synth::SynthOptions o;
   o.background = sh::synth::Background::b5;  // animated
-  o.rig.width = 160;
-  o.rig.height = 120;
-  o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f;
-  o.rig.cy = 62.6f;
+  o.rig = sh::test::quarter_rig();
   o.frames = 3;
   sh::synth::SynthSource source(o);
   source.next();
@@ -234,11 +231,7 @@ TEST(Allocations, MjpegFrameAllocatesOnlyLibjpegsPools) {
 sh::synth::SynthOptions small_synthetic(sh::synth::Background background) {
   sh::synth::SynthOptions o;
   o.background = background;
-  o.rig.width = 160;
-  o.rig.height = 120;
-  o.rig.fx = o.rig.fy = 205.7f;
-  o.rig.cx = 79.6f;
-  o.rig.cy = 62.6f;
+  o.rig = sh::test::quarter_rig();
   o.frames = 3;
   return o;
 }
@@ -290,12 +283,13 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
 
   // With the pose link on: a hand message every frame, and on this one (2 s on) a hello
-  // and a status message too.
+  // and a status message too, with a camera's trouble.
   sh::link::LinkWriter writer(sh::platform::make_sink("file:/dev/null"));
   sh::link::PoseLink poses(writer, sh::link::make_hello(160, 120, o.rig.fx, o.rig.fy, o.rig.cx, o.rig.cy, 120));
+  const sh::SourceHealth health{{1, 2}, sh::CameraState::stalled, 1, 1, "camera /dev/video0 reopened"};
   const auto frame = [&] {
     const sh::track::TrackResult& r = pipeline.process(f->left, f->right);
-    poses.frame({*f, r, 0, 0.03, 1, 64, pipeline.stage_seconds()});
+    poses.frame({*f, r, 0, 0.03, 1, 64, pipeline.stage_seconds(), health});
   };
   frame();
   std::this_thread::sleep_for(std::chrono::milliseconds(2100));
