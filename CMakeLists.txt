@@ -135,10 +135,16 @@ if(MATIO_LIBRARY AND MATIO_INCLUDE_DIR)
   target_link_libraries(sh_synth_files PUBLIC sh_synth sh_stb)
 endif()
 
-# OS and device code behind small interfaces: serial ports, UDP, files, thermal zones.
+# OS and device code behind small interfaces: serial ports, UDP, files, thermal zones, signals.
 add_library(sh_platform STATIC platform/byte_link.cpp platform/serial_port.cpp platform/serial_baud_linux.cpp
-  platform/thermal.cpp)
+  platform/thermal.cpp platform/stop_signals.cpp)
 target_link_libraries(sh_platform PUBLIC sh_core)
+# systemd's readiness, watchdog and status messages (libsystemd-dev, every preset).
+find_library(SYSTEMD_LIBRARY systemd REQUIRED)
+find_path(SYSTEMD_INCLUDE_DIR systemd/sd-daemon.h REQUIRED)
+add_library(sh_service STATIC platform/service_notify.cpp)
+target_include_directories(sh_service SYSTEM PRIVATE ${SYSTEMD_INCLUDE_DIR})
+target_link_libraries(sh_service PUBLIC sh_core PRIVATE ${SYSTEMD_LIBRARY})
 # Cameras: V4L2 capture and the stereo sources over it (side-by-side, paired); MJPEG
 # through libjpeg-turbo (libturbojpeg0-dev, every preset).
 find_library(TURBOJPEG_LIBRARY turbojpeg REQUIRED)
@@ -190,8 +196,8 @@ target_link_libraries(sh_cli PUBLIC sh_stereo sh_eval sh_synth)
 # The product: the main job and the stereo core; builds for every preset.
 add_executable(stereohand
   src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp
-  src/app/link_commands.cpp src/app/camera_commands.cpp)
-target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval sh_rectify sh_capture)
+  src/app/link_commands.cpp src/app/camera_commands.cpp src/app/service_report.cpp)
+target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval sh_rectify sh_capture sh_service)
 if(TARGET sh_stb)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)

@@ -37,16 +37,22 @@ KeptCamera::KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptio
   format_ = device_->format();
 }
 
+Clock::time_point KeptCamera::wake_by(Clock::time_point deadline, Clock::time_point now) const {
+  return options_.stop ? std::min(deadline, now + options_.stop_poll) : deadline;
+}
+
 bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
   for (;;) {
     const auto now = Clock::now();
+    if (options_.stop && *options_.stop) return false;
     if (!device_->is_open() && now >= retry_at_) try_reopen(now);
     if (!device_->is_open()) {
       if (now >= deadline) return false;
-      std::this_thread::sleep_until(std::min(deadline, retry_at_));
+      std::this_thread::sleep_until(std::min(wake_by(deadline, now), retry_at_));
       continue;
     }
-    const auto left = std::chrono::ceil<std::chrono::milliseconds>(std::max(deadline - now, Clock::duration{0}));
+    const auto left =
+        std::chrono::ceil<std::chrono::milliseconds>(std::max(wake_by(deadline, now) - now, Clock::duration{0}));
     switch (device_->dequeue(left, out)) {
       case Dequeued::frame:
         if (have_sequence_ && out.sequence > last_sequence_ + 1)
@@ -142,6 +148,7 @@ bool CaptureSource::decode(const CapturedBuffer& buffer, const CaptureFormat& fo
 }
 
 const StereoFrame* CaptureSource::stale() {
+  if (stopped()) return nullptr;
   frame_.stale = true;
   ++counters_.stale;
   return &frame_;

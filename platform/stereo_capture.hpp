@@ -1,4 +1,5 @@
 #pragma once
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -15,8 +16,8 @@
 // keep the frame loop alive when a camera goes away. A frame that does not decode is
 // counted as corrupt and skipped.
 //
-// A lost camera: next() never returns nullptr (a camera has no end of stream). It waits up
-// to `stall_timeout` for a frame; when none comes (camera gone, being reopened, or
+// A lost camera: next() returns nullptr only once `stop` is set (a camera has no end of
+// stream). It waits up to `stall_timeout` for a frame; when none comes (camera gone, being reopened, or
 // silent) it returns the last frame again with `stale` set, so the loop, the status line
 // and the link keep running and the caller sees why in status(). The device is closed
 // and reopened with a doubling back-off; a reopened device must give the same format.
@@ -28,6 +29,9 @@ struct CaptureOptions {
   std::chrono::milliseconds max_backoff{4000};
   double pairing_tolerance = 0.5;  // of a frame period: the widest left-right timestamp gap paired
   double fallback_fps = 30;        // the frame period's rate when the driver reports none
+  // Set (by a signal's handler) to end a wait within `stop_poll`: next() gives nullptr.
+  const std::atomic<bool>* stop = nullptr;
+  std::chrono::milliseconds stop_poll{50};
 };
 
 struct CaptureCounters {
@@ -54,7 +58,8 @@ class KeptCamera {
   // `counters` and `trouble` (the last loss, bad buffer or failed reopen) are the source's.
   KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptions& options, CaptureCounters& counters,
              std::string& trouble);
-  // A buffer by `deadline` (true; give it back with release()) or none (false).
+  // A buffer by `deadline` (true; give it back with release()) or none (false), also
+  // when stopped.
   bool next(Clock::time_point deadline, CapturedBuffer& out);
   void release(const CapturedBuffer& buffer) { device_->requeue(buffer); }
   const CaptureFormat& format() const { return format_; }
@@ -63,6 +68,8 @@ class KeptCamera {
  private:
   void lose(Clock::time_point now);
   void try_reopen(Clock::time_point now);
+  // `deadline`, or sooner while a stop may come.
+  Clock::time_point wake_by(Clock::time_point deadline, Clock::time_point now) const;
 
   std::unique_ptr<CaptureDevice> device_;
   CaptureOptions options_;
@@ -99,7 +106,9 @@ class CaptureSource : public StereoSource {
   explicit CaptureSource(const CaptureOptions& options);
   void size_frame(int view_width, int height);
   const StereoFrame* fresh(std::int64_t timestamp_ns);
+  // The last frame again, or nullptr when stopped.
   const StereoFrame* stale();
+  bool stopped() const { return options_.stop && *options_.stop; }
   // Throws for a pixel format that is not converted (YUYV and MJPEG are).
   void prepare_conversion(const CaptureFormat& format);
   // The whole of `buffer` into `out` (its size) as RGB; false, counted and kept as the

@@ -82,6 +82,8 @@ sh_test(test_capture unit test_capture.cpp)
 target_link_libraries(test_capture PRIVATE sh_capture ${TURBOJPEG_LIBRARY})
 sh_test(test_link unit test_link.cpp)
 target_link_libraries(test_link PRIVATE sh_link sh_capture)
+sh_test(test_service unit test_service.cpp)
+target_link_libraries(test_service PRIVATE sh_link sh_capture sh_service ${TURBOJPEG_LIBRARY})
 # The test vectors are compared as JSON (nlohmann-json, host builds).
 find_package(nlohmann_json 3 QUIET)
 if(nlohmann_json_FOUND AND NOT CMAKE_CROSSCOMPILING)

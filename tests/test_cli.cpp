@@ -4,15 +4,20 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "image/png_io.hpp"
+#include "notify_socket.hpp"
 
 namespace {
 
@@ -499,6 +504,116 @@ TEST_F(Cli, CameraCalibrationIsCheckedFirst) {
       << "%YAML:1.0\nK1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1, 0 ]\n";
   expect_failure(run("run --input v4l2:/dev/video99 --calibration " + path("calib.yml")), "calib.yml");
   expect_failure(run("run --input v4l2:/dev/video99 --calibration " + path("missing.yml")), "missing.yml");
+}
+
+}  // namespace
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// `stereohand run` as systemd starts a Type=notify service with a watchdog: NOTIFY_SOCKET,
+// WATCHDOG_USEC and WATCHDOG_PID (its own) set; its output to a file.
+class ServiceRun {
+ public:
+  ServiceRun(const std::string& args, const std::string& socket, const std::string& output) {
+    const std::string line = "NOTIFY_SOCKET=" + socket + " WATCHDOG_USEC=200000 WATCHDOG_PID=$$ exec " + kBin + " " +
+                             args + " > " + output + " 2>&1";
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::execl("/bin/sh", "sh", "-c", line.c_str(), nullptr);
+      ::_exit(127);
+    }
+  }
+  ~ServiceRun() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  void signal(int s) const { ::kill(pid_, s); }
+  // Its exit status within `timeout`: -1 when a signal killed it, -2 when it still runs.
+  int wait(std::chrono::seconds timeout) {
+    const auto end = Clock::now() + timeout;
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (Clock::now() >= end) return -2;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// Messages, each added to `heard`, until one holds `needle` (true) or `seconds` pass.
+bool hear(sh::test::NotifySocket& socket, const std::string& needle, int seconds, std::string& heard) {
+  const auto end = Clock::now() + std::chrono::seconds(seconds);
+  while (Clock::now() < end) {
+    const std::string m = socket.receive();
+    heard += m + "\n--\n";
+    if (m.find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Long enough that only a signal ends it; small frames keep it quick.
+const std::string kServiceRun =
+    "run --frames 100000 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4";
+
+// The number of frames in the summary line ("N frames, R frames/s ...").
+std::string summary_frames(const std::string& output) {
+  const std::size_t at = output.rfind(" frames, ");
+  if (at == std::string::npos) return "none";
+  const std::size_t line = output.rfind('\n', at);
+  return output.substr(line + 1, at - line - 1);
+}
+
+// The loop is running when the watchdog hears from it; SIGTERM lands in a frame (they take
+// most of its time), that frame ends, the link is flushed and the job exits 0.
+TEST_F(Cli, RunTellsSystemdItIsReadyAndAliveAndStopsCleanlyOnSigterm) {
+  sh::test::NotifySocket socket("stereohand-cli-notify");
+  ServiceRun job(kServiceRun + " --overlay " + path("o.png") + " --link file:" + path("poses.bin"), socket.path(),
+                 path("out.txt"));
+  std::string heard;
+  ASSERT_TRUE(hear(socket, "READY=1", 120, heard)) << heard << slurp(path("out.txt"));
+  ASSERT_TRUE(hear(socket, "WATCHDOG=1", 10, heard)) << heard;
+  EXPECT_NE(heard.find("\nSTATUS="), std::string::npos) << heard;
+  EXPECT_NE(heard.find(" fps, "), std::string::npos) << heard;
+  const auto t0 = Clock::now();
+  job.signal(SIGTERM);
+  const int status = job.wait(std::chrono::seconds(30));
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::string out = slurp(path("out.txt"));
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_LT(seconds, 3.0) << "exits within a second, with room for a loaded machine";
+  EXPECT_TRUE(hear(socket, "STOPPING=1", 5, heard)) << heard;
+  const std::string frames = summary_frames(out);
+  const Outcome link = run("listen " + path("poses.bin"));
+  const std::size_t last_status = link.output.rfind("\"frames_out\":");
+  ASSERT_NE(last_status, std::string::npos) << link.output;
+  const std::string flushed = "\"frames_out\":" + frames + ",";  // the last status: every frame's pose went out
+  EXPECT_EQ(link.output.substr(last_status, flushed.size()), flushed) << out;
+  expect_failure(run("run --frames 0"), "--frames must be at least 1");  // no end: camera input only
+}
+
+// SIGHUP ends the loop and starts the job again: the options read again, the input
+// reopened, the profile learnt at the first start kept.
+TEST_F(Cli, RunStartsAgainOnSighupWithItsProfile) {
+  sh::test::NotifySocket socket("stereohand-cli-reload");
+  ServiceRun job(kServiceRun + " --overlay " + path("o.png"), socket.path(), path("out.txt"));
+  std::string heard;
+  ASSERT_TRUE(hear(socket, "READY=1", 120, heard)) << heard << slurp(path("out.txt"));
+  job.signal(SIGHUP);
+  ASSERT_TRUE(hear(socket, "RELOADING=1", 10, heard)) << heard;
+  ASSERT_TRUE(hear(socket, "READY=1", 60, heard)) << heard << slurp(path("out.txt"));
+  job.signal(SIGTERM);
+  EXPECT_EQ(job.wait(std::chrono::seconds(30)), 0);
+  const std::string out = slurp(path("out.txt"));
+  EXPECT_EQ(count(out, "training the skin model"), 1) << out;
+  EXPECT_NE(out.find("SIGHUP: starting again"), std::string::npos) << out;
+  EXPECT_NE(out.find("profile kept from the last start"), std::string::npos) << out;
 }
 
 }  // namespace

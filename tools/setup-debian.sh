@@ -11,14 +11,16 @@ host_packages=(
   build-essential cmake ninja-build pkg-config
   libsimde-dev libeigen3-dev libpng-dev libcli11-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev
+  libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev libsystemd-dev
   clang libclang-rt-14-dev curl xz-utils
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
 )
 # The VM tests' emulator, without its desktop and firmware recommends.
 lean_packages=(qemu-system-x86 cpio)
 target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libyaml-cpp0.7:arm64 libturbojpeg0-dev:arm64 libcamera-dev:arm64
-  libpng-dev:armhf zlib1g-dev:armhf libyaml-cpp0.7:armhf libturbojpeg0-dev:armhf libcamera-dev:armhf)
+  libsystemd-dev:arm64
+  libpng-dev:armhf zlib1g-dev:armhf libyaml-cpp0.7:armhf libturbojpeg0-dev:armhf libcamera-dev:armhf
+  libsystemd-dev:armhf)
 
 missing() {
   local p

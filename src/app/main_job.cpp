@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 
+#include "app/service_report.hpp"
 #include "core/error.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/overlay.hpp"
@@ -19,6 +20,7 @@
 #include "pipeline/user_profile.hpp"
 #include "platform/libcamera_device.hpp"
 #include "platform/stereo_capture.hpp"
+#include "platform/stop_signals.hpp"
 #include "rectify/rectifier.hpp"
 #include "skin/skin_training.hpp"
 #include "stereo/hand_stereo.hpp"
@@ -84,7 +86,8 @@ std::FILE* report_to(const MainJobOptions& a) {
 
 // Checked before the training phase, which takes a while.
 void check_overlay_frame(int frame, int frames) {
-  if (frame >= frames) throw Error("--overlay-frame " + std::to_string(frame) + " is past the last frame");
+  if (frames > 0 && frame >= frames)
+    throw Error("--overlay-frame " + std::to_string(frame) + " is past the last frame");
 }
 
 Input open_synth(const MainJobOptions& a) {
@@ -180,8 +183,10 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
   if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
   Input in;
   const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
-  auto camera = libcamera ? platform::open_libcamera_source(devices, format, width, height, a.camera_fps)
-                          : platform::open_v4l2_source(devices, format, width, height, a.camera_fps);
+  platform::CaptureOptions options;
+  options.stop = &platform::interrupted();  // a signal must not wait for a silent camera
+  auto camera = libcamera ? platform::open_libcamera_source(devices, format, width, height, a.camera_fps, options)
+                          : platform::open_v4l2_source(devices, format, width, height, a.camera_fps, options);
   std::fprintf(out, "camera: %s\n", camera->describe_format().c_str());
   if (calibration) {
     require_image_size(*calibration, camera->width(), camera->height());
@@ -263,22 +268,39 @@ void report_link(const link::LinkWriter& writer, std::FILE* out) {
                writer.failures(), error.empty() ? "" : "; last error: ", error.c_str());
 }
 
-}  // namespace
+// The user's profile across reloads: loaded or learnt once per profile path.
+struct KeptProfile {
+  std::string path;
+  std::optional<UserProfile> profile;
+};
 
-void run_main_job(const MainJobOptions& a) {
+UserProfile user_profile(const MainJobOptions& a, const Input& in, KeptProfile& kept) {
+  std::FILE* const out = report_to(a);
+  if (kept.profile && kept.path == a.profile) {
+    std::fprintf(out, "profile kept from the last start\n");
+    return *kept.profile;
+  }
+  UserProfile profile;
+  if (!load_saved_profile(a.profile, profile, out)) profile = learn_profile(a, in);
+  kept = {a.profile, profile};
+  return profile;
+}
+
+// One start of the job, until its frames are done or a signal ends the loop.
+void run_job(const MainJobOptions& a, KeptProfile& kept) {
   // A typo in --link is reported before the training phase; a device that is not there
   // yet is waited for.
   std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
   Input in = open_input(a);
-  UserProfile profile;
   std::FILE* const out = report_to(a);
-  if (!load_saved_profile(a.profile, profile, out)) profile = learn_profile(a, in);
+  const UserProfile profile = user_profile(a, in, kept);
   std::fprintf(out, "%s\n", describe_hand(profile.hand).c_str());
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
-  std::vector<PoseSink*> sinks{&status, &overlay};
+  ServiceReport service;  // first: its stopping message goes out before the link's flush
+  std::vector<PoseSink*> sinks{&service, &status, &overlay};
   std::optional<CameraReport> camera_report;
   if (in.camera) sinks.push_back(&camera_report.emplace(*in.camera, out));
   std::optional<link::LinkWriter> writer;
@@ -289,8 +311,26 @@ void run_main_job(const MainJobOptions& a) {
     poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
     sinks.push_back(&*poses);
   }
-  run_frames(*in.source, pipeline, in.frames, sinks);
+  run_frames(*in.source, pipeline, in.frames, sinks, &platform::interrupted());
   if (writer) report_link(*writer, out);
+}
+
+}  // namespace
+
+MainJobOptions read_job_options(const MainJobOptions& command_line) {
+  return command_line;
+}
+
+void run_main_job(const MainJobOptions& command_line) {
+  platform::catch_stop_signals();
+  KeptProfile kept;
+  run_job(read_job_options(command_line), kept);
+  while (platform::signal_request() == platform::SignalRequest::reload) {
+    platform::clear_reload_request();
+    const MainJobOptions a = read_job_options(command_line);
+    std::fprintf(report_to(a), "SIGHUP: starting again, the options read again and the input reopened\n");
+    run_job(a, kept);
+  }
 }
 
 }  // namespace sh::app

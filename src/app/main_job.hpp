@@ -32,7 +32,13 @@ struct MainJobOptions {
 
 // The training phase (skin model, then the user's hand shape) or a saved profile, then
 // hand tracking frame by frame with the status line and the overlay PNG as its sinks. Throws sh::Error on bad settings
-// or input.
-void run_main_job(const MainJobOptions& options);
+// or input. SIGTERM and SIGINT end it after the frame in hand (the link flushed, the
+// camera closed); SIGHUP starts it again from read_job_options(), the profile kept.
+void run_main_job(const MainJobOptions& command_line);
+
+// The options the job starts with, at its start and after each SIGHUP. Today the command
+// line's as they are: a reload reopens the input and the link and reads the calibration
+// file again, but no setting changes.
+MainJobOptions read_job_options(const MainJobOptions& command_line);
 
 }  // namespace sh::app

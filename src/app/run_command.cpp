@@ -14,6 +14,7 @@ void add_run(CLI::App& app) {
   a->synth.backgrounds = "B2";
   a->synth.frames = 90;
   a->synth.add(*cmd);
+  cmd->get_option("--frames")->description("Frames to run; 0 on camera input: until SIGTERM or SIGINT");
   cmd->add_option(
          "--input", a->input,
          "synth (a live synthetic scene, in memory), stb:ROOT/images/SEQ, v4l2:/dev/video0 (a side-by-side "

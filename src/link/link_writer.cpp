@@ -12,7 +12,7 @@ LinkWriter::LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfi
 }
 
 LinkWriter::~LinkWriter() {
-  flush(config_.write_timeout);
+  if (!stalled_) flush(config_.write_timeout);
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
@@ -41,7 +41,8 @@ void LinkWriter::drop_oldest() {
 
 bool LinkWriter::flush(std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
-  return drained_.wait_for(lock, timeout, [&] { return count_ == 0 && !busy_; });
+  stalled_ = !drained_.wait_for(lock, timeout, [&] { return count_ == 0 && !busy_; });
+  return !stalled_;
 }
 
 std::string LinkWriter::last_error() const {

@@ -26,7 +26,9 @@ struct LinkWriterConfig {
 class LinkWriter {
  public:
   explicit LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfig config = {});
-  ~LinkWriter();  // sends what is queued for one write timeout, then stops
+  // Sends what is queued for one write timeout, unless the last flush() timed out, then
+  // stops (within the write in progress).
+  ~LinkWriter();
   LinkWriter(const LinkWriter&) = delete;
   LinkWriter& operator=(const LinkWriter&) = delete;
 
@@ -59,6 +61,7 @@ class LinkWriter {
   std::size_t head_ = 0, count_ = 0;
   bool busy_ = false;  // the thread is writing a frame it took
   bool stopping_ = false;
+  bool stalled_ = false;  // the last flush() timed out: the device takes nothing
   mutable std::mutex mutex_;
   std::condition_variable wake_;     // the thread: a frame, or stop
   std::condition_variable drained_;  // flush(): the ring is empty

@@ -14,6 +14,8 @@ namespace {
 
 constexpr auto kStatusEvery = std::chrono::seconds(1);
 constexpr auto kHelloEvery = std::chrono::seconds(2);
+// A service's stop has a second; a device that takes nothing in this time is stalled.
+constexpr auto kLastFlush = std::chrono::milliseconds(300);
 
 std::uint32_t to_micros(double seconds) {
   return static_cast<std::uint32_t>(std::clamp(seconds * 1e6, 0.0, 4e9));
@@ -147,7 +149,7 @@ void PoseLink::send_status(Clock::time_point now) {
 
 void PoseLink::finish() {
   if (unreported_) send_status(Clock::now());
-  writer_.flush(std::chrono::seconds(2));
+  writer_.flush(kLastFlush);
 }
 
 }  // namespace sh::link

@@ -17,7 +17,7 @@ class PoseLink final : public PoseSink {
  public:
   PoseLink(LinkWriter& writer, const Hello& hello);
   void frame(const FrameOutcome& outcome) override;
-  void finish() override;  // a last status, then what is queued is sent
+  void finish() override;  // a last status, then what is queued is sent, for at most 0.3 s
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -55,10 +55,12 @@ OverlayPng::OverlayPng(std::string path, int frame, const StereoRig& rig)
 void OverlayPng::frame(const FrameOutcome& o) {
   if (o.number != frame_) return;
   write_png(path_, draw_overlay(o.frame.left, o.result, rig_, o.frame.has_joints ? &o.frame.joints : nullptr));
+  written_ = true;
 }
 
+// A run stopped early, or one without an end, may never reach the frame.
 void OverlayPng::finish() {
-  std::printf("overlay of frame %d: %s\n", frame_, path_.c_str());
+  if (written_) std::printf("overlay of frame %d: %s\n", frame_, path_.c_str());
 }
 
 }  // namespace sh

@@ -11,7 +11,7 @@ namespace sh {
 ImageU8 draw_overlay(const ImageU8& left, const track::TrackResult& result, const StereoRig& rig,
                      const HandJoints* truth);
 
-// Writes the overlay of one frame to a PNG and names it at the end.
+// Writes the overlay of one frame to a PNG and, when that frame came, names it at the end.
 class OverlayPng final : public PoseSink {
  public:
   OverlayPng(std::string path, int frame, const StereoRig& rig);
@@ -22,6 +22,7 @@ class OverlayPng final : public PoseSink {
   std::string path_;
   int frame_;
   StereoRig rig_;
+  bool written_ = false;
 };
 
 }  // namespace sh

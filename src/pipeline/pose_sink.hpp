@@ -1,4 +1,6 @@
 #pragma once
+#include <cstdint>
+
 #include "input/stereo_source.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "track/tracker.hpp"
@@ -11,7 +13,7 @@ namespace sh {
 struct FrameOutcome {
   const StereoFrame& frame;
   const track::TrackResult& result;
-  int number = 0;           // frames before this one in the run, stale ones included
+  std::int64_t number = 0;  // frames before this one in the run, stale ones included
   double seconds = 0;       // the pipeline's time on this frame
   double stereo_share = 0;  // share of the image the stereo matched
   int disparities = 0;      // disparities it searched

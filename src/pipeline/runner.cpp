@@ -6,7 +6,7 @@ namespace sh {
 namespace {
 
 // A fresh frame through the pipeline, timed.
-FrameOutcome processed(const StereoFrame& f, HandPipeline& pipeline, int number, double image_area,
+FrameOutcome processed(const StereoFrame& f, HandPipeline& pipeline, std::int64_t number, double image_area,
                        const SourceHealth& health) {
   // The region and window this frame is matched in, set after the previous one.
   const double stereo_share = pipeline.stereo_region().area() / image_area;
@@ -19,10 +19,11 @@ FrameOutcome processed(const StereoFrame& f, HandPipeline& pipeline, int number,
 
 }  // namespace
 
-int run_frames(StereoSource& source, HandPipeline& pipeline, int frames, std::span<PoseSink* const> sinks) {
+std::int64_t run_frames(StereoSource& source, HandPipeline& pipeline, std::int64_t frames,
+                        std::span<PoseSink* const> sinks, const std::atomic<bool>* stop) {
   const double image_area = Rect::whole(source.width(), source.height()).area();
-  int done = 0;
-  for (; done < frames; ++done) {
+  std::int64_t done = 0;
+  for (; (frames == 0 || done < frames) && !(stop && *stop); ++done) {
     const StereoFrame* f = source.next();
     if (!f) break;
     // A stale frame is the last one again: its result is the tracker's last.

@@ -57,8 +57,9 @@ float StatusLine::add(const FrameOutcome& o) {
 }
 
 void StatusLine::print_frame(const FrameOutcome& o, float error_mm) {
-  std::fprintf(out_, "%sframe %4d/%d  %5.1f fps  ", terminal_ ? "\r" : "", o.number + 1, frames_,
-               seconds_ > 0 ? done_ / seconds_ : 0.0);
+  std::fprintf(out_, "%sframe %4lld", terminal_ ? "\r" : "", static_cast<long long>(o.number + 1));
+  if (frames_ > 0) std::fprintf(out_, "/%d", frames_);
+  std::fprintf(out_, "  %5.1f fps  ", seconds_ > 0 ? done_ / seconds_ : 0.0);
   if (o.frame.stale)  // padded to a result's width, which a terminal's line overwrites
     std::fprintf(out_, "%-31s", o.health.camera == CameraState::lost ? "stale: camera lost" : "stale: no fresh frame");
   else

@@ -11,7 +11,7 @@ namespace sh {
 // the fresh frames.
 class StatusLine final : public PoseSink {
  public:
-  StatusLine(std::FILE* out, int frames, bool terminal);
+  StatusLine(std::FILE* out, int frames, bool terminal);  // frames 0: no known end
   void frame(const FrameOutcome& outcome) override;
   void finish() override;
 
