@@ -203,6 +203,7 @@ if(TARGET sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)
 endif()
 install(TARGETS stereohand)
+include(packaging/package.cmake)
 
 # The research tools: synthetic sequences, evaluations, figures (host, with libmatio).
 if(TARGET sh_stb)

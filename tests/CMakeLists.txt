@@ -134,6 +134,16 @@ sh_test_label(test_cli accuracy TEST_FILTER "${cli_accuracy}")
 include(link_python.cmake)
 include(vm.cmake)
 
+# The Debian package's files and control fields, made by cpack from the built binary
+# (host; labelled cli, as test_cli it needs the binary built).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME Package.FilesAndControlFields
+    COMMAND ${CMAKE_COMMAND} -DCPACK=${CMAKE_CPACK_COMMAND} -DBINARY_DIR=${CMAKE_BINARY_DIR}
+            -DVERSION=${CPACK_PACKAGE_VERSION} -DARCH=${CPACK_DEBIAN_PACKAGE_ARCHITECTURE}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/package_check.cmake)
+  set_tests_properties(Package.FilesAndControlFields PROPERTIES LABELS cli COST ${cost_cli} TIMEOUT 300)
+endif()
+
 # api: the libcamera source compiled against newer libcamera headers than the build's
 # (Debian 13's and unstable's; downloaded once into BUILD/libcamera-api, skipped without
 # the network). Host builds.
