@@ -35,6 +35,7 @@ KeptCamera::KeptCamera(std::unique_ptr<CaptureDevice> device, const CaptureOptio
       backoff_(options.first_backoff) {
   device_->open();
   format_ = device_->format();
+  last_good_ = Clock::now();
 }
 
 bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
@@ -53,24 +54,27 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
           counters_.dropped_camera += out.sequence - last_sequence_ - 1;
         have_sequence_ = true;
         last_sequence_ = out.sequence;
+        last_good_ = Clock::now();
         if (!status_.empty()) status_.clear();
         return true;
-      case Dequeued::timeout:
-        if (Clock::now() >= deadline) return false;
-        break;
+      case Dequeued::timeout: break;
       case Dequeued::corrupt:
         ++counters_.corrupt;
         status_ = trouble_ = device_->last_error();
-        if (Clock::now() >= deadline) return false;  // a stream of bad buffers must not hold the loop
-        break;
-      case Dequeued::lost: lose(now); break;
+        break;  // a stream of bad buffers must not hold the loop: the deadline below
+      case Dequeued::lost: lose(now, device_->last_error()); continue;
     }
+    const auto after = Clock::now();
+    if (silent_too_long(after))
+      lose(after, device_->name() + " gave no good frame in " + seconds_text(options_.silence_timeout));
+    else if (after >= deadline)
+      return false;
   }
 }
 
-void KeptCamera::lose(Clock::time_point now) {
+void KeptCamera::lose(Clock::time_point now, const std::string& why) {
   ++counters_.lost;
-  status_ = trouble_ = "camera lost: " + device_->last_error() + "; reopening in " + seconds_text(backoff_);
+  status_ = trouble_ = "camera lost: " + why + "; reopening in " + seconds_text(backoff_);
   device_->close();
   have_sequence_ = false;
   retry_at_ = now + backoff_;
@@ -85,6 +89,7 @@ void KeptCamera::try_reopen(Clock::time_point now) {
       throw Error(device_->name() + " came back as " + describe(f) + ", not " + describe(format_));
     }
     format_ = f;  // the stride may differ
+    last_good_ = now;
     ++counters_.reopens;
     backoff_ = options_.first_backoff;
     status_ = "camera " + device_->name() + " reopened";

@@ -20,10 +20,13 @@
 // silent) it returns the last frame again with `stale` set, so the loop, the status line
 // and the link keep running and the caller sees why in status(). The device is closed
 // and reopened with a doubling back-off; a reopened device must give the same format.
+// A camera that stays open but gives no good frame for `silence_timeout` (a stalled UVC
+// stream, a sensor that hung) is treated as lost: closed and reopened the same way.
 namespace sh::platform {
 
 struct CaptureOptions {
   std::chrono::milliseconds stall_timeout{1000};
+  std::chrono::milliseconds silence_timeout{3000};
   std::chrono::milliseconds first_backoff{250};
   std::chrono::milliseconds max_backoff{4000};
   double pairing_tolerance = 0.5;  // of a frame period: the widest left-right timestamp gap paired
@@ -61,7 +64,8 @@ class KeptCamera {
   const std::string& status() const { return status_; }
 
  private:
-  void lose(Clock::time_point now);
+  void lose(Clock::time_point now, const std::string& why);
+  bool silent_too_long(Clock::time_point now) const { return now - last_good_ >= options_.silence_timeout; }
   void try_reopen(Clock::time_point now);
 
   std::unique_ptr<CaptureDevice> device_;
@@ -71,6 +75,7 @@ class KeptCamera {
   CaptureFormat format_;
   std::string status_;
   Clock::time_point retry_at_{};
+  Clock::time_point last_good_;  // the last good frame, or the last open
   std::chrono::milliseconds backoff_;
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;

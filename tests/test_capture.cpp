@@ -122,6 +122,29 @@ TEST(SideBySideSource, ReportsTheCamerasHealth) {
   EXPECT_TRUE(h.trouble.empty()) << h.trouble;
 }
 
+// The frame watchdog: a camera that stays open but sends nothing is closed and reopened.
+TEST(SideBySideSource, ReopensACameraSilentPastTheSilenceTimeout) {
+  auto owned = std::make_unique<FakeCamera>("/dev/video9", 16, 2);
+  FakeCamera& camera = *owned;
+  camera.script = {{Kind::frame, 0, 0}};
+  for (int i = 0; i < 20; ++i) camera.script.push_back({Kind::silent, 0, 0});
+  CaptureOptions options = quick_options();
+  options.silence_timeout = 100ms;
+  SideBySideSource source(std::move(owned), options);
+  EXPECT_FALSE(source.next()->stale);
+  int stale = 0;
+  for (int i = 0; i < 20 && source.counters().lost == 0; ++i) stale += source.next()->stale;
+  ASSERT_EQ(source.counters().lost, 1u);
+  EXPECT_GE(stale, 3);  // 100 ms of silence in 30 ms waits
+  EXPECT_NE(source.last_trouble().find("/dev/video9 gave no good frame in 0.1 s"), std::string::npos)
+      << source.last_trouble();
+  camera.script.clear();
+  for (int i = 0; i < 20 && source.next()->stale; ++i) {
+  }
+  EXPECT_EQ(source.counters().reopens, 1u);
+  EXPECT_EQ(camera.opens, 2);
+}
+
 TEST(SideBySideSource, RejectsAWidthThatDoesNotSplit) {
   expect_error([&] { SideBySideSource(std::make_unique<FakeCamera>("odd", 18, 2)); }, "does not split");
 }
