@@ -65,7 +65,7 @@ endif()
 find_package(ZLIB REQUIRED)  # CRC-32 of profile files
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-add_library(sh_core STATIC src/core/thread_pool.cpp)
+add_library(sh_core STATIC src/core/thread_pool.cpp src/core/memory_ledger.cpp)
 target_include_directories(sh_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
 target_link_libraries(sh_core PUBLIC Threads::Threads)
 
@@ -137,6 +137,7 @@ endif()
 
 # OS and device code behind small interfaces: serial ports, UDP, files, thermal zones.
 add_library(sh_platform STATIC platform/byte_link.cpp platform/serial_port.cpp platform/serial_baud_linux.cpp
+  platform/realtime.cpp
   platform/thermal.cpp)
 target_link_libraries(sh_platform PUBLIC sh_core)
 # Cameras: V4L2 capture and the stereo sources over it (side-by-side, paired); MJPEG

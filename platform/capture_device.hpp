@@ -68,6 +68,8 @@ class CaptureDevice {
   virtual const std::string& name() const = 0;
   // Why the last dequeue() said lost or corrupt.
   virtual const std::string& last_error() const = 0;
+  // The driver's buffers mapped into the process while open (not on the heap).
+  virtual std::size_t mapped_bytes() const { return 0; }
 };
 
 }  // namespace sh::platform

@@ -299,6 +299,13 @@ Dequeued LibcameraDevice::dequeue(std::chrono::milliseconds timeout, CapturedBuf
   return Dequeued::frame;
 }
 
+std::size_t LibcameraDevice::mapped_bytes() const {
+  std::size_t sum = 0;
+  if (state_)
+    for (const State::Mapping& m : state_->mappings) sum += m.length;
+  return sum;
+}
+
 void LibcameraDevice::requeue(const CapturedBuffer& buffer) {
   State& s = *state_;
   lc::Request* request = s.requests[std::size_t(buffer.index)].get();

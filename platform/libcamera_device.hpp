@@ -37,6 +37,7 @@ class LibcameraDevice final : public CaptureDevice {
   void requeue(const CapturedBuffer& buffer) override;
   const std::string& name() const override { return request_.path; }
   const std::string& last_error() const override { return last_error_; }
+  std::size_t mapped_bytes() const override;
 
  private:
   struct State;

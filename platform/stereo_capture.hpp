@@ -62,6 +62,7 @@ class KeptCamera {
   void release(const CapturedBuffer& buffer) { device_->requeue(buffer); }
   const CaptureFormat& format() const { return format_; }
   const std::string& status() const { return status_; }
+  std::size_t mapped_bytes() const { return device_->mapped_bytes(); }
 
  private:
   void lose(Clock::time_point now, const std::string& why);
@@ -98,6 +99,8 @@ class CaptureSource : public StereoSource {
   const std::string& last_trouble() const { return trouble_; }
   // What each device agreed to, for the start-up report.
   virtual std::string describe_format() const = 0;
+  // The drivers' buffers mapped into the process (the memory report's camera part).
+  virtual std::size_t mapped_bytes() const = 0;
   void set_correction(FrameCorrection* correction) { correction_ = correction; }
 
  protected:
@@ -128,6 +131,7 @@ class SideBySideSource final : public CaptureSource {
   const StereoFrame* next() override;
   const std::string& status() const override { return camera_.status(); }
   std::string describe_format() const override;
+  std::size_t mapped_bytes() const override { return camera_.mapped_bytes(); }
 
  private:
   bool split(const CapturedBuffer& buffer);
@@ -144,6 +148,7 @@ class PairedSource final : public CaptureSource {
   const StereoFrame* next() override;
   const std::string& status() const override;
   std::string describe_format() const override;
+  std::size_t mapped_bytes() const override { return left_.mapped_bytes() + right_.mapped_bytes(); }
   // The last pair's left minus right timestamp.
   std::int64_t last_gap_ns() const { return last_gap_ns_; }
 

@@ -240,6 +240,12 @@ void V4l2Device::close() {
   fd_ = -1;
 }
 
+std::size_t V4l2Device::mapped_bytes() const {
+  std::size_t sum = 0;
+  for (const Mapping& m : mappings_) sum += m.length;
+  return sum;
+}
+
 Dequeued V4l2Device::lose(const char* what) {
   last_error_ = request_.path + ": " + what + ": " + errno_text();
   return Dequeued::lost;

@@ -24,6 +24,7 @@ class V4l2Device final : public CaptureDevice {
   void requeue(const CapturedBuffer& buffer) override;
   const std::string& name() const override { return request_.path; }
   const std::string& last_error() const override { return last_error_; }
+  std::size_t mapped_bytes() const override;
   // The open device's descriptor, for tests that drive its controls.
   int fd() const { return fd_; }
 

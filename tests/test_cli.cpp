@@ -338,6 +338,24 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 
+// The start-up memory report, the board's limit on it, and OS settings that cannot be
+// had: a warning naming why, and the run goes on.
+TEST_F(Cli, RunReportsItsMemoryAndWhatItCouldNotSet) {
+  const std::string small =
+      "run --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 "
+      "--overlay " +
+      path("o.png");
+  const Outcome r = run(small + " --cpus 1000");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: threads on CPUs 1000: not done: sched_setaffinity: Invalid argument"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("memory: link 0 KiB, input "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(", pipeline "), std::string::npos) << r.output;
+  expect_failure(run(small + " --memory-limit 1"), "is over the board's limit of 1.0 MiB (--memory-limit)");
+  expect_failure(run(small + " --realtime 100"), "--realtime");
+}
+
 // Paths that are no cameras, checked before any training; the device listing on a folder
 // without video nodes and on one whose node is a plain file.
 TEST_F(Cli, CameraInputThatIsNoCamera) {

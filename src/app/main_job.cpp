@@ -12,12 +12,14 @@
 #include <optional>
 
 #include "core/error.hpp"
+#include "core/memory_ledger.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/overlay.hpp"
 #include "pipeline/runner.hpp"
 #include "pipeline/status_line.hpp"
 #include "pipeline/user_profile.hpp"
 #include "platform/libcamera_device.hpp"
+#include "platform/realtime.hpp"
 #include "platform/stereo_capture.hpp"
 #include "rectify/rectifier.hpp"
 #include "skin/skin_training.hpp"
@@ -263,19 +265,46 @@ void report_link(const link::LinkWriter& writer, std::FILE* out) {
                writer.failures(), error.empty() ? "" : "; last error: ", error.c_str());
 }
 
+// A board's OS settings: each done, or a warning saying why not.
+void say_done(std::FILE* out, const std::string& what, const std::string& failed) {
+  if (failed.empty())
+    std::fprintf(out, "%s\n", what.c_str());
+  else
+    std::fprintf(out, "warning: %s: not done: %s\n", what.c_str(), failed.c_str());
+}
+
+// Before any thread starts, so that they all inherit the CPUs and the priority.
+void take_place(const MainJobOptions& a, std::FILE* out) {
+  if (!a.cpus.empty()) {
+    std::string list;
+    for (const int cpu : a.cpus) list += (list.empty() ? "" : ",") + std::to_string(cpu);
+    say_done(out, "threads on CPUs " + list, platform::pin_to_cpus(a.cpus));
+  }
+  if (a.realtime_priority > 0)
+    say_done(out, "real-time priority " + std::to_string(a.realtime_priority),
+             platform::use_realtime_priority(a.realtime_priority));
+}
+
 }  // namespace
 
 void run_main_job(const MainJobOptions& a) {
+  std::FILE* const out = report_to(a);
+  take_place(a, out);
+  MemoryLedger memory;
+  memory.begin("link");
   // A typo in --link is reported before the training phase; a device that is not there
   // yet is waited for.
   std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
+  memory.begin("input");
   Input in = open_input(a);
+  memory.begin("profile");
   UserProfile profile;
-  std::FILE* const out = report_to(a);
   if (!load_saved_profile(a.profile, profile, out)) profile = learn_profile(a, in);
   std::fprintf(out, "%s\n", describe_hand(profile.hand).c_str());
+  memory.begin("pipeline");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
+  memory.begin("sinks");
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
   std::vector<PoseSink*> sinks{&status, &overlay};
@@ -289,6 +318,10 @@ void run_main_job(const MainJobOptions& a) {
     poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
     sinks.push_back(&*poses);
   }
+  memory.end();
+  if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
+  memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
+  if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks);
   if (writer) report_link(*writer, out);
 }

@@ -1,5 +1,6 @@
 #pragma once
 #include <string>
+#include <vector>
 
 #include "app/options.hpp"
 #include "app/synth_args.hpp"
@@ -28,6 +29,11 @@ struct MainJobOptions {
   ConstrainedConfig pulls;
   std::string aggregation = kHandAggregation;
   int edge_step = SemiGlobalConfig{}.edge_step;
+  // The device's place in the OS (platform/realtime.hpp), before anything starts.
+  bool lock_memory = false;
+  std::vector<int> cpus;        // empty: wherever the scheduler puts it
+  int realtime_priority = 0;    // 0: the normal scheduler
+  double memory_limit_mib = 0;  // start-up memory allowed; 0: no limit
 };
 
 // The training phase (skin model, then the user's hand shape) or a saved profile, then

@@ -6,6 +6,23 @@
 #include "app/options.hpp"
 
 namespace sh::app {
+namespace {
+
+// Where a board puts the binary: locked memory, CPUs, priority, its memory limit.
+void add_placement_options(CLI::App& cmd, MainJobOptions& a) {
+  cmd.add_flag("--mlock", a.lock_memory, "Lock the process's memory (mlockall), so it is never paged out");
+  cmd.add_option("--cpus", a.cpus, "The CPUs every thread runs on, e.g. 2,3")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 1023));
+  cmd.add_option("--realtime", a.realtime_priority, "SCHED_FIFO priority 1-99 for every thread (0: normal)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  cmd.add_option("--memory-limit", a.memory_limit_mib, "Start-up memory allowed, MiB (0: no limit)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+}
+
+}  // namespace
 
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand(
@@ -53,6 +70,7 @@ void add_run(CLI::App& app) {
   cmd->add_option("--link", a->link,
                   "Where the poses go (docs/protocol.md): serial:PATH[,BAUD][,rtscts], udp:HOST:PORT, file:PATH "
                   "or stdout");
+  add_placement_options(*cmd, *a);
   cmd->callback([a] { run_main_job(*a); });
 }
 
