@@ -164,9 +164,30 @@ StereoRig scaled_default_rig(int width, int height) {
   return rig;
 }
 
+// The camera's next fresh frames, for the training phase: it borrows the camera, and a
+// camera that gives no fresh frame for `max_stale` frames in a row ends the phase early.
+class FreshFrames final : public StereoSource {
+ public:
+  explicit FreshFrames(StereoSource& camera, int max_stale = 5) : camera_(camera), max_stale_(max_stale) {}
+  int width() const override { return camera_.width(); }
+  int height() const override { return camera_.height(); }
+  const StereoFrame* next() override {
+    for (int stale = 0; stale <= max_stale_; ++stale) {
+      const StereoFrame* f = camera_.next();
+      if (!f || !f->stale) return f;
+    }
+    return nullptr;
+  }
+
+ private:
+  StereoSource& camera_;
+  int max_stale_;
+};
+
 // With --calibration the frames are rectified and the rig is the rectified one; else the
-// default rig scaled to the negotiated size. No training phase: the generic skin model and
-// the default hand (or --profile).
+// default rig scaled to the negotiated size. The training phase (unless --profile loads)
+// is the paper's: the user waves a hand in front of the cameras; its first frames teach
+// the skin model, the next as many the hand's shape.
 // `devices` after "v4l2:" or "libcamera:": one side-by-side camera, or two with a comma.
 Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& devices) {
   std::FILE* const out = report_to(a);
@@ -180,6 +201,7 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
   if (std::sscanf(size.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width <= 0 || height <= 0)
     throw Error("--camera-size '" + size + "': expected WIDTHxHEIGHT, e.g. 2560x720");
   if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
+  if (a.training_frames < 2) throw Error("--training-frames must be at least 2");
   Input in;
   const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
   auto camera = libcamera ? platform::open_libcamera_source(devices, format, width, height, a.camera_fps)
@@ -197,10 +219,13 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
     in.rig = scaled_default_rig(camera->width(), camera->height());
     std::fprintf(out, "rig: the default intrinsics scaled to %dx%d (no --calibration)\n", in.rig.width, in.rig.height);
   }
-  std::fprintf(out, "no training phase on camera input yet: the generic skin model and the default hand\n");
   in.frames = a.synth.frames;
   check_overlay_frame(a.overlay_frame, in.frames);
   in.camera = camera.get();
+  in.training = [live = camera.get()] { return std::make_unique<FreshFrames>(*live); };
+  in.training_frames = a.training_frames;
+  in.training_name =
+      "the camera: wave a hand in front of it for twice " + std::to_string(a.training_frames) + " frames";
   in.source = std::move(camera);
   return in;
 }
@@ -247,7 +272,14 @@ UserProfile learn_profile(const MainJobOptions& a, const Input& in) {
   if (!in.training) return profile;
   std::fprintf(report_to(a), "training the skin model on %s\n", in.training_name.c_str());
   std::unique_ptr<StereoSource> skin_frames = in.training();
-  profile.skin = train_skin_model(*skin_frames, in.training_frames, "the training phase");
+  try {
+    profile.skin = train_skin_model(*skin_frames, in.training_frames, "the training phase");
+  } catch (const Error& e) {
+    if (!in.camera) throw;
+    // A board's service must keep running: the next start trains again.
+    std::fprintf(report_to(a), "warning: %s: the generic skin model and the default hand for now\n", e.what());
+    return profile;
+  }
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   std::unique_ptr<StereoSource> shape_frames = in.training();
   run_frames(*shape_frames, pipeline, in.training_frames, {});

@@ -47,7 +47,7 @@ void add_run(CLI::App& app) {
                   "The cameras' stereo calibration: an OpenCV FileStorage YAML (stereoCalibrate / stereoRectify, as "
                   "stereohand-lab calibrate writes it) or LEFT.yaml,RIGHT.yaml (ROS camera_info)");
   cmd->add_option("--training-frames", a->training_frames,
-                  "Frames of the training phase: skin model and hand shape (synth input)")
+                  "Frames of each half of the training phase: skin model, then hand shape (generated or camera input)")
       ->capture_default_str();
   cmd->add_option("--tracker", a->tracker, "icppso or pso")
       ->check(CLI::IsMember({"icppso", "pso"}))
