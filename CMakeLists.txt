@@ -65,7 +65,7 @@ endif()
 find_package(ZLIB REQUIRED)  # CRC-32 of profile files
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-add_library(sh_core STATIC src/core/thread_pool.cpp)
+add_library(sh_core STATIC src/core/thread_pool.cpp src/core/memory_ledger.cpp)
 target_include_directories(sh_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
 target_link_libraries(sh_core PUBLIC Threads::Threads)
 
@@ -137,6 +137,7 @@ endif()
 
 # OS and device code behind small interfaces: serial ports, UDP, files, thermal zones, signals.
 add_library(sh_platform STATIC platform/byte_link.cpp platform/serial_port.cpp platform/serial_baud_linux.cpp
+  platform/realtime.cpp
   platform/thermal.cpp platform/stop_signals.cpp)
 target_link_libraries(sh_platform PUBLIC sh_core)
 # systemd's readiness, watchdog and status messages (libsystemd-dev, every preset).

@@ -343,6 +343,24 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 
+// The start-up memory report, the board's limit on it, and OS settings that cannot be
+// had: a warning naming why, and the run goes on.
+TEST_F(Cli, RunReportsItsMemoryAndWhatItCouldNotSet) {
+  const std::string small =
+      "run --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 "
+      "--overlay " +
+      path("o.png");
+  const Outcome r = run(small + " --cpus 1000");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: threads on CPUs 1000: not done: sched_setaffinity: Invalid argument"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("memory: link 0 KiB, input "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(", pipeline "), std::string::npos) << r.output;
+  expect_failure(run(small + " --memory-limit 1"), "is over the board's limit of 1.0 MiB (--memory-limit)");
+  expect_failure(run(small + " --realtime 100"), "--realtime");
+}
+
 // Paths that are no cameras, checked before any training; the device listing on a folder
 // without video nodes and on one whose node is a plain file.
 TEST_F(Cli, CameraInputThatIsNoCamera) {
@@ -531,6 +549,13 @@ class ServiceRun {
     ::waitpid(pid_, nullptr, 0);
   }
   void signal(int s) const { ::kill(pid_, s); }
+  // True once it handles `s` (SigCgt in /proc/PID/status): its handlers are in place.
+  bool catches(int s) const {
+    std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.starts_with("SigCgt:")) return std::stoull(line.substr(7), nullptr, 16) >> (s - 1) & 1;
+    return false;
+  }
   // Its exit status within `timeout`: -1 when a signal killed it, -2 when it still runs.
   int wait(std::chrono::seconds timeout) {
     const auto end = Clock::now() + timeout;
@@ -596,6 +621,25 @@ TEST_F(Cli, RunTellsSystemdItIsReadyAndAliveAndStopsCleanlyOnSigterm) {
   const std::string flushed = "\"frames_out\":" + frames + ",";  // the last status: every frame's pose went out
   EXPECT_EQ(link.output.substr(last_status, flushed.size()), flushed) << out;
   expect_failure(run("run --frames 0"), "--frames must be at least 1");  // no end: camera input only
+}
+
+// A signal in the training phase ends it at the next frame: exit 0, nothing saved. Long
+// training (without the signal it takes several seconds) at a quarter of the size.
+TEST_F(Cli, RunStopsInTheTrainingPhaseWithoutSavingTheProfile) {
+  sh::test::NotifySocket socket("stereohand-cli-training");
+  ServiceRun job("run --training-frames 300 --width 160 --height 120 --fx 205.7 --fy 205.7 --profile " +
+                     path("profile.bin") + " --overlay " + path("o.png"),
+                 socket.path(), path("out.txt"));
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (!job.catches(SIGTERM) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto t0 = Clock::now();
+  job.signal(SIGTERM);
+  const int status = job.wait(std::chrono::seconds(60));
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::string out = slurp(path("out.txt"));
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_LT(seconds, 3.0) << out;
+  EXPECT_FALSE(std::filesystem::exists(path("profile.bin"))) << out;
 }
 
 // SIGHUP ends the loop and starts the job again: the options read again, the input

@@ -13,12 +13,14 @@
 
 #include "app/service_report.hpp"
 #include "core/error.hpp"
+#include "core/memory_ledger.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/overlay.hpp"
 #include "pipeline/runner.hpp"
 #include "pipeline/status_line.hpp"
 #include "pipeline/user_profile.hpp"
 #include "platform/libcamera_device.hpp"
+#include "platform/realtime.hpp"
 #include "platform/stereo_capture.hpp"
 #include "platform/stop_signals.hpp"
 #include "rectify/rectifier.hpp"
@@ -165,9 +167,30 @@ StereoRig scaled_default_rig(int width, int height) {
   return rig;
 }
 
+// The camera's next fresh frames, for the training phase: it borrows the camera, and a
+// camera that gives no fresh frame for `max_stale` frames in a row ends the phase early.
+class FreshFrames final : public StereoSource {
+ public:
+  explicit FreshFrames(StereoSource& camera, int max_stale = 5) : camera_(camera), max_stale_(max_stale) {}
+  int width() const override { return camera_.width(); }
+  int height() const override { return camera_.height(); }
+  const StereoFrame* next() override {
+    for (int stale = 0; stale <= max_stale_; ++stale) {
+      const StereoFrame* f = camera_.next();
+      if (!f || !f->stale) return f;
+    }
+    return nullptr;
+  }
+
+ private:
+  StereoSource& camera_;
+  int max_stale_;
+};
+
 // With --calibration the frames are rectified and the rig is the rectified one; else the
-// default rig scaled to the negotiated size. No training phase: the generic skin model and
-// the default hand (or --profile).
+// default rig scaled to the negotiated size. The training phase (unless --profile loads)
+// is the paper's: the user waves a hand in front of the cameras; its first frames teach
+// the skin model, the next as many the hand's shape.
 // `devices` after "v4l2:" or "libcamera:": one side-by-side camera, or two with a comma.
 Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& devices) {
   std::FILE* const out = report_to(a);
@@ -181,6 +204,7 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
   if (std::sscanf(size.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width <= 0 || height <= 0)
     throw Error("--camera-size '" + size + "': expected WIDTHxHEIGHT, e.g. 2560x720");
   if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
+  if (a.training_frames < 2) throw Error("--training-frames must be at least 2");
   Input in;
   const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
   platform::CaptureOptions options;
@@ -200,10 +224,13 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
     in.rig = scaled_default_rig(camera->width(), camera->height());
     std::fprintf(out, "rig: the default intrinsics scaled to %dx%d (no --calibration)\n", in.rig.width, in.rig.height);
   }
-  std::fprintf(out, "no training phase on camera input yet: the generic skin model and the default hand\n");
   in.frames = a.synth.frames;
   check_overlay_frame(a.overlay_frame, in.frames);
   in.camera = camera.get();
+  in.training = [live = camera.get()] { return std::make_unique<FreshFrames>(*live); };
+  in.training_frames = a.training_frames;
+  in.training_name =
+      "the camera: wave a hand in front of it for twice " + std::to_string(a.training_frames) + " frames";
   in.source = std::move(camera);
   return in;
 }
@@ -243,17 +270,40 @@ HandPipeline make_pipeline(const MainJobOptions& a, const StereoRig& rig, const 
   return HandPipeline(rig, stereo_config, kind, skin, config, side, a.pulls);
 }
 
+// A training source that ends when a signal asks the job to stop or reload.
+class UntilInterrupted final : public StereoSource {
+ public:
+  explicit UntilInterrupted(std::unique_ptr<StereoSource> source) : source_(std::move(source)) {}
+  int width() const override { return source_->width(); }
+  int height() const override { return source_->height(); }
+  const StereoFrame* next() override { return platform::interrupted() ? nullptr : source_->next(); }
+
+ private:
+  std::unique_ptr<StereoSource> source_;
+};
+
 // The training phase: the skin model from the moving foreground, then the user's hand
-// shape from tracking the same frames with it.
-UserProfile learn_profile(const MainJobOptions& a, const Input& in) {
-  UserProfile profile{SkinModel::generic(), {}};
-  if (!in.training) return profile;
+// shape from tracking the same frames with it. Nothing learnt (the generic profile for
+// now, the next start learns again) without training frames, when a camera's show no
+// moving hand, or when a signal cuts the phase short.
+std::optional<UserProfile> learn_profile(const MainJobOptions& a, const Input& in) {
+  if (!in.training) return std::nullopt;
   std::fprintf(report_to(a), "training the skin model on %s\n", in.training_name.c_str());
-  std::unique_ptr<StereoSource> skin_frames = in.training();
-  profile.skin = train_skin_model(*skin_frames, in.training_frames, "the training phase");
+  UserProfile profile{SkinModel::generic(), {}};
+  UntilInterrupted skin_frames(in.training());
+  try {
+    profile.skin = train_skin_model(skin_frames, in.training_frames, "the training phase");
+  } catch (const Error& e) {
+    if (platform::interrupted()) return std::nullopt;
+    if (!in.camera) throw;
+    // A board's service must keep running.
+    std::fprintf(report_to(a), "warning: %s: the generic skin model and the default hand for now\n", e.what());
+    return std::nullopt;
+  }
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
-  std::unique_ptr<StereoSource> shape_frames = in.training();
-  run_frames(*shape_frames, pipeline, in.training_frames, {});
+  UntilInterrupted shape_frames(in.training());
+  run_frames(shape_frames, pipeline, in.training_frames, {});
+  if (platform::interrupted()) return std::nullopt;
   profile.hand = pipeline.tracker().user_shape();
   if (!a.profile.empty()) {
     save_profile(a.profile, profile);
@@ -280,23 +330,53 @@ UserProfile user_profile(const MainJobOptions& a, const Input& in, KeptProfile& 
     std::fprintf(out, "profile kept from the last start\n");
     return *kept.profile;
   }
-  UserProfile profile;
-  if (!load_saved_profile(a.profile, profile, out)) profile = learn_profile(a, in);
-  kept = {a.profile, profile};
+  UserProfile profile{SkinModel::generic(), {}};
+  if (load_saved_profile(a.profile, profile, out))
+    kept = {a.profile, profile};
+  else if (const std::optional<UserProfile> learnt = learn_profile(a, in))
+    kept = {a.profile, profile = *learnt};
   return profile;
+}
+
+// A board's OS settings: each done, or a warning saying why not.
+void say_done(std::FILE* out, const std::string& what, const std::string& failed) {
+  if (failed.empty())
+    std::fprintf(out, "%s\n", what.c_str());
+  else
+    std::fprintf(out, "warning: %s: not done: %s\n", what.c_str(), failed.c_str());
+}
+
+// Before any thread starts, so that they all inherit the CPUs and the priority.
+void take_place(const MainJobOptions& a, std::FILE* out) {
+  if (!a.cpus.empty()) {
+    std::string list;
+    for (const int cpu : a.cpus) list += (list.empty() ? "" : ",") + std::to_string(cpu);
+    say_done(out, "threads on CPUs " + list, platform::pin_to_cpus(a.cpus));
+  }
+  if (a.realtime_priority > 0)
+    say_done(out, "real-time priority " + std::to_string(a.realtime_priority),
+             platform::use_realtime_priority(a.realtime_priority));
 }
 
 // One start of the job, until its frames are done or a signal ends the loop.
 void run_job(const MainJobOptions& a, KeptProfile& kept) {
+  std::FILE* const out = report_to(a);
+  take_place(a, out);
+  MemoryLedger memory;
+  memory.begin("link");
   // A typo in --link is reported before the training phase; a device that is not there
   // yet is waited for.
   std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
+  memory.begin("input");
   Input in = open_input(a);
-  std::FILE* const out = report_to(a);
+  memory.begin("profile");
   const UserProfile profile = user_profile(a, in, kept);
+  if (platform::interrupted()) return;  // a signal in the training phase
   std::fprintf(out, "%s\n", describe_hand(profile.hand).c_str());
+  memory.begin("pipeline");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
+  memory.begin("sinks");
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
   ServiceReport service;  // first: its stopping message goes out before the link's flush
@@ -311,6 +391,10 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
     poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
     sinks.push_back(&*poses);
   }
+  memory.end();
+  if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
+  memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
+  if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks, &platform::interrupted());
   if (writer) report_link(*writer, out);
 }
