@@ -583,6 +583,19 @@ bool hear(sh::test::NotifySocket& socket, const std::string& needle, int seconds
   return false;
 }
 
+// SIGTERM ends the job with status 0 within a second (3 s: room for a loaded machine).
+// Returns its output.
+std::string stop_cleanly(ServiceRun& job, const std::string& output) {
+  const auto t0 = Clock::now();
+  job.signal(SIGTERM);
+  const int status = job.wait(std::chrono::seconds(60));
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::string out = slurp(output);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_LT(seconds, 3.0) << out;
+  return out;
+}
+
 // Long enough that only a signal ends it; small frames keep it quick.
 const std::string kServiceRun =
     "run --frames 100000 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4";
@@ -606,13 +619,7 @@ TEST_F(Cli, RunTellsSystemdItIsReadyAndAliveAndStopsCleanlyOnSigterm) {
   ASSERT_TRUE(hear(socket, "WATCHDOG=1", 10, heard)) << heard;
   EXPECT_NE(heard.find("\nSTATUS="), std::string::npos) << heard;
   EXPECT_NE(heard.find(" fps, "), std::string::npos) << heard;
-  const auto t0 = Clock::now();
-  job.signal(SIGTERM);
-  const int status = job.wait(std::chrono::seconds(30));
-  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  const std::string out = slurp(path("out.txt"));
-  ASSERT_EQ(status, 0) << out;
-  EXPECT_LT(seconds, 3.0) << "exits within a second, with room for a loaded machine";
+  const std::string out = stop_cleanly(job, path("out.txt"));
   EXPECT_TRUE(hear(socket, "STOPPING=1", 5, heard)) << heard;
   const std::string frames = summary_frames(out);
   const Outcome link = run("listen " + path("poses.bin"));
@@ -632,13 +639,7 @@ TEST_F(Cli, RunStopsInTheTrainingPhaseWithoutSavingTheProfile) {
                  socket.path(), path("out.txt"));
   const auto end = Clock::now() + std::chrono::seconds(60);
   while (!job.catches(SIGTERM) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const auto t0 = Clock::now();
-  job.signal(SIGTERM);
-  const int status = job.wait(std::chrono::seconds(60));
-  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  const std::string out = slurp(path("out.txt"));
-  EXPECT_EQ(status, 0) << out;
-  EXPECT_LT(seconds, 3.0) << out;
+  const std::string out = stop_cleanly(job, path("out.txt"));
   EXPECT_FALSE(std::filesystem::exists(path("profile.bin"))) << out;
 }
 
@@ -652,9 +653,7 @@ TEST_F(Cli, RunStartsAgainOnSighupWithItsProfile) {
   job.signal(SIGHUP);
   ASSERT_TRUE(hear(socket, "RELOADING=1", 10, heard)) << heard;
   ASSERT_TRUE(hear(socket, "READY=1", 60, heard)) << heard << slurp(path("out.txt"));
-  job.signal(SIGTERM);
-  EXPECT_EQ(job.wait(std::chrono::seconds(30)), 0);
-  const std::string out = slurp(path("out.txt"));
+  const std::string out = stop_cleanly(job, path("out.txt"));
   EXPECT_EQ(count(out, "training the skin model"), 1) << out;
   EXPECT_NE(out.find("SIGHUP: starting again"), std::string::npos) << out;
   EXPECT_NE(out.find("profile kept from the last start"), std::string::npos) << out;
