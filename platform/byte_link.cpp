@@ -238,38 +238,52 @@ class UdpSource final : public FdSource {
 
 }  // namespace
 
-std::unique_ptr<ByteSink> make_sink(std::string_view spec) {
-  if (spec == "stdout") return std::make_unique<StdoutSink>();
+LinkSpec parse_link_spec(std::string_view spec) {
+  LinkSpec link;
+  if (spec == "stdout") {
+    link.kind = spec;
+    return link;
+  }
   const auto colon = spec.find(':');
-  const std::string_view kind = spec.substr(0, colon);
+  link.kind = spec.substr(0, colon);
   const std::string_view rest = colon == std::string_view::npos ? "" : spec.substr(colon + 1);
   if (rest.empty()) throw Error("--link '" + std::string(spec) + "': expected " + kSinkForms);
-  if (kind == "file") return std::make_unique<FileSink>(std::string(rest));
-  if (kind == "udp") {
+  if (link.kind == "file") {
+    link.path = rest;
+    return link;
+  }
+  if (link.kind == "udp") {
     const auto last = rest.rfind(':');
     if (last == std::string_view::npos || last == 0)
       throw Error("--link '" + std::string(spec) + "': expected udp:HOST:PORT");
-    parse_int(rest.substr(last + 1), 1, 65535, "--link UDP port");
-    return std::make_unique<UdpSink>(std::string(rest.substr(0, last)), std::string(rest.substr(last + 1)));
+    link.host = rest.substr(0, last);
+    link.port = parse_int(rest.substr(last + 1), 1, 65535, "--link UDP port");
+    return link;
   }
-  if (kind == "serial") {
+  if (link.kind == "serial") {
     const auto comma = rest.find(',');
-    const std::string path(rest.substr(0, comma));
-    int baud = 115200;
-    bool rtscts = false;
+    link.path = rest.substr(0, comma);
     for (std::string_view opts = comma == std::string_view::npos ? "" : rest.substr(comma + 1); !opts.empty();) {
       const auto next = opts.find(',');
       const std::string_view opt = opts.substr(0, next);
       if (opt == "rtscts")
-        rtscts = true;
+        link.rtscts = true;
       else
-        baud = parse_int(opt, 50, 16000000, "--link baud rate");
+        link.baud = parse_int(opt, 50, 16000000, "--link baud rate");
       opts = next == std::string_view::npos ? "" : opts.substr(next + 1);
     }
-    if (path.empty()) throw Error("--link '" + std::string(spec) + "': no serial port path");
-    return std::make_unique<SerialSink>(path, baud, rtscts);
+    if (link.path.empty()) throw Error("--link '" + std::string(spec) + "': no serial port path");
+    return link;
   }
-  throw Error("--link '" + std::string(spec) + "': unknown kind '" + std::string(kind) + "', expected " + kSinkForms);
+  throw Error("--link '" + std::string(spec) + "': unknown kind '" + link.kind + "', expected " + kSinkForms);
+}
+
+std::unique_ptr<ByteSink> make_sink(std::string_view spec) {
+  const LinkSpec link = parse_link_spec(spec);
+  if (link.kind == "stdout") return std::make_unique<StdoutSink>();
+  if (link.kind == "file") return std::make_unique<FileSink>(link.path);
+  if (link.kind == "udp") return std::make_unique<UdpSink>(link.host, std::to_string(link.port));
+  return std::make_unique<SerialSink>(link.path, link.baud, link.rtscts);
 }
 
 std::unique_ptr<ByteSource> make_source(std::string_view spec, int baud) {

@@ -38,8 +38,19 @@ class ByteSource {
   virtual void open() = 0;
 };
 
-// --link: serial:PATH[,BAUD][,rtscts] (115200 unless given), udp:HOST:PORT, file:PATH or
-// stdout. Throws sh::Error naming what is wrong with `spec`.
+// A --link spec's parts: serial:PATH[,BAUD][,rtscts] (115200 unless given), udp:HOST:PORT,
+// file:PATH or stdout.
+struct LinkSpec {
+  std::string kind;  // serial, udp, file or stdout
+  std::string path;  // serial: the port; file: the file
+  std::string host;
+  int port = 0;
+  int baud = 115200;
+  bool rtscts = false;
+};
+// Throws sh::Error naming what is wrong with `spec`.
+LinkSpec parse_link_spec(std::string_view spec);
+// The sink `spec` names, not opened yet; throws as parse_link_spec.
 std::unique_ptr<ByteSink> make_sink(std::string_view spec);
 // listen: PATH (a file, or a tty at `baud`), - (standard input) or udp:PORT.
 std::unique_ptr<ByteSource> make_source(std::string_view spec, int baud);
