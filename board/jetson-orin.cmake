@@ -1,3 +1,16 @@
-# NVIDIA Jetson Orin: Cortex-A78AE clusters, 256 KiB L2 per core, 2 MiB L3 per cluster.
+# NVIDIA Jetson Orin Nano: 6x Cortex-A78AE, 256 KiB L2 per core, 2 MiB L3 per cluster.
 set(STEREOHAND_CPU_FLAGS "-mcpu=cortex-a78ae")
 set(STEREOHAND_CACHE_BUDGET 262144)
+set(STEREOHAND_THREADS 6)
+# A side-by-side UVC camera.
+set(STEREOHAND_INPUT v4l2)
+set(STEREOHAND_CAMERA_DEVICES /dev/video0)
+set(STEREOHAND_CAMERA_WIDTH 2560)
+set(STEREOHAND_CAMERA_HEIGHT 720)
+set(STEREOHAND_CAMERA_FPS 30)
+set(STEREOHAND_CAMERA_FORMAT mjpeg)
+set(STEREOHAND_CALIBRATION /etc/stereohand/calibration.yml)
+# The 40-pin header's UART (pins 8 and 10).
+set(STEREOHAND_LINK_TRANSPORT serial)
+set(STEREOHAND_LINK_DEVICE /dev/ttyTHS0)
+set(STEREOHAND_LINK_BAUD 115200)

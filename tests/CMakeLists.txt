@@ -83,6 +83,11 @@ sh_test(test_capture unit test_capture.cpp)
 target_link_libraries(test_capture PRIVATE sh_capture ${TURBOJPEG_LIBRARY})
 sh_test(test_link unit test_link.cpp)
 target_link_libraries(test_link PRIVATE sh_link sh_capture)
+# The configuration, and every board's file as the build makes it.
+sh_test(test_config unit test_config.cpp)
+target_link_libraries(test_config PRIVATE sh_config)
+sh_every_board_toml(${CMAKE_CURRENT_BINARY_DIR}/boards)
+target_compile_definitions(test_config PRIVATE STEREOHAND_BOARD_TOMLS="${CMAKE_CURRENT_BINARY_DIR}/boards")
 # The test vectors are compared as JSON (nlohmann-json, host builds).
 find_package(nlohmann_json 3 QUIET)
 if(nlohmann_json_FOUND AND NOT CMAKE_CROSSCOMPILING)
@@ -121,7 +126,7 @@ set(cli_accuracy
   Cli.EvalTrackOnAShortSyntheticSequence
   Cli.RunKeepsTheMainJobsHand)
 list(JOIN cli_accuracy ":" cli_accuracy)
-sh_test_executable(test_cli test_cli.cpp)
+sh_test_executable(test_cli test_cli.cpp test_cli_config.cpp)
 target_compile_definitions(test_cli PRIVATE STEREOHAND_BINARY="$<TARGET_FILE:stereohand>"
   STEREOHAND_LAB_BINARY="$<$<TARGET_EXISTS:stereohand-lab>:$<TARGET_FILE:stereohand-lab>>")
 add_dependencies(test_cli stereohand)

@@ -12,56 +12,12 @@
 #include <sstream>
 #include <string>
 
+#include "cli_helpers.hpp"
 #include "image/png_io.hpp"
 
+using namespace sh_cli_test;
+
 namespace {
-
-const std::string kBin = STEREOHAND_BINARY;
-const std::string kLab = STEREOHAND_LAB_BINARY;  // empty where the lab tools are not built
-const std::string kData = STEREOHAND_DATA_DIR;
-
-struct Outcome {
-  int status;
-  std::string output;
-};
-
-Outcome run_binary(const std::string& binary, const std::string& args) {
-  const std::string cmd = binary + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  Outcome r{-1, ""};
-  if (!p) return r;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int s = pclose(p);
-  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-  return r;
-}
-
-// stereohand, the product, and stereohand-lab, the research tools; or a shell line.
-Outcome run(const std::string& args, bool shell_line = false) {
-  return shell_line ? run_binary("", "(" + args + ")") : run_binary(kBin, args);
-}
-Outcome lab(const std::string& args) {
-  return run_binary(kLab, args);
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("stereohand-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string path(const char* name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
-};
-
-void expect_failure(const Outcome& r, const std::string& needle) {
-  EXPECT_NE(r.status, 0) << r.output;
-  EXPECT_NE(r.status, -1) << "crashed: " << r.output;
-  EXPECT_NE(r.output.find(needle), std::string::npos) << "message lacks '" << needle << "': " << r.output;
-}
 
 const std::string tsukuba = kData + "/middlebury/tsukuba/";
 const std::string teddy = kData + "/middlebury/teddy/";
@@ -147,11 +103,6 @@ TEST_F(Cli, TheProductLeavesTheLabToolsOut) {
 }  // namespace
 
 namespace {
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 
 TEST_F(Cli, SynthBadOptions) {
   const std::string out = " -o " + path("synth");

@@ -11,7 +11,7 @@ host_packages=(
   build-essential cmake ninja-build pkg-config
   libsimde-dev libeigen3-dev libpng-dev libcli11-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev
+  libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev libtomlplusplus-dev
   clang libclang-rt-14-dev curl xz-utils
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
 )
@@ -19,6 +19,8 @@ host_packages=(
 lean_packages=(qemu-system-x86 cpio)
 target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libyaml-cpp0.7:arm64 libturbojpeg0-dev:arm64 libcamera-dev:arm64
   libpng-dev:armhf zlib1g-dev:armhf libyaml-cpp0.7:armhf libturbojpeg0-dev:armhf libcamera-dev:armhf)
+# The configuration's parser (toml++, header-only in the build) for the cross builds too.
+target_packages+=(libtomlplusplus-dev:arm64 libtomlplusplus-dev:armhf)
 
 missing() {
   local p

@@ -339,7 +339,8 @@ void run_main_job(const MainJobOptions& a) {
   memory.begin("sinks");
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
-  std::vector<PoseSink*> sinks{&status, &overlay};
+  std::vector<PoseSink*> sinks{&status};
+  if (!a.overlay.empty()) sinks.push_back(&overlay);
   std::optional<CameraReport> camera_report;
   if (in.camera) sinks.push_back(&camera_report.emplace(*in.camera, out));
   std::optional<link::LinkWriter> writer;

@@ -4,6 +4,7 @@
 #include "app/commands.hpp"
 #include "app/main_job.hpp"
 #include "app/options.hpp"
+#include "app/run_config.hpp"
 
 namespace sh::app {
 namespace {
@@ -28,8 +29,7 @@ void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "run", "The main job: learn the skin model and the hand's shape, then track the hand frame by frame");
   auto a = std::make_shared<MainJobOptions>();
-  a->synth.backgrounds = "B2";
-  a->synth.frames = 90;
+  set_job_options(config::compiled_defaults().config, *a);  // shown as the options' defaults
   a->synth.add(*cmd);
   cmd->add_option(
          "--input", a->input,
@@ -71,7 +71,9 @@ void add_run(CLI::App& app) {
                   "Where the poses go (docs/protocol.md): serial:PATH[,BAUD][,rtscts], udp:HOST:PORT, file:PATH "
                   "or stdout");
   add_placement_options(*cmd, *a);
-  cmd->callback([a] { run_main_job(*a); });
+  auto config_args = std::make_shared<RunConfigArguments>();
+  add_config_options(*cmd, *config_args);
+  cmd->callback([cmd, a, config_args] { run_configured(*cmd, *a, *config_args); });
 }
 
 }  // namespace sh::app

@@ -1,0 +1,28 @@
+#pragma once
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "app/main_job.hpp"
+#include "config/config.hpp"
+
+// `run`'s configuration: the board's compiled-in defaults < the configuration file < the
+// options given on the command line (docs/CONFIG.md).
+namespace sh::app {
+
+struct RunConfigArguments {
+  std::string file;  // --config; empty: the default file, where it exists
+  bool print = false;
+};
+
+// --config and --print-config.
+void add_config_options(CLI::App& cmd, RunConfigArguments& args);
+
+// Sets the job's options that have a key to the configuration's values; the others (the
+// synthetic scene's geometry) are left alone.
+void set_job_options(const config::Config& c, MainJobOptions& o);
+
+// Merges and validates the configuration, then prints it or runs the job with it. `given`
+// holds the options as parsed; only those given on `cmd` override the file.
+void run_configured(const CLI::App& cmd, const MainJobOptions& given, const RunConfigArguments& args);
+
+}  // namespace sh::app
