@@ -54,8 +54,8 @@ TEST_F(Cli, RunPrintsTheMergedConfigurationAndReadsItBack) {
                               "--camera-size 640x480 --print-config");
   ASSERT_EQ(printed.status, 0) << printed.output;
   for (const char* line :
-       {"\nthreads = 4\n", "\nmethod = 'traditional'\n", "\nbaud = 9600\n", "\ntransport = 'udp'\n", "\nport = 9\n",
-        "\nsource = 'v4l2'\n", "\ndevices = ['/dev/video98', '/dev/video99']\n", "\nwidth = 640\nheight = 480\n"})
+       {"\nthreads = 4\n", "\nmethod = \"traditional\"\n", "\nbaud = 9600\n", "\ntransport = \"udp\"\n", "\nport = 9\n",
+        "\nsource = \"v4l2\"\n", "\ndevices = [\"/dev/video98\", \"/dev/video99\"]\n", "\nwidth = 640\nheight = 480\n"})
     EXPECT_TRUE(has(printed.output, line)) << "lacks " << line << ":\n" << printed.output;
   EXPECT_TRUE(has(printed.output, "< " + path("a.toml") + " <")) << printed.output;
 

@@ -197,6 +197,26 @@ TEST(Config, SyntaxErrorsAreNamedWithTheirLine) {
   });
 }
 
+// Outside strings and comments toml++ 3.3 would misread them (undefined behaviour).
+TEST(Config, NonAsciiCharactersAreRefusedWhereTomlAllowsNone) {
+  expect_errors({
+      {"[st\xc3\xa9reo]\n", {"test.toml:1:4: a non-ASCII character outside a string or comment"}},
+      {"[stereo]\nthreads = 3\xc2\xa7\n", {"test.toml:2:12: a non-ASCII character"}},
+      {"[tracking]\nprofile = \"\"\"\\\n  \xc2\xa7\"\"\"\n", {"test.toml:3:3: a non-ASCII character", "\\uXXXX"}},
+      {"[tracking]\nprofile = \"\"\"a\"\"\"\"\"\xc2\xa7\n", {"test.toml:2:20: a non-ASCII character"}},
+      {"[tracking]\nprofile = \"\\\xc2\xa7\"\n", {"test.toml:2:13: a non-ASCII character"}},
+      {"[camera]\ndevices = [2\"\xd1\x80\"]\n", {"test.toml:2:13: TOML syntax error"}},  // no string: a number
+      {"[tracking]\nprofile = \"a\"\"\xc2\xa7\"\n", {"test.toml:2:14: TOML syntax error"}},
+  });
+  const std::string home = "/home/jos\xc3\xa9/profile.bin";
+  const Configured c =
+      configured("\xEF\xBB\xBF# Kamera f\xc3\xbcr links\n[tracking]\nprofile = \"" + home +
+                 "\"\n[output]\noverlay = '''\xc3\xa9\n'''\n[camera]\ncalibration = \"\"\"\\\n \\u00e9\"\"\"\n");
+  EXPECT_EQ(c.config.tracking.profile, home);
+  EXPECT_EQ(c.config.output.overlay, "\xc3\xa9\n");
+  EXPECT_EQ(c.config.camera.calibration, "\xc3\xa9");
+}
+
 TEST(Config, FilesThatAreNoConfigurationAreNamed) {
   const fs::path dir = fs::temp_directory_path() / "stereohand-config-test";
   fs::create_directories(dir);
@@ -233,7 +253,8 @@ TEST(Config, PrintedConfigurationReadsBackToTheSame) {
   k.camera.width = 1280;
   k.camera.height = 720;
   k.camera.fps = 29.97;
-  k.camera.calibration = "C:\\cal \"quoted\" 'single' \t tab\nnewline é ü";
+  k.camera.calibration = "C:\\cal \"quoted\" 'single' \t tab\nnewline é ü \x01\x7f";
+  k.tracking.profile = "x\ny'''";  // toml++'s own printer gets this one wrong
   k.stereo.alpha = 0.1;
   k.stereo.min_support = 1e-7;
   k.synth.seed = INT64_MAX;

@@ -1,11 +1,13 @@
 // The configuration in and out of TOML, through toml++ (Debian's libtomlplusplus-dev,
 // header-only here: the board needs no runtime library for it).
-#include <toml++/toml.h>
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+
+#include <toml++/toml.h>
 
 #include "config/schema.hpp"
 #include "core/error.hpp"
@@ -72,6 +74,70 @@ std::vector<std::string> value_of(const ListKey& key, const toml::node& node) {
   return list;
 }
 
+// toml++ 3.3 (Debian 12's) has undefined behaviour when it asks whether some non-ASCII
+// characters are whitespace (its issue #190: a hole in a generated table). It asks about
+// a character outside strings and comments, and after a backslash in a basic string. So
+// a copy with every non-ASCII byte masked by '?' is parsed first: that fails wherever
+// such a character stands outside a string or comment. A backslash before one (across
+// whitespace) is refused outright.
+constexpr char kMask = '?';
+constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";  // toml++ skips it
+
+bool is_non_ascii(char c) {
+  return static_cast<unsigned char>(c) >= 0x80;
+}
+
+std::string masked(std::string_view text) {
+  std::string copy(text);
+  const std::size_t start = text.starts_with(kByteOrderMark) ? kByteOrderMark.size() : 0;
+  std::replace_if(copy.begin() + static_cast<std::ptrdiff_t>(start), copy.end(), is_non_ascii, kMask);
+  return copy;
+}
+
+// "SOURCE:LINE:COLUMN" of a byte of `text`.
+std::string where(std::string_view text, std::size_t at, const std::string& source) {
+  const std::size_t line_start = text.rfind('\n', at);
+  const std::size_t column = at - (line_start == std::string_view::npos ? 0 : line_start + 1) + 1;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  return source + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+void refuse_backslash_before_non_ascii(std::string_view text, const std::string& source) {
+  for (std::size_t at = text.find('\\'); at != std::string_view::npos; at = text.find('\\', at + 1))
+    if (const std::size_t next = text.find_first_not_of(" \t\r\n", at + 1);
+        next < text.size() && is_non_ascii(text[next]))
+      throw Error(where(text, next, source) + ": a non-ASCII character after a backslash (write it as \\uXXXX)");
+}
+
+// The byte of the masked `text` at toml++'s line and column (which count characters, here
+// bytes).
+std::size_t byte_at(std::string_view text, const toml::source_position& at) {
+  std::size_t line_start = 0;
+  for (std::size_t line = 1; line < at.line && line_start != std::string_view::npos; ++line) {
+    line_start = text.find('\n', line_start);
+    if (line_start != std::string_view::npos) ++line_start;
+  }
+  return line_start == std::string_view::npos ? text.size() : line_start + at.column - 1;
+}
+
+// toml++'s parse of `text`; its error, or a masked byte's, as an sh::Error.
+toml::table parsed(std::string_view text, std::string_view original, const std::string& source) {
+  try {
+    return toml::parse(text, std::string_view(source));
+  } catch (const toml::parse_error& e) {
+    const std::size_t at = byte_at(text, e.source().begin);
+    if (at < original.size() && is_non_ascii(original[at]) && text[at] == kMask)
+      throw Error(where(e.source()) + ": a non-ASCII character outside a string or comment");
+    throw Error(where(e.source()) + ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
+toml::table parsed_safely(std::string_view text, const std::string& source) {
+  refuse_backslash_before_non_ascii(text, source);
+  parsed(masked(text), text, source);
+  return parsed(text, text, source);
+}
+
 void read_key(const std::string& key, const toml::key& name, const toml::node& node, Configured& into) {
   bool known = false;
   visit_keys(into.config, [&](const auto& spec, auto& field) {
@@ -115,10 +181,24 @@ std::string toml_text(double v) {
 std::string toml_text(bool v) {
   return v ? "true" : "false";
 }
+// Always a basic string: toml++ 3.3's own printer writes a string holding a newline and
+// ''' as a multi-line literal string, which does not read back.
 std::string toml_text(const std::string& v) {
-  std::ostringstream out;
-  out << toml::value<std::string>(v);
-  return out.str();
+  std::string out = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') {
+      out += {'\\', c};
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      char escape[8];
+      std::snprintf(escape, sizeof escape, "\\u%04X", static_cast<unsigned>(c));
+      out += escape;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
 }
 std::string toml_text(const std::vector<std::string>& list) {
   std::string out;
@@ -129,12 +209,7 @@ std::string toml_text(const std::vector<std::string>& list) {
 }  // namespace
 
 void apply_toml(std::string_view text, const std::string& source, Configured& into) {
-  toml::table root;
-  try {
-    root = toml::parse(text, std::string_view(source));
-  } catch (const toml::parse_error& e) {
-    throw Error(where(e.source()) + ": TOML syntax error: " + std::string(e.description()));
-  }
+  const toml::table root = parsed_safely(text, source);
   for (auto&& [section, node] : root) read_section(section, node, into);
 }
 
