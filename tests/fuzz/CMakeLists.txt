@@ -8,4 +8,5 @@ function(sh_fuzzer name)
   add_dependencies(fuzzers ${name})
 endfunction()
 
+sh_fuzzer(fuzz_config sh_config)
 sh_fuzzer(fuzz_link_decoder sh_link_protocol)
