@@ -163,8 +163,8 @@ void print_config(const config::Config& c, const std::optional<std::string>& fil
 
 void add_config_options(CLI::App& cmd, RunConfigArguments& args) {
   cmd.add_option("--config", args.file,
-                 "The configuration file (TOML, docs/CONFIG.md); without it " + std::string(config::default_file()) +
-                     " where it exists. An option given here overrides the file's key");
+                 "The configuration file (TOML, docs/CONFIG.md), read instead of " + std::string(config::default_file()) +
+                     " (read where it exists); the options given here override its keys");
   cmd.add_flag("--print-config", args.print,
                "Print the configuration a run would use (the board's defaults < the file < the options given) as "
                "TOML, and exit");

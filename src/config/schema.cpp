@@ -178,7 +178,7 @@ void check_files_exist(const Configured& c) {
     std::error_code ec;
     if (!std::filesystem::exists(file, ec))
       fail_at(c, "camera.calibration",
-              "'" + file + "' does not exist (stereohand-lab calibrate writes one; \"\": none)");
+              "'" + file + "' does not exist (stereohand-lab calibrate makes one; calibration = \"\" runs unrectified)");
     at = comma == std::string_view::npos ? comma : comma + 1;
   }
 }
