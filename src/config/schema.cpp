@@ -177,8 +177,9 @@ void check_files_exist(const Configured& c) {
     const std::string file(files.substr(at, comma == std::string_view::npos ? comma : comma - at));
     std::error_code ec;
     if (!std::filesystem::exists(file, ec))
-      fail_at(c, "camera.calibration",
-              "'" + file + "' does not exist (stereohand-lab calibrate makes one; calibration = \"\" runs unrectified)");
+      fail_at(
+          c, "camera.calibration",
+          "'" + file + "' does not exist (stereohand-lab calibrate makes one; calibration = \"\" runs unrectified)");
     at = comma == std::string_view::npos ? comma : comma + 1;
   }
 }
