@@ -1,16 +1,9 @@
-# Any AArch64 Linux board with a side-by-side UVC camera: the toolchain's baseline CPU and
-# a conservative share of L2.
+# Any AArch64 Linux board with a side-by-side UVC camera: the toolchain's baseline CPU, a
+# conservative share of L2, and UDP to a reader on the board itself (no serial port is on
+# every board).
 set(STEREOHAND_CPU_FLAGS "")
 set(STEREOHAND_CACHE_BUDGET 262144)
 set(STEREOHAND_THREADS 4)
-set(STEREOHAND_INPUT v4l2)
-set(STEREOHAND_CAMERA_DEVICES /dev/video0)
-set(STEREOHAND_CAMERA_WIDTH 2560)
-set(STEREOHAND_CAMERA_HEIGHT 720)
-set(STEREOHAND_CAMERA_FPS 30)
-set(STEREOHAND_CAMERA_FORMAT mjpeg)
-set(STEREOHAND_CALIBRATION /etc/stereohand/calibration.yml)
-# No serial port every board has: UDP to a reader on the board itself.
+include(${CMAKE_CURRENT_LIST_DIR}/cameras/uvc-side-by-side.cmake)
 set(STEREOHAND_LINK_TRANSPORT udp)
 set(STEREOHAND_LINK_HOST 127.0.0.1)
-set(STEREOHAND_LINK_PORT 5005)

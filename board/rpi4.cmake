@@ -2,15 +2,7 @@
 set(STEREOHAND_CPU_FLAGS "-mcpu=cortex-a72")
 set(STEREOHAND_CACHE_BUDGET 262144)
 set(STEREOHAND_THREADS 4)
-# A side-by-side UVC camera: 2560x720 at 30 fps needs MJPEG over USB 2.
-set(STEREOHAND_INPUT v4l2)
-set(STEREOHAND_CAMERA_DEVICES /dev/video0)
-set(STEREOHAND_CAMERA_WIDTH 2560)
-set(STEREOHAND_CAMERA_HEIGHT 720)
-set(STEREOHAND_CAMERA_FPS 30)
-set(STEREOHAND_CAMERA_FORMAT mjpeg)
-set(STEREOHAND_CALIBRATION /etc/stereohand/calibration.yml)
+include(${CMAKE_CURRENT_LIST_DIR}/cameras/uvc-side-by-side.cmake)
 # The PL011 UART on GPIO 14/15 (dtoverlay=disable-bt moves Bluetooth off it).
 set(STEREOHAND_LINK_TRANSPORT serial)
 set(STEREOHAND_LINK_DEVICE /dev/ttyAMA0)
-set(STEREOHAND_LINK_BAUD 115200)

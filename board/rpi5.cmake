@@ -13,4 +13,3 @@ set(STEREOHAND_CALIBRATION /etc/stereohand/calibration.yml)
 # The 40-pin header's UART0 (GPIO 14/15, dtparam=uart0=on); the debug connector is ttyAMA10.
 set(STEREOHAND_LINK_TRANSPORT serial)
 set(STEREOHAND_LINK_DEVICE /dev/ttyAMA0)
-set(STEREOHAND_LINK_BAUD 115200)

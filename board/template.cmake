@@ -9,16 +9,18 @@ set(STEREOHAND_CACHE_BUDGET 262144)
 set(STEREOHAND_THREADS 4)
 # The input: v4l2 or libcamera cameras, or synth, the synthetic scene (input.source).
 set(STEREOHAND_INPUT v4l2)
-# One side-by-side camera, or two as "LEFT;RIGHT": V4L2 device paths, libcamera indices or
-# ids; empty for synth (camera.devices).
-set(STEREOHAND_CAMERA_DEVICES /dev/video0)
+# One side-by-side camera, or two as "LEFT;RIGHT" (here two UVC cameras): V4L2 device
+# paths, libcamera indices or ids; empty for synth (camera.devices). For the common
+# side-by-side UVC camera, include(${CMAKE_CURRENT_LIST_DIR}/cameras/uvc-side-by-side.cmake)
+# sets these camera settings and the calibration.
+set(STEREOHAND_CAMERA_DEVICES /dev/video0 /dev/video2)
 # A camera's frame: pixels and frames per second; 0 x 0 for the input's usual size
 # (camera.width, camera.height, camera.fps).
-set(STEREOHAND_CAMERA_WIDTH 2560)
+set(STEREOHAND_CAMERA_WIDTH 1280)
 set(STEREOHAND_CAMERA_HEIGHT 720)
 set(STEREOHAND_CAMERA_FPS 30)
 # What the camera sends: yuyv or mjpeg (camera.format).
-set(STEREOHAND_CAMERA_FORMAT mjpeg)
+set(STEREOHAND_CAMERA_FORMAT yuyv)
 # The stereo calibration file, "" for none (camera.calibration).
 set(STEREOHAND_CALIBRATION /etc/stereohand/calibration.yml)
 # Where the poses go: none, serial, udp, file or stdout (link.transport), and the serial
