@@ -54,7 +54,7 @@ std::vector<std::string> every_key() {
 
 TEST(Config, CompiledInDefaultsSetEveryKeyAndValidate) {
   const Configured c = sh::config::compiled_defaults();
-  EXPECT_EQ(c.origins.size(), 33u);
+  EXPECT_EQ(c.origins.size(), 37u);
   for (const auto& [key, origin] : c.origins)
     EXPECT_EQ(origin.rfind("compiled-in defaults (board " + std::string(sh::config::board_name()) + "):", 0), 0u)
         << key << ": " << origin;
@@ -134,6 +134,8 @@ TEST(Config, WrongTypesAreNamed) {
       {"[camera]\ndevices = \"/dev/video0\"\n", {"camera.devices: expected an array of strings, got a string"}},
       {"[camera]\ndevices = [\"/dev/video0\", 2]\n", {"test.toml:2:27: camera.devices[1]: expected a string"}},
       {"[link]\nrtscts = 1\n", {"link.rtscts: expected true or false, got an integer"}},
+      {"[system]\ncpus = 2\n", {"system.cpus: expected an array of integers, got an integer"}},
+      {"[system]\ncpus = [2, \"3\"]\n", {"test.toml:2:12: system.cpus[1]: expected an integer, got a string"}},
       {"[link]\nbaud = 1979-05-27\n", {"link.baud: expected an integer, got a date or time"}},
       {"stereo = 3\n", {"test.toml:1:10: stereo: expected a table ([stereo]), got an integer"}},
       {"[[stereo]]\nthreads = 3\n", {"stereo: expected a table ([stereo]), got an array"}},
@@ -151,6 +153,9 @@ TEST(Config, OutOfRangeValuesAreNamed) {
       {"[link]\nport = 65536\n", {"link.port: 65536 is out of range [1, 65535]"}},
       {"[link]\nbaud = 49\n", {"link.baud: 49 is out of range [50, 16000000]"}},
       {"[synth]\nseed = -1\n", {"synth.seed: -1 is out of range"}},
+      {"[system]\nrealtime_priority = 100\n", {"system.realtime_priority: 100 is out of range [0, 99]"}},
+      {"[system]\ncpus = [0, 1024]\n", {"test.toml:2:8: system.cpus: 1024 is out of range [0, 1023]"}},
+      {"[system]\nmemory_limit_mib = -1\n", {"system.memory_limit_mib: -1.0 is out of range [0.0, 1e+06]"}},
       {"[output]\noverlay_frame = -2\n", {"output.overlay_frame: -2 is out of range [-1, "}},
       {"[input]\ntraining_frames = 1\n", {"input.training_frames: 1 is out of range [2, "}},
       {"[camera]\ndevices = [\"a\", \"b\", \"c\"]\n",
@@ -260,6 +265,8 @@ TEST(Config, PrintedConfigurationReadsBackToTheSame) {
   k.synth.seed = INT64_MAX;
   k.link.rtscts = true;
   k.link.host = "::1";
+  k.system.cpus = {2, 3};
+  k.system.memory_limit_mib = 96.5;
   const std::string printed = sh::config::to_toml(k);
   const Configured back = configured(printed);
   EXPECT_EQ(back.config, k) << printed;

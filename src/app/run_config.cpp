@@ -141,6 +141,14 @@ const std::vector<KeyOption>& key_options() {
       {"--overlay-frame",
        {"output.overlay_frame"},
        [](Given o, Config& c) { c.output.overlay_frame = o.overlay_frame; }},
+      {"--mlock", {"system.lock_memory"}, [](Given o, Config& c) { c.system.lock_memory = o.lock_memory; }},
+      {"--cpus", {"system.cpus"}, [](Given o, Config& c) { c.system.cpus.assign(o.cpus.begin(), o.cpus.end()); }},
+      {"--realtime",
+       {"system.realtime_priority"},
+       [](Given o, Config& c) { c.system.realtime_priority = o.realtime_priority; }},
+      {"--memory-limit",
+       {"system.memory_limit_mib"},
+       [](Given o, Config& c) { c.system.memory_limit_mib = o.memory_limit_mib; }},
   };
   return options;
 }
@@ -163,7 +171,8 @@ void print_config(const config::Config& c, const std::optional<std::string>& fil
 
 void add_config_options(CLI::App& cmd, RunConfigArguments& args) {
   cmd.add_option("--config", args.file,
-                 "The configuration file (TOML, docs/CONFIG.md), read instead of " + std::string(config::default_file()) +
+                 "The configuration file (TOML, docs/CONFIG.md), read instead of " +
+                     std::string(config::default_file()) +
                      " (read where it exists); the options given here override its keys");
   cmd.add_flag("--print-config", args.print,
                "Print the configuration a run would use (the board's defaults < the file < the options given) as "
@@ -195,6 +204,10 @@ void set_job_options(const Config& c, MainJobOptions& o) {
   o.link = link_spec(c.link);
   o.overlay = c.output.overlay;
   o.overlay_frame = static_cast<int>(c.output.overlay_frame);
+  o.lock_memory = c.system.lock_memory;
+  o.cpus.assign(c.system.cpus.begin(), c.system.cpus.end());
+  o.realtime_priority = static_cast<int>(c.system.realtime_priority);
+  o.memory_limit_mib = c.system.memory_limit_mib;
 }
 
 void run_configured(const CLI::App& cmd, Given given, const RunConfigArguments& args) {

@@ -59,6 +59,13 @@ struct Config {
     std::int64_t overlay_frame = 0;
     bool operator==(const Output&) const = default;
   } output;
+  struct System {  // the process's place in the OS
+    bool lock_memory = false;
+    std::vector<std::int64_t> cpus;  // empty: wherever the scheduler puts it
+    std::int64_t realtime_priority = 0;
+    double memory_limit_mib = 0;  // start-up memory allowed; 0: no limit
+    bool operator==(const System&) const = default;
+  } system;
   bool operator==(const Config&) const = default;
 };
 

@@ -134,6 +134,10 @@ void check(const ListKey& key, const std::vector<std::string>& value, const std:
   }
 }
 
+void check(const IntListKey& key, const std::vector<std::int64_t>& value, const std::string& where) {
+  for (const std::int64_t v : value) check(IntKey{key.name, key.lo, key.hi}, v, where);
+}
+
 std::string nearest_known(std::string_view name, bool section) {
   const std::vector<std::string_view> names = known_names(section);
   if (!section)

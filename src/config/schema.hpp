@@ -33,6 +33,10 @@ struct ListKey {
   std::size_t max_items;
   std::string_view item;  // what one item is, for messages
 };
+struct IntListKey {
+  std::string_view name;
+  std::int64_t lo, hi;  // each item's range
+};
 
 inline constexpr std::string_view kSources[] = {"synth", "v4l2", "libcamera", "stb"};
 inline constexpr std::string_view kFormats[] = {"yuyv", "mjpeg"};
@@ -82,6 +86,10 @@ void visit_keys(C& c, F&& f) {
   f(TextKey{"link.path"}, c.link.path);
   f(TextKey{"output.overlay"}, c.output.overlay);
   f(IntKey{"output.overlay_frame", -1, 1'000'000'000}, c.output.overlay_frame);
+  f(FlagKey{"system.lock_memory"}, c.system.lock_memory);
+  f(IntListKey{"system.cpus", 0, 1023}, c.system.cpus);
+  f(IntKey{"system.realtime_priority", 0, 99}, c.system.realtime_priority);
+  f(NumberKey{"system.memory_limit_mib", 0, 1e6}, c.system.memory_limit_mib);
 }
 
 // "where: key: what" as an sh::Error.
@@ -95,6 +103,7 @@ void check(const ChoiceKey& key, const std::string& value, const std::string& wh
 void check(const TextKey& key, const std::string& value, const std::string& where);
 void check(const FlagKey& key, bool value, const std::string& where);
 void check(const ListKey& key, const std::vector<std::string>& value, const std::string& where);
+void check(const IntListKey& key, const std::vector<std::int64_t>& value, const std::string& where);
 
 // " (did you mean 'stereo.threads'?)" for a name near a known key (or, with `section`, a
 // known section); empty when none is near.

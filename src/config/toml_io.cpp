@@ -74,6 +74,18 @@ std::vector<std::string> value_of(const ListKey& key, const toml::node& node) {
   return list;
 }
 
+std::vector<std::int64_t> value_of(const IntListKey& key, const toml::node& node) {
+  const toml::array* items = node.as_array();
+  if (!items) wrong_type(key.name, "an array of integers", node);
+  std::vector<std::int64_t> list;
+  for (const toml::node& item : *items) {
+    const auto* v = item.as_integer();
+    if (!v) wrong_type(std::string(key.name) + "[" + std::to_string(list.size()) + "]", "an integer", item);
+    list.push_back(v->get());
+  }
+  return list;
+}
+
 // toml++ 3.3 (Debian 12's) has undefined behaviour when it asks whether some non-ASCII
 // characters are whitespace (its issue #190: a hole in a generated table). It asks about
 // a character outside strings and comments, and after a backslash in a basic string. So
@@ -200,9 +212,10 @@ std::string toml_text(const std::string& v) {
   }
   return out + "\"";
 }
-std::string toml_text(const std::vector<std::string>& list) {
+template <typename T>
+std::string toml_text(const std::vector<T>& list) {
   std::string out;
-  for (const std::string& item : list) out += (out.empty() ? "" : ", ") + toml_text(item);
+  for (const T& item : list) out += (out.empty() ? "" : ", ") + toml_text(item);
   return "[" + out + "]";
 }
 
