@@ -11,7 +11,7 @@ host_packages=(
   build-essential cmake ninja-build pkg-config
   libsimde-dev libeigen3-dev libpng-dev libcli11-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev libsystemd-dev
+  libopencv-dev libyaml-cpp-dev libturbojpeg0-dev libcamera-dev libsystemd-dev libtomlplusplus-dev
   clang libclang-rt-14-dev curl xz-utils
   crossbuild-essential-arm64 crossbuild-essential-armhf qemu-user
 )
@@ -21,6 +21,8 @@ target_packages=(libpng-dev:arm64 zlib1g-dev:arm64 libyaml-cpp0.7:arm64 libturbo
   libsystemd-dev:arm64
   libpng-dev:armhf zlib1g-dev:armhf libyaml-cpp0.7:armhf libturbojpeg0-dev:armhf libcamera-dev:armhf
   libsystemd-dev:armhf)
+# The configuration's parser (toml++, header-only in the build) for the cross builds too.
+target_packages+=(libtomlplusplus-dev:arm64 libtomlplusplus-dev:armhf)
 
 missing() {
   local p

@@ -380,7 +380,8 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
   ServiceReport service;  // first: its stopping message goes out before the link's flush
-  std::vector<PoseSink*> sinks{&service, &status, &overlay};
+  std::vector<PoseSink*> sinks{&service, &status};
+  if (!a.overlay.empty()) sinks.push_back(&overlay);
   std::optional<CameraReport> camera_report;
   if (in.camera) sinks.push_back(&camera_report.emplace(*in.camera, out));
   std::optional<link::LinkWriter> writer;
@@ -401,18 +402,19 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
 
 }  // namespace
 
-MainJobOptions read_job_options(const MainJobOptions& command_line) {
-  return command_line;
-}
-
-void run_main_job(const MainJobOptions& command_line) {
+void run_main_job(const MainJobOptions& options, const std::function<MainJobOptions()>& reread) {
   platform::catch_stop_signals();
   KeptProfile kept;
-  run_job(read_job_options(command_line), kept);
+  MainJobOptions a = options;
+  run_job(a, kept);
   while (platform::signal_request() == platform::SignalRequest::reload) {
     platform::clear_reload_request();
-    const MainJobOptions a = read_job_options(command_line);
-    std::fprintf(report_to(a), "SIGHUP: starting again, the options read again and the input reopened\n");
+    try {
+      a = reread();
+      std::fprintf(report_to(a), "SIGHUP: starting again, the configuration read again and the input reopened\n");
+    } catch (const Error& e) {
+      std::fprintf(report_to(a), "warning: SIGHUP: %s; starting again with the options as they were\n", e.what());
+    }
     run_job(a, kept);
   }
 }
