@@ -231,9 +231,9 @@ TEST(Config, FilesThatAreNoConfigurationAreNamed) {
   expect_error([&] { sh::config::apply_file(dir.string(), c); }, "stereohand-config-test: a folder");
   std::ofstream(dir / "large.toml") << std::string(64 * 1024, '#') << "\n";
   expect_error([&] { sh::config::apply_file((dir / "large.toml").string(), c); }, "large.toml: over 64 KiB");
-  std::ofstream(dir / "bad.toml") << "[input]\nframes = 0\n";
+  std::ofstream(dir / "bad.toml") << "[input]\nframes = -1\n";
   expect_error([&] { sh::config::apply_file((dir / "bad.toml").string(), c); },
-               (dir / "bad.toml").string() + ":2:10: input.frames: 0 is out of range");
+               (dir / "bad.toml").string() + ":2:10: input.frames: -1 is out of range");
   fs::remove_all(dir);
 }
 
