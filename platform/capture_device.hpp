@@ -50,7 +50,7 @@ struct CapturedBuffer {
 enum class Dequeued {
   frame,    // `out` holds a buffer: requeue it
   timeout,  // nothing within the timeout
-  corrupt,  // the driver flagged a buffer as bad; already requeued
+  corrupt,  // the driver flagged a buffer as bad (`out.sequence` is its); already requeued
   lost,     // the device is gone (unplugged, I/O error): close it and open again
 };
 

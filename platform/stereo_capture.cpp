@@ -49,16 +49,14 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
     const auto left = std::chrono::ceil<std::chrono::milliseconds>(std::max(deadline - now, Clock::duration{0}));
     switch (device_->dequeue(left, out)) {
       case Dequeued::frame:
-        if (have_sequence_ && out.sequence > last_sequence_ + 1)
-          counters_.dropped_camera += out.sequence - last_sequence_ - 1;
-        have_sequence_ = true;
-        last_sequence_ = out.sequence;
+        note_sequence(out.sequence);
         if (!status_.empty()) status_.clear();
         return true;
       case Dequeued::timeout:
         if (Clock::now() >= deadline) return false;
         break;
       case Dequeued::corrupt:
+        note_sequence(out.sequence);  // counted as corrupt, not also as a gap
         ++counters_.corrupt;
         status_ = trouble_ = device_->last_error();
         if (Clock::now() >= deadline) return false;  // a stream of bad buffers must not hold the loop
@@ -66,6 +64,12 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
       case Dequeued::lost: lose(now); break;
     }
   }
+}
+
+void KeptCamera::note_sequence(std::uint32_t sequence) {
+  if (have_sequence_ && sequence > last_sequence_ + 1) counters_.dropped_camera += sequence - last_sequence_ - 1;
+  have_sequence_ = true;
+  last_sequence_ = sequence;
 }
 
 void KeptCamera::lose(Clock::time_point now) {

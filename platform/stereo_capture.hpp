@@ -61,6 +61,7 @@ class KeptCamera {
   const std::string& status() const { return status_; }
 
  private:
+  void note_sequence(std::uint32_t sequence);  // counts the gap before it as the camera's drops
   void lose(Clock::time_point now);
   void try_reopen(Clock::time_point now);
 

@@ -81,6 +81,7 @@ class FakeCamera final : public platform::CaptureDevice {
         out = {pixels_.data(), pixels_.size(), e.timestamp_ns, e.sequence, 0};
         return platform::Dequeued::frame;
       case Kind::corrupt:
+        out.sequence = e.sequence;
         last_error_ = name_ + ": buffer flagged as bad by the driver";
         return platform::Dequeued::corrupt;
       case Kind::lost: last_error_ = name_ + ": VIDIOC_DQBUF: No such device"; return platform::Dequeued::lost;

@@ -66,6 +66,16 @@ TEST(SideBySideSource, ReportsACorruptBufferAndGoesOn) {
   EXPECT_EQ(source.counters().corrupt, 1u);
 }
 
+TEST(SideBySideSource, ACorruptBufferIsNoCameraDropToo) {
+  auto camera = std::make_unique<FakeCamera>("sbs", 16, 2);
+  camera->script = {{Kind::frame, 0, 0}, {Kind::corrupt, 33 * kMs, 1}, {Kind::frame, 67 * kMs, 2}};
+  SideBySideSource source(std::move(camera), quick_options());
+  source.next();
+  source.next();
+  EXPECT_EQ(source.counters().corrupt, 1u);
+  EXPECT_EQ(source.counters().dropped_camera, 0u);
+}
+
 TEST(SideBySideSource, ALostCameraGivesStaleFramesAndIsReopened) {
   auto owned = std::make_unique<FakeCamera>("/dev/video9", 16, 2);
   FakeCamera& camera = *owned;
