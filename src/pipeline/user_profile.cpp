@@ -53,7 +53,7 @@ track::HandShape hand_from(const std::vector<unsigned char>& bytes, std::size_t 
 // Layout (little endian): magic (8 bytes), version, skin levels per channel, skin bins,
 // hand values (u32 each); the skin table (bins bytes); the hand (f32 each: size, then
 // the proportions in track::ShapeParam order); CRC-32 of all that came before.
-void save_profile(const std::string& path, const UserProfile& profile) {
+std::vector<unsigned char> profile_bytes(const UserProfile& profile) {
   std::vector<unsigned char> bytes(kMagic, kMagic + 8);
   for (const std::uint32_t v : {kVersion, static_cast<std::uint32_t>(SkinModel::kLevels),
                                 static_cast<std::uint32_t>(SkinModel::kBins), static_cast<std::uint32_t>(kHandValues)})
@@ -67,6 +67,11 @@ void save_profile(const std::string& path, const UserProfile& profile) {
     put_u32(bytes, u);
   }
   put_u32(bytes, crc_of(bytes, bytes.size()));
+  return bytes;
+}
+
+void save_profile(const std::string& path, const UserProfile& profile) {
+  const std::vector<unsigned char> bytes = profile_bytes(profile);
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   if (!out) throw Error("cannot write the profile '" + path + "'");
@@ -75,7 +80,10 @@ void save_profile(const std::string& path, const UserProfile& profile) {
 UserProfile load_profile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("profile '" + path + "' cannot be opened");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), {});
+  return profile_from_bytes({std::istreambuf_iterator<char>(in), {}}, path);
+}
+
+UserProfile profile_from_bytes(const std::vector<unsigned char>& bytes, const std::string& path) {
   if (bytes.size() < kHeader || std::memcmp(bytes.data(), kMagic, 8) != 0)
     throw Error("'" + path + "' is not a stereohand profile");
   if (get_u32(bytes, 8) != kVersion)

@@ -22,22 +22,25 @@ struct Where {
   Error error(const std::string& what) const { return Error(file + ": field " + field + ": " + what); }
 };
 
-YAML::Node load_yaml(const std::string& path) {
+std::string read_text(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the calibration file");
   std::stringstream text;
   text << in.rdbuf();
-  std::string yaml = text.str();
+  return text.str();
+}
+
+YAML::Node parse_yaml(std::string yaml, const std::string& where) {
   // OpenCV's FileStorage writes "%YAML:1.0" as its first line, not a valid YAML
   // directive ("%YAML 1.0"); yaml-cpp 0.7 skips it as an unknown one, other parsers
   // reject it: drop that line (keeping the line count for messages) rather than rely on it.
   if (yaml.rfind("%YAML:", 0) == 0) yaml.erase(0, yaml.find('\n'));
   try {
     YAML::Node root = YAML::Load(yaml);
-    if (!root.IsMap()) throw Error(path + ": not a YAML mapping of calibration fields");
+    if (!root.IsMap()) throw Error(where + ": not a YAML mapping of calibration fields");
     return root;
   } catch (const YAML::Exception& e) {
-    throw Error(path + ": not valid YAML: " + e.what());
+    throw Error(where + ": not valid YAML: " + e.what());
   }
 }
 
@@ -153,8 +156,8 @@ std::string camera_field(const YAML::Node& root, const char* name, const char* a
 
 }  // namespace
 
-StereoCalibration read_opencv_calibration(const std::string& path) {
-  const YAML::Node root = load_yaml(path);
+StereoCalibration opencv_calibration_from_text(const std::string& text, const std::string& path) {
+  const YAML::Node root = parse_yaml(text, path);
   StereoCalibration c;
   c.source = path;
   read_opencv_size(root, path, c);
@@ -184,8 +187,8 @@ struct RosCamera {
   std::array<double, 12> P{};
 };
 
-RosCamera read_ros_camera(const std::string& path) {
-  const YAML::Node root = load_yaml(path);
+RosCamera ros_camera_from_text(const std::string& text, const std::string& path) {
+  const YAML::Node root = parse_yaml(text, path);
   RosCamera cam;
   cam.width = integer(required(root, {path, "image_width"}), {path, "image_width"});
   cam.height = integer(required(root, {path, "image_height"}), {path, "image_height"});
@@ -213,9 +216,10 @@ std::array<double, 9> transpose_times(const std::array<double, 9>& a, const std:
 
 }  // namespace
 
-StereoCalibration read_ros_calibration(const std::string& left_path, const std::string& right_path) {
-  const RosCamera left = read_ros_camera(left_path);
-  const RosCamera right = read_ros_camera(right_path);
+StereoCalibration ros_calibration_from_text(const std::string& left_text, const std::string& left_path,
+                                            const std::string& right_text, const std::string& right_path) {
+  const RosCamera left = ros_camera_from_text(left_text, left_path);
+  const RosCamera right = ros_camera_from_text(right_text, right_path);
   if (right.width != left.width || right.height != left.height)
     throw Error(right_path + ": field image_width, image_height: " + std::to_string(right.width) + "x" +
                 std::to_string(right.height) + " does not match the left camera's " + std::to_string(left.width) + "x" +
@@ -237,6 +241,16 @@ StereoCalibration read_ros_calibration(const std::string& left_path, const std::
   const double shift = right.P[3] / right.P[0];
   for (int r = 0; r < 3; ++r) c.T[r] = right.R[3 * 0 + r] * shift;
   return c;
+}
+
+StereoCalibration read_opencv_calibration(const std::string& path) {
+  return opencv_calibration_from_text(read_text(path), path);
+}
+
+StereoCalibration read_ros_calibration(const std::string& left_path, const std::string& right_path) {
+  const std::string left = read_text(left_path);
+  const std::string right = read_text(right_path);
+  return ros_calibration_from_text(left, left_path, right, right_path);
 }
 
 StereoCalibration read_calibration(const std::string& spec) {

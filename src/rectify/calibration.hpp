@@ -33,6 +33,10 @@ struct StereoCalibration {
 StereoCalibration read_calibration(const std::string& spec);
 StereoCalibration read_opencv_calibration(const std::string& path);
 StereoCalibration read_ros_calibration(const std::string& left_path, const std::string& right_path);
+// The same from the files' text; `path` names the file in messages.
+StereoCalibration opencv_calibration_from_text(const std::string& text, const std::string& path);
+StereoCalibration ros_calibration_from_text(const std::string& left_text, const std::string& left_path,
+                                            const std::string& right_text, const std::string& right_path);
 
 // Throws sh::Error naming the calibration's file when the camera gives another size.
 void require_image_size(const StereoCalibration& calibration, int width, int height);

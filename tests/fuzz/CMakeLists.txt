@@ -8,4 +8,7 @@ function(sh_fuzzer name)
   add_dependencies(fuzzers ${name})
 endfunction()
 
+sh_fuzzer(fuzz_calibration sh_rectify)
+sh_fuzzer(fuzz_profile sh_pipeline ZLIB::ZLIB)
+sh_fuzzer(fuzz_rig sh_input)
 sh_fuzzer(fuzz_link_decoder sh_link_protocol)
