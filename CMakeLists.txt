@@ -160,6 +160,10 @@ else()
   target_sources(sh_capture PRIVATE platform/libcamera_absent.cpp)
 endif()
 
+# Emulated cameras (--input emulated:...): a synthetic scene served through the capture sources.
+add_library(sh_emulated STATIC platform/emulated_camera.cpp platform/emulated_source.cpp)
+target_link_libraries(sh_emulated PUBLIC sh_capture sh_synth)
+
 # The pose link (docs/protocol.md): encoding, the writer thread, the frame loop's sink,
 # and the decoder the host tools and tests share.
 find_package(Git QUIET)
@@ -178,7 +182,8 @@ else()
 endif()
 add_library(sh_link_protocol STATIC src/link/protocol.cpp src/link/decoder.cpp src/link/json.cpp)
 target_link_libraries(sh_link_protocol PUBLIC sh_core PRIVATE ZLIB::ZLIB)
-add_library(sh_link STATIC src/link/link_writer.cpp src/link/link_tools.cpp src/link/pose_link.cpp)
+add_library(sh_link STATIC src/link/link_writer.cpp src/link/link_latency.cpp src/link/link_tools.cpp
+  src/link/pose_link.cpp)
 target_link_libraries(sh_link PUBLIC sh_link_protocol sh_pipeline sh_platform)
 set_source_files_properties(src/link/pose_link.cpp PROPERTIES COMPILE_DEFINITIONS
   "STEREOHAND_FIRMWARE_VERSION=\"${firmware_version}\";STEREOHAND_BOARD_NAME=\"${board_name}\"")
@@ -191,7 +196,8 @@ target_link_libraries(sh_cli PUBLIC sh_stereo sh_eval sh_synth)
 add_executable(stereohand
   src/app/main.cpp src/app/run_command.cpp src/app/main_job.cpp src/app/stereo_commands.cpp
   src/app/link_commands.cpp src/app/camera_commands.cpp)
-target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval sh_rectify sh_capture)
+target_link_libraries(stereohand PRIVATE sh_cli sh_pipeline sh_link sh_synth sh_eval sh_rectify sh_capture
+  sh_emulated)
 if(TARGET sh_stb)
   target_link_libraries(stereohand PRIVATE sh_stb)
   target_compile_definitions(stereohand PRIVATE STEREOHAND_HAVE_STB=1)

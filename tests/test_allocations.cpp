@@ -11,6 +11,9 @@
 #include "fake_camera.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
+#include "pipeline/runner.hpp"
+#include "pipeline/status_line.hpp"
+#include "platform/emulated_source.hpp"
 #include "platform/stereo_capture.hpp"
 #include "quarter_rig.hpp"
 #include "rectify/rectifier.hpp"
@@ -296,6 +299,39 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   EXPECT_EQ(allocations_during(frame), 0);
   ASSERT_TRUE(writer.flush(std::chrono::seconds(2)));
   EXPECT_EQ(writer.dropped() + writer.failures(), 0u);
+}
+
+// A whole `run` frame as the main job runs it: emulated cameras (side by side, and a pair)
+// through the capture sources, the pipeline, the status line, and the pose link measuring
+// each pose's latency; a status, and side by side a hello, on the way.
+TEST(Allocations, RunFrameWithEmulatedCaptureAndTheLinkDoesNotAllocate) {
+  sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
+  o.frames = 100;
+  sh::StereoConfig c;
+  c.width = 160;
+  c.height = 120;
+  c.num_disparities = 144;
+  c.max_disparity = 160;
+  for (const bool paired : {false, true}) {
+    sh::platform::EmulatedOptions cameras;
+    cameras.paired = paired;
+    cameras.loop = 4;
+    cameras.fps = 60;
+    const auto source = sh::platform::open_emulated_source(cameras, o);
+    sh::HandPipeline pipeline(o.rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+    std::FILE* null = std::fopen("/dev/null", "w");
+    sh::StatusLine status(null, 100, false);
+    sh::link::LinkWriter writer(sh::platform::make_sink("file:/dev/null"), {.measure_latency = true});
+    sh::link::PoseLink poses(writer, sh::link::make_hello(160, 120, o.rig.fx, o.rig.fy, o.rig.cx, o.rig.cy, 120));
+    sh::PoseSink* const sinks[] = {&status, &poses};
+    sh::run_frames(*source, pipeline, 3, sinks);
+    if (!paired) std::this_thread::sleep_for(std::chrono::milliseconds(2100));
+    EXPECT_EQ(allocations_during([&] { sh::run_frames(*source, pipeline, 12, sinks); }), 0)
+        << (paired ? "paired" : "side by side");
+    EXPECT_EQ(source->counters().frames, 15u);
+    EXPECT_GT(writer.latency().count(), 0u);
+    std::fclose(null);
+  }
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "pipeline/runner.hpp"
 #include "pipeline/status_line.hpp"
 #include "pipeline/user_profile.hpp"
+#include "platform/emulated_source.hpp"
 #include "platform/libcamera_device.hpp"
 #include "platform/stereo_capture.hpp"
 #include "rectify/rectifier.hpp"
@@ -87,7 +88,8 @@ void check_overlay_frame(int frame, int frames) {
   if (frame >= frames) throw Error("--overlay-frame " + std::to_string(frame) + " is past the last frame");
 }
 
-Input open_synth(const MainJobOptions& a) {
+// The live scene's options, checked.
+synth::SynthOptions scene_options(const MainJobOptions& a) {
   const std::vector<synth::Background> backgrounds = a.synth.background_list();
   if (backgrounds.size() != 1) throw Error("--background: run takes one background");
   synth::SynthOptions o = a.synth.base();
@@ -97,6 +99,11 @@ Input open_synth(const MainJobOptions& a) {
   o.training_frames = a.training_frames;
   o.validate();
   check_overlay_frame(a.overlay_frame, o.frames);
+  return o;
+}
+
+Input open_synth(const MainJobOptions& a) {
+  const synth::SynthOptions o = scene_options(a);
   Input in;
   in.source = std::make_unique<synth::SynthSource>(o);
   in.rig = o.rig;
@@ -203,13 +210,38 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
   return in;
 }
 
+// The live scene through emulated cameras (frames already rectified: the scene's rig);
+// the training phase reads its waving hand through them too.
+Input open_emulated(const MainJobOptions& a, const std::string& spec) {
+  if (!a.calibration.empty()) throw Error("--input emulated: its frames are rectified already; no --calibration");
+  platform::EmulatedOptions cameras = platform::parse_emulated(spec);
+  cameras.fps = a.camera_fps;
+  const synth::SynthOptions o = scene_options(a);
+  auto camera = platform::open_emulated_source(cameras, o);
+  std::fprintf(report_to(a), "camera: %s\n", camera->describe_format().c_str());
+  Input in;
+  in.rig = o.rig;
+  in.frames = o.frames;
+  cameras.faults.clear();
+  in.training = [cameras, t = o.training()] { return platform::open_emulated_source(cameras, t); };
+  in.training_frames = a.training_frames;
+  in.training_name = std::to_string(a.training_frames) + " frames of " + o.training().sequence_name() +
+                     " through the emulated cameras";
+  in.camera = camera.get();
+  in.source = std::move(camera);
+  return in;
+}
+
 Input open_input(const MainJobOptions& a) {
   if (a.input == "synth") return open_synth(a);
   if (a.input.rfind("stb:", 0) == 0) return open_stb(a, a.input.substr(4));
   if (a.input.rfind("v4l2:", 0) == 0) return open_camera(a, false, a.input.substr(5));
   if (a.input.rfind("libcamera:", 0) == 0) return open_camera(a, true, a.input.substr(10));
-  throw Error("--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A or libcamera:A,B; got '" +
-              a.input + "'");
+  if (a.input.rfind("emulated:", 0) == 0) return open_emulated(a, a.input.substr(9));
+  throw Error(
+      "--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A, libcamera:A,B or "
+      "emulated:LAYOUT[,...]; got '" +
+      a.input + "'");
 }
 
 // A board learns once per user and scene: a saved profile that loads replaces the
@@ -261,6 +293,10 @@ void report_link(const link::LinkWriter& writer, std::FILE* out) {
   const std::string error = writer.last_error();
   std::fprintf(out, "link %s: %u dropped, %u failures%s%s\n", writer.name().c_str(), writer.dropped(),
                writer.failures(), error.empty() ? "" : "; last error: ", error.c_str());
+  const link::LatencyRecord& latency = writer.latency();
+  if (latency.count() == 0) return;
+  std::fprintf(out, "link latency, capture to the last byte handed to the link: first %s; last %s\n",
+               link::describe(latency.first()).c_str(), link::describe(latency.last()).c_str());
 }
 
 }  // namespace
@@ -284,7 +320,7 @@ void run_main_job(const MainJobOptions& a) {
   std::optional<link::LinkWriter> writer;
   std::optional<link::PoseLink> poses;
   if (link_sink) {
-    writer.emplace(std::move(link_sink));
+    writer.emplace(std::move(link_sink), link::LinkWriterConfig{.measure_latency = in.camera != nullptr});
     const StereoRig& r = in.rig;
     poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
     sinks.push_back(&*poses);

@@ -18,7 +18,9 @@ void add_run(CLI::App& app) {
          "--input", a->input,
          "synth (a live synthetic scene, in memory), stb:ROOT/images/SEQ, v4l2:/dev/video0 (a side-by-side "
          "camera), v4l2:/dev/video0,/dev/video2 (two cameras, paired by timestamp), libcamera:0,1 (two libcamera "
-         "cameras by index or id, paired by sensor timestamp) or libcamera:0 (a side-by-side one)")
+         "cameras by index or id, paired by sensor timestamp), libcamera:0 (a side-by-side one) or "
+         "emulated:side-by-side|paired[,loop=N][,FAULT@FRAME[+COUNT]...] (the live scene served as a camera would, "
+         "with faults: lost@300+2s, corrupt@500, truncated@510+3, step@700, hand-away@900+90)")
       ->capture_default_str();
   cmd->add_option("--camera-size", a->camera_size,
                   "A camera's frame, WIDTHxHEIGHT (default 2560x720 side-by-side, 1280x720 for each of two)");

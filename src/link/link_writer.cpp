@@ -7,7 +7,11 @@
 namespace sh::link {
 
 LinkWriter::LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfig config)
-    : sink_(std::move(sink)), config_(config), ring_(static_cast<std::size_t>(std::max(config.queue_frames, 1))) {
+    : sink_(std::move(sink)),
+      config_(config),
+      ring_(static_cast<std::size_t>(std::max(config.queue_frames, 1))),
+      captured_ns_(ring_.size()),
+      latency_(config.measure_latency ? 10000 : 1) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -21,13 +25,15 @@ LinkWriter::~LinkWriter() {
   thread_.join();
 }
 
-void LinkWriter::push(const Frame& frame) {
+void LinkWriter::push(const Frame& frame, std::int64_t captured_ns) {
   {
     std::lock_guard lock(mutex_);
     if (count_ == ring_.size()) drop_oldest();
-    Frame& slot = ring_[(head_ + count_) % ring_.size()];
+    const std::size_t at = (head_ + count_) % ring_.size();
+    Frame& slot = ring_[at];
     std::copy_n(frame.bytes.begin(), frame.size, slot.bytes.begin());
     slot.size = frame.size;
+    captured_ns_[at] = captured_ns;
     ++count_;
   }
   wake_.notify_one();
@@ -49,7 +55,7 @@ std::string LinkWriter::last_error() const {
   return last_error_;
 }
 
-bool LinkWriter::pop(Frame& frame) {
+bool LinkWriter::pop(Frame& frame, std::int64_t& captured_ns) {
   std::unique_lock lock(mutex_);
   busy_ = false;
   drained_.notify_all();
@@ -61,6 +67,7 @@ bool LinkWriter::pop(Frame& frame) {
   const Frame& slot = ring_[head_];
   std::copy_n(slot.bytes.begin(), slot.size, frame.bytes.begin());
   frame.size = slot.size;
+  captured_ns = captured_ns_[head_];
   head_ = (head_ + 1) % ring_.size();
   --count_;
   busy_ = true;
@@ -69,14 +76,27 @@ bool LinkWriter::pop(Frame& frame) {
 
 void LinkWriter::run() {
   Frame frame;
-  while (pop(frame)) send(frame);
+  std::int64_t captured_ns = 0;
+  while (pop(frame, captured_ns)) send(frame, captured_ns);
+}
+
+// steady_clock is CLOCK_MONOTONIC on Linux, the cameras' clock.
+void LinkWriter::note_latency(std::int64_t captured_ns) {
+  if (!config_.measure_latency || captured_ns <= 0) return;
+  const auto now =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
+  const std::int64_t us = (now.count() - captured_ns) / 1000;
+  latency_.add(static_cast<std::uint32_t>(std::clamp<std::int64_t>(us, 0, UINT32_MAX)));
 }
 
 // One frame, through failures and reopens, until it is written, dropped or the writer stops.
-void LinkWriter::send(const Frame& frame) {
+void LinkWriter::send(const Frame& frame, std::int64_t captured_ns) {
   while (sink_->is_open() || open_sink()) {
     switch (write(frame)) {
-      case platform::WriteResult::written: backoff_ = {}; return;
+      case platform::WriteResult::written:
+        backoff_ = {};
+        note_latency(captured_ns);
+        return;
       case platform::WriteResult::dropped: dropped_.fetch_add(1); return;
       case platform::WriteResult::failed: break;
     }

@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "link/link_latency.hpp"
 #include "link/protocol.hpp"
 #include "platform/byte_link.hpp"
 
@@ -16,6 +17,9 @@ struct LinkWriterConfig {
   int queue_frames = 32;  // about a second of poses: older ones are of no use to a receiver
   std::chrono::milliseconds write_timeout{500};
   std::chrono::milliseconds first_backoff{50}, max_backoff{2000};
+  // Record each frame's latency from its capture (a CLOCK_MONOTONIC timestamp, as cameras
+  // stamp them) to its last byte handed to the device.
+  bool measure_latency = false;
 };
 
 // Sends frames to a ByteSink from its own thread, so that the frame loop never waits on
@@ -30,7 +34,8 @@ class LinkWriter {
   LinkWriter(const LinkWriter&) = delete;
   LinkWriter& operator=(const LinkWriter&) = delete;
 
-  void push(const Frame& frame);
+  // `captured_ns`: the capture time of the frame's camera frame, 0 for none.
+  void push(const Frame& frame, std::int64_t captured_ns = 0);
   // Waits until the queue is empty or `timeout` has passed; true when it is empty.
   bool flush(std::chrono::milliseconds timeout);
 
@@ -42,20 +47,24 @@ class LinkWriter {
   bool take_opened() { return opened_.exchange(false); }
   const std::string& name() const { return sink_->name(); }
   std::string last_error() const;
+  // With measure_latency; read it once the writer is flushed.
+  const LatencyRecord& latency() const { return latency_; }
 
  private:
   void run();
-  bool pop(Frame& frame);  // waits; false when stopping
-  void drop_oldest();      // under mutex_
-  void send(const Frame& frame);
+  bool pop(Frame& frame, std::int64_t& captured_ns);  // waits; false when stopping
+  void drop_oldest();                                 // under mutex_
+  void send(const Frame& frame, std::int64_t captured_ns);
   platform::WriteResult write(const Frame& frame);
   bool open_sink();
   bool wait_backoff();
   void note_error(std::string error);
+  void note_latency(std::int64_t captured_ns);
 
   std::unique_ptr<platform::ByteSink> sink_;
   LinkWriterConfig config_;
-  std::vector<Frame> ring_;  // sized once
+  std::vector<Frame> ring_;                // sized once
+  std::vector<std::int64_t> captured_ns_;  // per slot of the ring
   std::size_t head_ = 0, count_ = 0;
   bool busy_ = false;  // the thread is writing a frame it took
   bool stopping_ = false;
@@ -67,6 +76,7 @@ class LinkWriter {
   std::string last_error_;  // under mutex_
   bool needs_delimiter_ = true;
   std::chrono::milliseconds backoff_{0};
+  LatencyRecord latency_;  // the writer thread's
   std::thread thread_;
 };
 

@@ -81,10 +81,10 @@ std::uint64_t PoseLink::micros(Clock::time_point t) {
       std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count());
 }
 
-void PoseLink::queue(Message m) {
+void PoseLink::queue(Message m, std::int64_t captured_ns) {
   m.seq = seq_++;
   encode(m, frame_);
-  writer_.push(frame_);
+  writer_.push(frame_, captured_ns);
 }
 
 void PoseLink::frame(const FrameOutcome& o) {
@@ -112,7 +112,7 @@ void PoseLink::send_hand(const FrameOutcome& o) {
   hand.confidence = r.confidence;
   hand.latency_us = to_micros(o.seconds);
   message_.t_us = static_cast<std::uint64_t>(std::max<std::int64_t>(o.frame.timestamp_ns, 0) / 1000);
-  queue(message_);
+  queue(message_, o.frame.timestamp_ns);
 
   ++status_.frames_out;
   const bool tracking = r.state == track::TrackState::tracking;

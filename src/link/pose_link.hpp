@@ -28,7 +28,7 @@ class PoseLink final : public PoseSink {
     void add(double seconds);
     StageLatency take();
   };
-  void queue(Message m);
+  void queue(Message m, std::int64_t captured_ns = 0);
   void send_hand(const FrameOutcome& o);
   void note_source(const SourceHealth& h);
   void send_status(Clock::time_point now);

@@ -89,9 +89,10 @@ SynthSequence::SynthSequence(const SynthOptions& options)
           : uniform(key(session_key(options), 0x5C1, static_cast<std::uint64_t>(options.motion)), -0.05f, 0.05f);
 }
 
-SynthTruth SynthSequence::truth(int frame) const {
+SynthTruth SynthSequence::truth(int frame, float hand_drop_mm) const {
   SynthTruth t;
   t.pose = poses_.at(frame);
+  t.pose[ty] += hand_drop_mm;
   t.hand_scale = shape_.scale;
   t.proportions = shape_.proportions;
   t.geometry = pose_hand(t.pose, shape_);
@@ -99,8 +100,8 @@ SynthTruth SynthSequence::truth(int frame) const {
   return t;
 }
 
-SynthTruth SynthSequence::render(int frame, Renderer& renderer, RenderedFrame& out) const {
-  const SynthTruth t = truth(frame);
+SynthTruth SynthSequence::render(int frame, Renderer& renderer, RenderedFrame& out, float hand_drop_mm) const {
+  const SynthTruth t = truth(frame, hand_drop_mm);
   FrameScene scene;
   scene_.compose(t.geometry, frame, skin_shift_, scene);
   renderer.render(scene, response_[0], response_[1], key(session_key(options_), 0x9015E, frame), out);

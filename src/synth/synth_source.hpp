@@ -51,9 +51,11 @@ class SynthSequence {
  public:
   explicit SynthSequence(const SynthOptions& options);
   const SynthOptions& options() const { return options_; }
-  SynthTruth truth(int frame) const;
+  // The hand and its arm lowered by `hand_drop_mm` (out of view beyond some 300 mm): a
+  // hand that has left the view.
+  SynthTruth truth(int frame, float hand_drop_mm = 0) const;
   // Renders a frame and returns its ground truth (posed once for both).
-  SynthTruth render(int frame, Renderer& renderer, RenderedFrame& out) const;
+  SynthTruth render(int frame, Renderer& renderer, RenderedFrame& out, float hand_drop_mm = 0) const;
   const CameraResponse& response(int camera) const { return response_[camera]; }
 
  private:
