@@ -128,4 +128,14 @@ TEST_F(StbBadInput, RigFileWithATypo) {
   expect_error([&] { sh::StbReplay replay((root_ / "images" / "B9Test").string()); }, "rig.txt:2");
 }
 
+// The fuzzer's finding: a size beyond an int was cast (undefined behaviour), not refused.
+TEST(RigText, RefusesValuesItsFieldsCannotHold) {
+  const std::string rig = sh::to_text(sh::StereoRig{});
+  const auto with = [&](const std::string& line) { return [=] { sh::rig_from_text(rig + line, "rig.txt"); }; };
+  expect_error(with("height = 5.4e47\n"), "'height' = 5.4e+47 is not a whole number of pixels");
+  expect_error(with("width = 640.5\n"), "'width' = 640.5 is not a whole number of pixels");
+  expect_error(with("fx = 1e300\n"), "'fx' = 1e+300 is out of range");
+  EXPECT_EQ(sh::rig_from_text(rig + "width = 320\n", "rig.txt").width, 320);
+}
+
 }  // namespace

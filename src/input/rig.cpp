@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -29,6 +30,16 @@ std::string to_text(const StereoRig& rig) {
   return buf;
 }
 
+namespace {
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+}  // namespace
+
 StereoRig rig_from_text(const std::string& text, const std::string& where) {
   std::map<std::string, double> values;
   std::istringstream in(text);
@@ -48,10 +59,17 @@ StereoRig rig_from_text(const std::string& text, const std::string& where) {
     values[name] = value;
   }
   StereoRig rig;
+  // A value its field cannot hold is an error, not a cast: whole pixels for the size.
   auto take = [&](const char* name, auto& field) {
+    using Field = std::remove_reference_t<decltype(field)>;
     const auto it = values.find(name);
     if (it == values.end()) throw Error(where + ": missing '" + name + "'");
-    field = static_cast<std::remove_reference_t<decltype(field)>>(it->second);
+    const double v = it->second;
+    const bool whole = v == std::floor(v) && std::abs(v) <= 1e9;
+    if (std::is_integral_v<Field> ? !whole : !(std::abs(v) <= std::numeric_limits<float>::max()))
+      throw Error(where + ": '" + name + "' = " + number_text(v) + " is " +
+                  (std::is_integral_v<Field> ? "not a whole number of pixels" : "out of range"));
+    field = static_cast<Field>(v);
     values.erase(it);
   };
   take("width", rig.width);
