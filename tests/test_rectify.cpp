@@ -206,6 +206,24 @@ TEST(Calibration, RosPairErrorsNameTheFile) {
   EXPECT_EQ(read_error(left + "," + short_file), short_file + ": field projection_matrix: missing");
 }
 
+// The fuzzer's finding: a zero projection focal length gave an infinite baseline, and
+// no error named the file.
+TEST(Calibration, ProjectionsAndRotationsAreChecked) {
+  const std::string left = write_file("left.yaml", ros_camera("left", 64, 0.0));
+  std::string text = ros_camera("right", 64, -3300.0);
+  text.replace(text.find("data: [55"), 9, "data: [0.");
+  const std::string flat = write_file("flat.yaml", text);
+  EXPECT_EQ(read_error(left + "," + flat), flat + ": field projection_matrix: focal lengths must be positive");
+  text = ros_camera("right", 64, -3300.0);
+  text.replace(text.find("data: [1, 0, 0"), 14, "data: [2, 0, 0");
+  const std::string stretched = write_file("stretched.yaml", text);
+  EXPECT_EQ(read_error(left + "," + stretched),
+            stretched + ": field rectification_matrix: not a rotation (R R^T is not I)");
+  auto fields = opencv_fields();
+  fields["R"] = opencv_matrix(3, 3, "-1., 0., 0., 0., 1., 0., 0., 0., 1.");
+  EXPECT_NE(read_error(opencv_file(fields)).find("field R: not a rotation (a reflection"), std::string::npos);
+}
+
 // Where a point of the left camera's frame (mm) lands in each rectified image.
 struct RectifiedPair {
   sh::PixelPoint left, right;

@@ -125,6 +125,27 @@ std::array<double, 9> read_camera_matrix(const YAML::Node& root, const Where& wh
   return K;
 }
 
+// A rotation to within what a file's printed digits keep: R R^T = I and det R = +1.
+std::array<double, 9> read_rotation(const YAML::Node& root, const Where& where) {
+  const auto R = read_shaped<9>(root, where, 3, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double dot = 0.0;
+      for (int k = 0; k < 3; ++k) dot += R[3 * i + k] * R[3 * j + k];
+      if (std::abs(dot - (i == j ? 1.0 : 0.0)) > 1e-3) throw where.error("not a rotation (R R^T is not I)");
+    }
+  const double det =
+      R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) + R[2] * (R[3] * R[7] - R[4] * R[6]);
+  if (det < 0.0) throw where.error("not a rotation (a reflection: its determinant is -1)");
+  return R;
+}
+
+std::array<double, 12> read_projection(const YAML::Node& root, const Where& where) {
+  const auto P = read_shaped<12>(root, where, 3, 4);
+  if (!(P[0] > 0.0) || !(P[5] > 0.0)) throw where.error("focal lengths must be positive");
+  return P;
+}
+
 void check_size(int width, int height, const std::string& file, const std::string& field) {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
     throw Error(file + ": field " + field + ": " + std::to_string(width) + "x" + std::to_string(height) +
@@ -165,14 +186,14 @@ StereoCalibration opencv_calibration_from_text(const std::string& text, const st
   c.left.distortion = read_distortion(root, {path, "D1"});
   c.right.K = read_camera_matrix(root, {path, camera_field(root, "K2", "M2")});
   c.right.distortion = read_distortion(root, {path, "D2"});
-  c.R = read_shaped<9>(root, {path, "R"}, 3, 3);
+  c.R = read_rotation(root, {path, "R"});
   c.T = read_shaped<3>(root, {path, "T"}, 3, 1);
   const bool any = root["R1"] || root["R2"] || root["P1"] || root["P2"];
   if (any) {
-    c.R1 = read_shaped<9>(root, {path, "R1"}, 3, 3);
-    c.R2 = read_shaped<9>(root, {path, "R2"}, 3, 3);
-    c.P1 = read_shaped<12>(root, {path, "P1"}, 3, 4);
-    c.P2 = read_shaped<12>(root, {path, "P2"}, 3, 4);
+    c.R1 = read_rotation(root, {path, "R1"});
+    c.R2 = read_rotation(root, {path, "R2"});
+    c.P1 = read_projection(root, {path, "P1"});
+    c.P2 = read_projection(root, {path, "P2"});
     c.rectified = true;
   }
   return c;
@@ -201,8 +222,8 @@ RosCamera ros_camera_from_text(const std::string& text, const std::string& path)
   if (name != "plumb_bob" && name != "rational_polynomial")
     throw model.error("'" + name + "' is not supported (plumb_bob or rational_polynomial)");
   cam.intrinsics.distortion = read_distortion(root, {path, "distortion_coefficients"});
-  cam.R = read_shaped<9>(root, {path, "rectification_matrix"}, 3, 3);
-  cam.P = read_shaped<12>(root, {path, "projection_matrix"}, 3, 4);
+  cam.R = read_rotation(root, {path, "rectification_matrix"});
+  cam.P = read_projection(root, {path, "projection_matrix"});
   return cam;
 }
 

@@ -27,6 +27,10 @@ void check(const sh::StereoCalibration& c) {
   require_finite(c.right.distortion);
   require_finite(c.R);
   require_finite(c.T);
+  require_finite(c.R1);
+  require_finite(c.R2);
+  require_finite(c.P1);
+  require_finite(c.P2);
   try {
     const sh::Rectifier rectifier(c, 16, 16);
     rectifier.rig().validate();
