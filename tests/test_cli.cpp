@@ -493,6 +493,30 @@ TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
 
 namespace {
 
+// Emulated cameras: the scene through the capture path, its faults counted, the training
+// phase read through them; each pose's latency to the link reported.
+TEST_F(Cli, RunOnEmulatedCameras) {
+  const Outcome r =
+      run("run --input emulated:paired,loop=4,corrupt@5,step@8 --frames 20 --training-frames 5"
+          " --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " +
+          path("o.png") + " --link file:" + path("poses.bin"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("through the emulated cameras"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("buffer 5 flagged as bad by the driver"), std::string::npos) << r.output;
+  // The step's frame dropped by the right camera; unpaired, its left partner and the
+  // corrupt left frame's right one.
+  EXPECT_NE(r.output.find("dropped 1 by the camera, 2 unpaired; 1 corrupt, lost 0 times"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("link latency, capture to the last byte handed to the link: first p50"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("mean joint error"), std::string::npos) << "no ground truth: " << r.output;
+  const Outcome heard = run("listen " + path("poses.bin"));
+  EXPECT_EQ(count(heard.output, "\"type\":\"hand\""), 20) << heard.output;
+  expect_failure(run("run --input emulated:sideways"), "the layout is side-by-side or paired");
+  expect_failure(run("run --input emulated:side-by-side,lost@3"), "a loss needs its length in seconds");
+  expect_failure(run("run --input emulated:paired --calibration x.yml"), "its frames are rectified already");
+}
+
 // A calibration file's typo is reported, naming the file, before any camera is opened.
 TEST_F(Cli, CameraCalibrationIsCheckedFirst) {
   std::ofstream(path("calib.yml"))

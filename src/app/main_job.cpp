@@ -239,7 +239,7 @@ Input open_input(const MainJobOptions& a) {
   if (a.input.rfind("libcamera:", 0) == 0) return open_camera(a, true, a.input.substr(10));
   if (a.input.rfind("emulated:", 0) == 0) return open_emulated(a, a.input.substr(9));
   throw Error(
-      "--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A, libcamera:A,B or "
+      "--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A or libcamera:A,B, or "
       "emulated:LAYOUT[,...]; got '" +
       a.input + "'");
 }
