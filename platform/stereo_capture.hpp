@@ -20,10 +20,13 @@
 // silent) it returns the last frame again with `stale` set, so the loop, the status line
 // and the link keep running and the caller sees why in status(). The device is closed
 // and reopened with a doubling back-off; a reopened device must give the same format.
+// A camera that stays open but gives no good frame for `silence_timeout` (a stalled UVC
+// stream, a sensor that hung) is treated as lost: closed and reopened the same way.
 namespace sh::platform {
 
 struct CaptureOptions {
   std::chrono::milliseconds stall_timeout{1000};
+  std::chrono::milliseconds silence_timeout{3000};
   std::chrono::milliseconds first_backoff{250};
   std::chrono::milliseconds max_backoff{4000};
   double pairing_tolerance = 0.5;  // of a frame period: the widest left-right timestamp gap paired
@@ -59,10 +62,12 @@ class KeptCamera {
   void release(const CapturedBuffer& buffer) { device_->requeue(buffer); }
   const CaptureFormat& format() const { return format_; }
   const std::string& status() const { return status_; }
+  std::size_t mapped_bytes() const { return device_->mapped_bytes(); }
 
  private:
   void note_sequence(std::uint32_t sequence);  // counts the gap before it as the camera's drops
-  void lose(Clock::time_point now);
+  void lose(Clock::time_point now, const std::string& why);
+  bool silent_too_long(Clock::time_point now) const { return now - last_good_ >= options_.silence_timeout; }
   void try_reopen(Clock::time_point now);
 
   std::unique_ptr<CaptureDevice> device_;
@@ -72,6 +77,7 @@ class KeptCamera {
   CaptureFormat format_;
   std::string status_;
   Clock::time_point retry_at_{};
+  Clock::time_point last_good_;  // the last good frame, or the last open
   std::chrono::milliseconds backoff_;
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
@@ -94,6 +100,8 @@ class CaptureSource : public StereoSource {
   const std::string& last_trouble() const { return trouble_; }
   // What each device agreed to, for the start-up report.
   virtual std::string describe_format() const = 0;
+  // The drivers' buffers mapped into the process (the memory report's camera part).
+  virtual std::size_t mapped_bytes() const = 0;
   void set_correction(FrameCorrection* correction) { correction_ = correction; }
 
  protected:
@@ -124,6 +132,7 @@ class SideBySideSource final : public CaptureSource {
   const StereoFrame* next() override;
   const std::string& status() const override { return camera_.status(); }
   std::string describe_format() const override;
+  std::size_t mapped_bytes() const override { return camera_.mapped_bytes(); }
 
  private:
   bool split(const CapturedBuffer& buffer);
@@ -140,6 +149,7 @@ class PairedSource final : public CaptureSource {
   const StereoFrame* next() override;
   const std::string& status() const override;
   std::string describe_format() const override;
+  std::size_t mapped_bytes() const override { return left_.mapped_bytes() + right_.mapped_bytes(); }
   // The last pair's left minus right timestamp.
   std::int64_t last_gap_ns() const { return last_gap_ns_; }
 

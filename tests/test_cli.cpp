@@ -338,6 +338,24 @@ TEST_F(Cli, RunTracksTheLiveSyntheticScene) {
   expect_failure(run("run --input stb:" + path("nowhere")), "nowhere");
 }
 
+// The start-up memory report, the board's limit on it, and OS settings that cannot be
+// had: a warning naming why, and the run goes on.
+TEST_F(Cli, RunReportsItsMemoryAndWhatItCouldNotSet) {
+  const std::string small =
+      "run --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 "
+      "--overlay " +
+      path("o.png");
+  const Outcome r = run(small + " --cpus 1000");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: threads on CPUs 1000: not done: sched_setaffinity: Invalid argument"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("memory: link 0 KiB, input "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(", pipeline "), std::string::npos) << r.output;
+  expect_failure(run(small + " --memory-limit 1"), "is over the board's limit of 1.0 MiB (--memory-limit)");
+  expect_failure(run(small + " --realtime 100"), "--realtime");
+}
+
 // Paths that are no cameras, checked before any training; the device listing on a folder
 // without video nodes and on one whose node is a plain file.
 TEST_F(Cli, CameraInputThatIsNoCamera) {
@@ -493,15 +511,16 @@ TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
 
 namespace {
 
-// Emulated cameras: the scene through the capture path, its faults counted, the training
-// phase read through them; each pose's latency to the link reported.
+// Emulated cameras: the scene and the training phase's waving hand through the capture
+// path, the faults counted; each pose's latency to the link reported. At 10 frames/s the
+// small frames leave the queue of buffers empty: every fault is read.
 TEST_F(Cli, RunOnEmulatedCameras) {
   const Outcome r =
-      run("run --input emulated:paired,loop=4,corrupt@5,step@8 --frames 20 --training-frames 5"
+      run("run --input emulated:paired,loop=4,corrupt@5,step@8 --camera-fps 10 --frames 20 --training-frames 5"
           " --width 320 --height 240 --fx 411.4 --fy 411.4 --overlay " +
           path("o.png") + " --link file:" + path("poses.bin"));
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("through the emulated cameras"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("through emulated cameras"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("buffer 5 flagged as bad by the driver"), std::string::npos) << r.output;
   // The step's frame dropped by the right camera; unpaired, its left partner and the
   // corrupt left frame's right one.

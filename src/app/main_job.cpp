@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "core/error.hpp"
+#include "core/memory_ledger.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/overlay.hpp"
 #include "pipeline/runner.hpp"
@@ -19,6 +20,7 @@
 #include "pipeline/user_profile.hpp"
 #include "platform/emulated_source.hpp"
 #include "platform/libcamera_device.hpp"
+#include "platform/realtime.hpp"
 #include "platform/stereo_capture.hpp"
 #include "rectify/rectifier.hpp"
 #include "skin/skin_training.hpp"
@@ -169,9 +171,30 @@ StereoRig scaled_default_rig(int width, int height) {
   return rig;
 }
 
+// The camera's next fresh frames, for the training phase: it borrows the camera, and a
+// camera that gives no fresh frame for `max_stale` frames in a row ends the phase early.
+class FreshFrames final : public StereoSource {
+ public:
+  explicit FreshFrames(StereoSource& camera, int max_stale = 5) : camera_(camera), max_stale_(max_stale) {}
+  int width() const override { return camera_.width(); }
+  int height() const override { return camera_.height(); }
+  const StereoFrame* next() override {
+    for (int stale = 0; stale <= max_stale_; ++stale) {
+      const StereoFrame* f = camera_.next();
+      if (!f || !f->stale) return f;
+    }
+    return nullptr;
+  }
+
+ private:
+  StereoSource& camera_;
+  int max_stale_;
+};
+
 // With --calibration the frames are rectified and the rig is the rectified one; else the
-// default rig scaled to the negotiated size. No training phase: the generic skin model and
-// the default hand (or --profile).
+// default rig scaled to the negotiated size. The training phase (unless --profile loads)
+// is the paper's: the user waves a hand in front of the cameras; its first frames teach
+// the skin model, the next as many the hand's shape.
 // `devices` after "v4l2:" or "libcamera:": one side-by-side camera, or two with a comma.
 Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& devices) {
   std::FILE* const out = report_to(a);
@@ -185,6 +208,7 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
   if (std::sscanf(size.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width <= 0 || height <= 0)
     throw Error("--camera-size '" + size + "': expected WIDTHxHEIGHT, e.g. 2560x720");
   if (!(a.camera_fps > 0 && a.camera_fps <= 1000)) throw Error("--camera-fps must be in (0, 1000]");
+  if (a.training_frames < 2) throw Error("--training-frames must be at least 2");
   Input in;
   const std::uint32_t format = a.camera_format == "mjpeg" ? platform::kMjpeg : platform::kYuyv;
   auto camera = libcamera ? platform::open_libcamera_source(devices, format, width, height, a.camera_fps)
@@ -202,16 +226,20 @@ Input open_camera(const MainJobOptions& a, bool libcamera, const std::string& de
     in.rig = scaled_default_rig(camera->width(), camera->height());
     std::fprintf(out, "rig: the default intrinsics scaled to %dx%d (no --calibration)\n", in.rig.width, in.rig.height);
   }
-  std::fprintf(out, "no training phase on camera input yet: the generic skin model and the default hand\n");
   in.frames = a.synth.frames;
   check_overlay_frame(a.overlay_frame, in.frames);
   in.camera = camera.get();
+  in.training = [live = camera.get()] { return std::make_unique<FreshFrames>(*live); };
+  in.training_frames = a.training_frames;
+  in.training_name =
+      "the camera: wave a hand in front of it for twice " + std::to_string(a.training_frames) + " frames";
   in.source = std::move(camera);
   return in;
 }
 
-// The live scene through emulated cameras (frames already rectified: the scene's rig);
-// the training phase reads its waving hand through them too.
+// The live scene through emulated cameras (its frames already rectified: the scene's rig).
+// The user's waving hand of the training phase comes through emulated cameras of its own:
+// the scene's short loop moves too little for the background model.
 Input open_emulated(const MainJobOptions& a, const std::string& spec) {
   if (!a.calibration.empty()) throw Error("--input emulated: its frames are rectified already; no --calibration");
   platform::EmulatedOptions cameras = platform::parse_emulated(spec);
@@ -225,8 +253,8 @@ Input open_emulated(const MainJobOptions& a, const std::string& spec) {
   cameras.faults.clear();
   in.training = [cameras, t = o.training()] { return platform::open_emulated_source(cameras, t); };
   in.training_frames = a.training_frames;
-  in.training_name = std::to_string(a.training_frames) + " frames of " + o.training().sequence_name() +
-                     " through the emulated cameras";
+  in.training_name =
+      std::to_string(a.training_frames) + " frames of " + o.training().sequence_name() + " through emulated cameras";
   in.camera = camera.get();
   in.source = std::move(camera);
   return in;
@@ -277,7 +305,14 @@ UserProfile learn_profile(const MainJobOptions& a, const Input& in) {
   if (!in.training) return profile;
   std::fprintf(report_to(a), "training the skin model on %s\n", in.training_name.c_str());
   std::unique_ptr<StereoSource> skin_frames = in.training();
-  profile.skin = train_skin_model(*skin_frames, in.training_frames, "the training phase");
+  try {
+    profile.skin = train_skin_model(*skin_frames, in.training_frames, "the training phase");
+  } catch (const Error& e) {
+    if (!in.camera) throw;
+    // A board's service must keep running: the next start trains again.
+    std::fprintf(report_to(a), "warning: %s: the generic skin model and the default hand for now\n", e.what());
+    return profile;
+  }
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   std::unique_ptr<StereoSource> shape_frames = in.training();
   run_frames(*shape_frames, pipeline, in.training_frames, {});
@@ -299,19 +334,46 @@ void report_link(const link::LinkWriter& writer, std::FILE* out) {
                link::describe(latency.first()).c_str(), link::describe(latency.last()).c_str());
 }
 
+// A board's OS settings: each done, or a warning saying why not.
+void say_done(std::FILE* out, const std::string& what, const std::string& failed) {
+  if (failed.empty())
+    std::fprintf(out, "%s\n", what.c_str());
+  else
+    std::fprintf(out, "warning: %s: not done: %s\n", what.c_str(), failed.c_str());
+}
+
+// Before any thread starts, so that they all inherit the CPUs and the priority.
+void take_place(const MainJobOptions& a, std::FILE* out) {
+  if (!a.cpus.empty()) {
+    std::string list;
+    for (const int cpu : a.cpus) list += (list.empty() ? "" : ",") + std::to_string(cpu);
+    say_done(out, "threads on CPUs " + list, platform::pin_to_cpus(a.cpus));
+  }
+  if (a.realtime_priority > 0)
+    say_done(out, "real-time priority " + std::to_string(a.realtime_priority),
+             platform::use_realtime_priority(a.realtime_priority));
+}
+
 }  // namespace
 
 void run_main_job(const MainJobOptions& a) {
+  std::FILE* const out = report_to(a);
+  take_place(a, out);
+  MemoryLedger memory;
+  memory.begin("link");
   // A typo in --link is reported before the training phase; a device that is not there
   // yet is waited for.
   std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
+  memory.begin("input");
   Input in = open_input(a);
+  memory.begin("profile");
   UserProfile profile;
-  std::FILE* const out = report_to(a);
   if (!load_saved_profile(a.profile, profile, out)) profile = learn_profile(a, in);
   std::fprintf(out, "%s\n", describe_hand(profile.hand).c_str());
+  memory.begin("pipeline");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
+  memory.begin("sinks");
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
   std::vector<PoseSink*> sinks{&status, &overlay};
@@ -325,6 +387,10 @@ void run_main_job(const MainJobOptions& a) {
     poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
     sinks.push_back(&*poses);
   }
+  memory.end();
+  if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
+  memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
+  if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks);
   if (writer) report_link(*writer, out);
 }
