@@ -8,7 +8,7 @@
 namespace sh::platform {
 namespace {
 
-constexpr const char* kForms = "emulated:side-by-side or emulated:paired, then ,loop=N and faults";
+constexpr const char* kForms = "emulated:LAYOUT[,loop=N][,FAULT...], LAYOUT side-by-side or paired";
 constexpr int kAwayFrames = 10;                                 // the scene without the hand, played forward and back
 constexpr float kHandDropMm = 1000;                             // lowered out of view at any of the scene's distances
 constexpr auto kRightOffset = std::chrono::microseconds(3000);  // free-running cameras are not in phase
@@ -39,12 +39,14 @@ std::vector<std::uint8_t> yuyv_buffer(const ImageU8& left, const ImageU8* right)
   return buffer;
 }
 
-// `frames` frames of `sequence` into each view's list (one side-by-side view, or two).
+// `frames` frames of `sequence` into each view's list (one side-by-side view, or two): the
+// scene's, or with the hand lowered its `away` list.
 void render(const synth::SynthSequence& sequence, int frames, float hand_drop_mm, bool paired,
-            std::vector<EmulatedStream::View>& views, bool away) {
+            std::vector<EmulatedStream::View>& views) {
   const StereoRig& rig = sequence.options().rig;
   synth::Renderer renderer(rig, sequence.options().render);
   synth::RenderedFrame rendered = synth::make_rendered_frame(rig);
+  const bool away = hand_drop_mm > 0;
   for (int i = 0; i < frames; ++i) {
     sequence.render(i, renderer, rendered, hand_drop_mm);
     auto& left = away ? views[0].away : views[0].scene;
@@ -58,17 +60,19 @@ void render(const synth::SynthSequence& sequence, int frames, float hand_drop_mm
 }
 
 std::shared_ptr<EmulatedStream> make_stream(const EmulatedOptions& o, const synth::SynthOptions& scene) {
-  auto stream = std::make_shared<EmulatedStream>();
   const StereoRig& rig = scene.rig;
+  if (rig.width % 2 != 0)
+    throw Error("emulated cameras send YUYV: a view's width must be even; got " + std::to_string(rig.width));
+  auto stream = std::make_shared<EmulatedStream>();
   const int width = o.paired ? rig.width : 2 * rig.width;
   stream->format = {kYuyv, width, rig.height, width * 2, o.fps, "emulated", "emulated camera"};
   stream->views.resize(o.paired ? 2 : 1);
   stream->faults = o.faults;
   const synth::SynthSequence sequence(scene);
-  render(sequence, std::min(o.loop, scene.frames), 0, o.paired, stream->views, false);
+  render(sequence, std::min(o.loop, scene.frames), 0, o.paired, stream->views);
   const bool hand_leaves =
       std::any_of(o.faults.begin(), o.faults.end(), [](const Fault& f) { return f.kind == FaultKind::hand_away; });
-  if (hand_leaves) render(sequence, kAwayFrames, kHandDropMm, o.paired, stream->views, true);
+  if (hand_leaves) render(sequence, kAwayFrames, kHandDropMm, o.paired, stream->views);
   return stream;
 }
 
