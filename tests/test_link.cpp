@@ -378,6 +378,37 @@ Frame frame_of(std::uint16_t seq) {
   return f;
 }
 
+TEST(LatencyRecord, KeepsTheFirstAndTheLatestFrames) {
+  sh::link::LatencyRecord record(100);
+  for (std::uint32_t us = 1; us <= 1000; ++us) record.add(us);
+  EXPECT_EQ(record.count(), 1000u);
+  const auto first = record.first(), last = record.last();
+  EXPECT_EQ(first.frames, 100u);
+  EXPECT_EQ(first.p50_us, 51u);
+  EXPECT_EQ(first.p99_us, 99u);
+  EXPECT_EQ(first.max_us, 100u);
+  EXPECT_EQ(last.frames, 100u);
+  EXPECT_EQ(last.p50_us, 951u);
+  EXPECT_EQ(last.max_us, 1000u);
+  sh::link::LatencyRecord short_run(100);
+  for (std::uint32_t us : {1000u, 2000u, 3000u}) short_run.add(us);
+  EXPECT_EQ(sh::link::describe(short_run),
+            "first p50 1.0 ms, p99 1.0 ms, max 1.0 ms over 1 frames; last p50 3.0 ms, p99 3.0 ms, max 3.0 ms over 2 "
+            "frames");
+}
+
+// Frames pushed with their capture time are timed from it to their last byte written.
+TEST(LinkWriter, MeasuresCaptureToTheLastByteWritten) {
+  LinkWriter writer(sh::platform::make_sink("file:/dev/null"), {.measure_latency = true});
+  const auto now = std::chrono::steady_clock::now().time_since_epoch();
+  const std::int64_t captured = std::chrono::duration_cast<std::chrono::nanoseconds>(now - 20ms).count();
+  writer.push(frame_of(0), captured);
+  writer.push(frame_of(1));  // no capture time: a status or hello
+  ASSERT_TRUE(writer.flush(2s));
+  ASSERT_EQ(writer.latency().count(), 1u);
+  EXPECT_GE(writer.latency().last().p50_us, 20000u);
+}
+
 TEST(LinkWriter, DropsTheOldestWhenTheLinkStallsAndNeverBlocksThePusher) {
   auto owned = std::make_unique<FakeSink>();
   FakeSink& sink = *owned;

@@ -330,8 +330,7 @@ void report_link(const link::LinkWriter& writer, std::FILE* out) {
                writer.failures(), error.empty() ? "" : "; last error: ", error.c_str());
   const link::LatencyRecord& latency = writer.latency();
   if (latency.count() == 0) return;
-  std::fprintf(out, "link latency, capture to the last byte handed to the link: first %s; last %s\n",
-               link::describe(latency.first()).c_str(), link::describe(latency.last()).c_str());
+  std::fprintf(out, "link latency, capture to the last byte handed to the link: %s\n", link::describe(latency).c_str());
 }
 
 // A board's OS settings: each done, or a warning saying why not.

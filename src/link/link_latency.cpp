@@ -42,10 +42,15 @@ LatencyRecord::Percentiles LatencyRecord::last() const {
   return percentiles(std::move(samples));
 }
 
-std::string describe(const LatencyRecord::Percentiles& p) {
-  char text[128];
-  std::snprintf(text, sizeof text, "p50 %.1f ms, p99 %.1f ms, max %.1f ms over %zu frames", p.p50_us / 1000.0,
-                p.p99_us / 1000.0, p.max_us / 1000.0, p.frames);
+std::string describe(const LatencyRecord& record) {
+  std::string text;
+  for (const auto& [name, p] : {std::pair{"first", record.first()}, std::pair{"last", record.last()}}) {
+    if (p.frames == 0) continue;
+    char window[128];
+    std::snprintf(window, sizeof window, "%s%s p50 %.1f ms, p99 %.1f ms, max %.1f ms over %zu frames",
+                  text.empty() ? "" : "; ", name, p.p50_us / 1000.0, p.p99_us / 1000.0, p.max_us / 1000.0, p.frames);
+    text += window;
+  }
   return text;
 }
 

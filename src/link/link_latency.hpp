@@ -28,7 +28,7 @@ class LatencyRecord {
   std::uint64_t count_ = 0;
 };
 
-// "p50 1.2 ms, p99 3.4 ms, max 5.6 ms over 1000 frames".
-std::string describe(const LatencyRecord::Percentiles& p);
+// "first p50 1.2 ms, p99 3.4 ms, max 5.6 ms over 1000 frames; last ..." (one frame: no first).
+std::string describe(const LatencyRecord& record);
 
 }  // namespace sh::link
