@@ -56,15 +56,13 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
         std::chrono::ceil<std::chrono::milliseconds>(std::max(wake_by(deadline, now) - now, Clock::duration{0}));
     switch (device_->dequeue(left, out)) {
       case Dequeued::frame:
-        if (have_sequence_ && out.sequence > last_sequence_ + 1)
-          counters_.dropped_camera += out.sequence - last_sequence_ - 1;
-        have_sequence_ = true;
-        last_sequence_ = out.sequence;
+        note_sequence(out.sequence);
         last_good_ = Clock::now();
         if (!status_.empty()) status_.clear();
         return true;
       case Dequeued::timeout: break;
       case Dequeued::corrupt:
+        note_sequence(out.sequence);  // counted as corrupt, not also as a gap
         ++counters_.corrupt;
         status_ = trouble_ = device_->last_error();
         break;  // a stream of bad buffers must not hold the loop: the deadline below
@@ -76,6 +74,12 @@ bool KeptCamera::next(Clock::time_point deadline, CapturedBuffer& out) {
     else if (after >= deadline)
       return false;
   }
+}
+
+void KeptCamera::note_sequence(std::uint32_t sequence) {
+  if (have_sequence_ && sequence > last_sequence_ + 1) counters_.dropped_camera += sequence - last_sequence_ - 1;
+  have_sequence_ = true;
+  last_sequence_ = sequence;
 }
 
 void KeptCamera::lose(Clock::time_point now, const std::string& why) {

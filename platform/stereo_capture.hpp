@@ -70,6 +70,7 @@ class KeptCamera {
   std::size_t mapped_bytes() const { return device_->mapped_bytes(); }
 
  private:
+  void note_sequence(std::uint32_t sequence);  // counts the gap before it as the camera's drops
   void lose(Clock::time_point now, const std::string& why);
   bool silent_too_long(Clock::time_point now) const { return now - last_good_ >= options_.silence_timeout; }
   void try_reopen(Clock::time_point now);

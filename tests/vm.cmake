@@ -19,6 +19,7 @@ if(TARGET stereohand)
   add_executable(vm_link_peer vm_link_peer.cpp
     ${CMAKE_SOURCE_DIR}/src/link/protocol.cpp ${CMAKE_SOURCE_DIR}/src/link/decoder.cpp
     ${CMAKE_SOURCE_DIR}/src/link/json.cpp ${CMAKE_SOURCE_DIR}/src/link/link_writer.cpp
+    ${CMAKE_SOURCE_DIR}/src/link/link_latency.cpp
     ${CMAKE_SOURCE_DIR}/src/link/link_tools.cpp ${CMAKE_SOURCE_DIR}/platform/byte_link.cpp
     ${CMAKE_SOURCE_DIR}/platform/serial_port.cpp ${CMAKE_SOURCE_DIR}/platform/serial_baud_linux.cpp)
   target_include_directories(vm_link_peer PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})

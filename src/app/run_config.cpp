@@ -41,18 +41,24 @@ void set_input(const std::string& spec, Config& c) {
   } else if (kind == "stb" && colon != std::string::npos) {
     c.input.source = kind;
     c.input.sequence = rest;
+  } else if (kind == "emulated" && colon != std::string::npos) {
+    c.input.source = kind;
+    c.input.emulated = rest;
   } else if ((kind == "v4l2" || kind == "libcamera") && colon != std::string::npos) {
     c.input.source = kind;
     c.camera.devices = split_keeping_empty(rest);
   } else {
-    throw Error("--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A or libcamera:A,B; got '" +
-                spec + "'");
+    throw Error(
+        "--input must be synth, stb:DIR, v4l2:DEVICE, v4l2:LEFT,RIGHT, libcamera:A or libcamera:A,B, or "
+        "emulated:SPEC; got '" +
+        spec + "'");
   }
 }
 
 std::string input_spec(const Config& c) {
   if (c.input.source == "synth") return c.input.source;
   if (c.input.source == "stb") return "stb:" + c.input.sequence;
+  if (c.input.source == "emulated") return "emulated:" + c.input.emulated;
   return c.input.source + ":" + comma_joined(c.camera.devices);
 }
 
@@ -108,7 +114,7 @@ struct KeyOption {
 const std::vector<KeyOption>& key_options() {
   static const std::vector<KeyOption> options = {
       {"--input",
-       {"input.source", "input.sequence", "camera.devices"},
+       {"input.source", "input.sequence", "input.emulated", "camera.devices"},
        [](Given o, Config& c) { set_input(o.input, c); }},
       {"--frames", {"input.frames"}, [](Given o, Config& c) { c.input.frames = o.synth.frames; }},
       {"--training-frames",

@@ -19,6 +19,7 @@ struct Config {
     std::int64_t frames = 0;
     std::int64_t training_frames = 0;
     std::string sequence;  // stb: ROOT/images/SEQ
+    std::string emulated;  // emulated: side-by-side|paired and its faults
     bool operator==(const Input&) const = default;
   } input;
   struct Camera {

@@ -71,6 +71,8 @@ void check_input(const Configured& c) {
     fail_at(c, "input.source", quoted + " needs camera.devices: one side-by-side camera, or two (left, right)");
   if (k.input.source == "stb" && k.input.sequence.empty())
     fail_at(c, "input.source", quoted + " needs input.sequence, the folder ROOT/images/SEQ");
+  if (k.input.source == "emulated" && k.input.emulated.empty())
+    fail_at(c, "input.source", quoted + " needs input.emulated: side-by-side or paired, and its faults");
   if ((k.camera.width == 0) != (k.camera.height == 0))
     fail_at(c, k.camera.width == 0 ? "camera.height" : "camera.width",
             "camera.width and camera.height are both set, or both 0 (the input's usual size)");

@@ -38,7 +38,7 @@ struct IntListKey {
   std::int64_t lo, hi;  // each item's range
 };
 
-inline constexpr std::string_view kSources[] = {"synth", "v4l2", "libcamera", "stb"};
+inline constexpr std::string_view kSources[] = {"synth", "v4l2", "libcamera", "stb", "emulated"};
 inline constexpr std::string_view kFormats[] = {"yuyv", "mjpeg"};
 inline constexpr std::string_view kBackgrounds[] = {"B1", "B2", "B3", "B4", "B5", "B6"};
 inline constexpr std::string_view kPoses[] = {"counting", "random"};
@@ -57,6 +57,7 @@ void visit_keys(C& c, F&& f) {
   f(IntKey{"input.frames", 0, 1'000'000'000}, c.input.frames);
   f(IntKey{"input.training_frames", 2, 100'000}, c.input.training_frames);
   f(TextKey{"input.sequence"}, c.input.sequence);
+  f(TextKey{"input.emulated"}, c.input.emulated);
   f(ListKey{"camera.devices", 2, "device path"}, c.camera.devices);
   f(IntKey{"camera.width", 0, 16384}, c.camera.width);
   f(IntKey{"camera.height", 0, 16384}, c.camera.height);

@@ -22,22 +22,25 @@ struct Where {
   Error error(const std::string& what) const { return Error(file + ": field " + field + ": " + what); }
 };
 
-YAML::Node load_yaml(const std::string& path) {
+std::string read_text(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the calibration file");
   std::stringstream text;
   text << in.rdbuf();
-  std::string yaml = text.str();
+  return text.str();
+}
+
+YAML::Node parse_yaml(std::string yaml, const std::string& where) {
   // OpenCV's FileStorage writes "%YAML:1.0" as its first line, not a valid YAML
   // directive ("%YAML 1.0"); yaml-cpp 0.7 skips it as an unknown one, other parsers
   // reject it: drop that line (keeping the line count for messages) rather than rely on it.
   if (yaml.rfind("%YAML:", 0) == 0) yaml.erase(0, yaml.find('\n'));
   try {
     YAML::Node root = YAML::Load(yaml);
-    if (!root.IsMap()) throw Error(path + ": not a YAML mapping of calibration fields");
+    if (!root.IsMap()) throw Error(where + ": not a YAML mapping of calibration fields");
     return root;
   } catch (const YAML::Exception& e) {
-    throw Error(path + ": not valid YAML: " + e.what());
+    throw Error(where + ": not valid YAML: " + e.what());
   }
 }
 
@@ -122,6 +125,27 @@ std::array<double, 9> read_camera_matrix(const YAML::Node& root, const Where& wh
   return K;
 }
 
+// A rotation to within what a file's printed digits keep: R R^T = I and det R = +1.
+std::array<double, 9> read_rotation(const YAML::Node& root, const Where& where) {
+  const auto R = read_shaped<9>(root, where, 3, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double dot = 0.0;
+      for (int k = 0; k < 3; ++k) dot += R[3 * i + k] * R[3 * j + k];
+      if (std::abs(dot - (i == j ? 1.0 : 0.0)) > 1e-3) throw where.error("not a rotation (R R^T is not I)");
+    }
+  const double det =
+      R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) + R[2] * (R[3] * R[7] - R[4] * R[6]);
+  if (det < 0.0) throw where.error("not a rotation (a reflection: its determinant is -1)");
+  return R;
+}
+
+std::array<double, 12> read_projection(const YAML::Node& root, const Where& where) {
+  const auto P = read_shaped<12>(root, where, 3, 4);
+  if (!(P[0] > 0.0) || !(P[5] > 0.0)) throw where.error("focal lengths must be positive");
+  return P;
+}
+
 void check_size(int width, int height, const std::string& file, const std::string& field) {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
     throw Error(file + ": field " + field + ": " + std::to_string(width) + "x" + std::to_string(height) +
@@ -153,8 +177,8 @@ std::string camera_field(const YAML::Node& root, const char* name, const char* a
 
 }  // namespace
 
-StereoCalibration read_opencv_calibration(const std::string& path) {
-  const YAML::Node root = load_yaml(path);
+StereoCalibration opencv_calibration_from_text(const std::string& text, const std::string& path) {
+  const YAML::Node root = parse_yaml(text, path);
   StereoCalibration c;
   c.source = path;
   read_opencv_size(root, path, c);
@@ -162,14 +186,14 @@ StereoCalibration read_opencv_calibration(const std::string& path) {
   c.left.distortion = read_distortion(root, {path, "D1"});
   c.right.K = read_camera_matrix(root, {path, camera_field(root, "K2", "M2")});
   c.right.distortion = read_distortion(root, {path, "D2"});
-  c.R = read_shaped<9>(root, {path, "R"}, 3, 3);
+  c.R = read_rotation(root, {path, "R"});
   c.T = read_shaped<3>(root, {path, "T"}, 3, 1);
   const bool any = root["R1"] || root["R2"] || root["P1"] || root["P2"];
   if (any) {
-    c.R1 = read_shaped<9>(root, {path, "R1"}, 3, 3);
-    c.R2 = read_shaped<9>(root, {path, "R2"}, 3, 3);
-    c.P1 = read_shaped<12>(root, {path, "P1"}, 3, 4);
-    c.P2 = read_shaped<12>(root, {path, "P2"}, 3, 4);
+    c.R1 = read_rotation(root, {path, "R1"});
+    c.R2 = read_rotation(root, {path, "R2"});
+    c.P1 = read_projection(root, {path, "P1"});
+    c.P2 = read_projection(root, {path, "P2"});
     c.rectified = true;
   }
   return c;
@@ -184,8 +208,8 @@ struct RosCamera {
   std::array<double, 12> P{};
 };
 
-RosCamera read_ros_camera(const std::string& path) {
-  const YAML::Node root = load_yaml(path);
+RosCamera ros_camera_from_text(const std::string& text, const std::string& path) {
+  const YAML::Node root = parse_yaml(text, path);
   RosCamera cam;
   cam.width = integer(required(root, {path, "image_width"}), {path, "image_width"});
   cam.height = integer(required(root, {path, "image_height"}), {path, "image_height"});
@@ -198,8 +222,8 @@ RosCamera read_ros_camera(const std::string& path) {
   if (name != "plumb_bob" && name != "rational_polynomial")
     throw model.error("'" + name + "' is not supported (plumb_bob or rational_polynomial)");
   cam.intrinsics.distortion = read_distortion(root, {path, "distortion_coefficients"});
-  cam.R = read_shaped<9>(root, {path, "rectification_matrix"}, 3, 3);
-  cam.P = read_shaped<12>(root, {path, "projection_matrix"}, 3, 4);
+  cam.R = read_rotation(root, {path, "rectification_matrix"});
+  cam.P = read_projection(root, {path, "projection_matrix"});
   return cam;
 }
 
@@ -213,9 +237,10 @@ std::array<double, 9> transpose_times(const std::array<double, 9>& a, const std:
 
 }  // namespace
 
-StereoCalibration read_ros_calibration(const std::string& left_path, const std::string& right_path) {
-  const RosCamera left = read_ros_camera(left_path);
-  const RosCamera right = read_ros_camera(right_path);
+StereoCalibration ros_calibration_from_text(const std::string& left_text, const std::string& left_path,
+                                            const std::string& right_text, const std::string& right_path) {
+  const RosCamera left = ros_camera_from_text(left_text, left_path);
+  const RosCamera right = ros_camera_from_text(right_text, right_path);
   if (right.width != left.width || right.height != left.height)
     throw Error(right_path + ": field image_width, image_height: " + std::to_string(right.width) + "x" +
                 std::to_string(right.height) + " does not match the left camera's " + std::to_string(left.width) + "x" +
@@ -237,6 +262,16 @@ StereoCalibration read_ros_calibration(const std::string& left_path, const std::
   const double shift = right.P[3] / right.P[0];
   for (int r = 0; r < 3; ++r) c.T[r] = right.R[3 * 0 + r] * shift;
   return c;
+}
+
+StereoCalibration read_opencv_calibration(const std::string& path) {
+  return opencv_calibration_from_text(read_text(path), path);
+}
+
+StereoCalibration read_ros_calibration(const std::string& left_path, const std::string& right_path) {
+  const std::string left = read_text(left_path);
+  const std::string right = read_text(right_path);
+  return ros_calibration_from_text(left, left_path, right, right_path);
 }
 
 StereoCalibration read_calibration(const std::string& spec) {

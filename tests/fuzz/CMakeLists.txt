@@ -9,4 +9,7 @@ function(sh_fuzzer name)
 endfunction()
 
 sh_fuzzer(fuzz_config sh_config)
+sh_fuzzer(fuzz_calibration sh_rectify)
+sh_fuzzer(fuzz_profile sh_pipeline ZLIB::ZLIB)
+sh_fuzzer(fuzz_rig sh_input)
 sh_fuzzer(fuzz_link_decoder sh_link_protocol)
