@@ -54,7 +54,7 @@ std::vector<std::string> every_key() {
 
 TEST(Config, CompiledInDefaultsSetEveryKeyAndValidate) {
   const Configured c = sh::config::compiled_defaults();
-  EXPECT_EQ(c.origins.size(), 37u);
+  EXPECT_EQ(c.origins.size(), 38u);
   for (const auto& [key, origin] : c.origins)
     EXPECT_EQ(origin.rfind("compiled-in defaults (board " + std::string(sh::config::board_name()) + "):", 0), 0u)
         << key << ": " << origin;
