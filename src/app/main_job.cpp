@@ -386,7 +386,10 @@ void say_done(std::FILE* out, const std::string& what, const std::string& failed
 void take_place(const MainJobOptions& a, std::FILE* out) {
   if (!a.cpus.empty()) {
     std::string list;
-    for (const int cpu : a.cpus) list += (list.empty() ? "" : ",") + std::to_string(cpu);
+    for (const int cpu : a.cpus) {
+      if (!list.empty()) list += ',';
+      list += std::to_string(cpu);
+    }
     say_done(out, "threads on CPUs " + list, platform::pin_to_cpus(a.cpus));
   }
   if (a.realtime_priority > 0)
