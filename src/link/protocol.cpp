@@ -223,7 +223,7 @@ ShortText<N>::ShortText(std::string_view s) {
   std::size_t n = std::min(s.size(), N);
   while (n < s.size() && n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
   size = static_cast<std::uint8_t>(n);
-  std::memcpy(bytes.data(), s.data(), n);
+  std::copy_n(s.data(), n, bytes.data());  // an empty view's data() may be null
 }
 template struct ShortText<40>;
 template struct ShortText<32>;
