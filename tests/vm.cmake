@@ -1,8 +1,8 @@
 # vm: real drivers in a VM (tools/vm-run: Debian's kernel under qemu-system-x86_64): a USB
-# serial link (dummy_hcd + g_serial on /dev/ttyGS0 + cdc-acm on /dev/ttyACM0) and V4L2
-# test devices (vivid: two cameras, an HDMI capture and output pair). Host builds only.
-# The host test preset runs them; the others select no `vm` label.
-# Downloads (once, about 72 MB of Debian packages) and the initramfs are cached in
+# serial link (dummy_hcd + g_serial on /dev/ttyGS0 + cdc-acm on /dev/ttyACM0: the pose
+# link, the package's udev rule) and V4L2 test devices (vivid: two cameras, an HDMI capture
+# and output pair). Host builds only. The host test preset runs them; the others select no
+# `vm` label. Downloads (once, about 75 MB of Debian packages) and the initramfs are cached in
 # BUILD/vm. A missing prerequisite (qemu-system-x86, cpio, Debian's packages) exits 77:
 # shown as skipped, the reason in the test's output. They share one VM slot.
 option(STEREOHAND_VM_TESTS "The tests in a VM (label vm, host builds)" ON)
@@ -48,3 +48,9 @@ add_test(NAME Vm.V4l2Vivid
           --log ${CMAKE_BINARY_DIR}/vm/vivid-console.log --copy $<TARGET_FILE:vm_v4l2_probe>
           --env PROBE=$<TARGET_FILE:vm_v4l2_probe> ${CMAKE_SOURCE_DIR}/tools/vm/vivid.sh)
 set_tests_properties(Vm.V4l2Vivid PROPERTIES ${vm_properties})
+
+# vm: the package's udev rule (packaging/70-stereohand.rules) run by Debian's udevadm on
+# the USB serial link's real devices: ModemManager is kept off both ports and the USB
+# device, not off an unrelated port.
+add_test(NAME Vm.UdevRuleKeepsModemManagerOff COMMAND ${CMAKE_SOURCE_DIR}/tools/vm-udev-test ${CMAKE_BINARY_DIR})
+set_tests_properties(Vm.UdevRuleKeepsModemManagerOff PROPERTIES ${vm_properties})
