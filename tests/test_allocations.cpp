@@ -284,6 +284,11 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   f = source.next();
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
+  // One of these looks around the whole image for a nearer hand.
+  EXPECT_EQ(allocations_during([&] {
+              for (int i = 0; i < sh::HandPipeline::look_around_every; ++i) pipeline.process(f->left, f->right);
+            }),
+            0);
 
   // With the pose link on: a hand message every frame, and on this one (2 s on) a hello
   // and a status message too, with a camera's trouble.

@@ -76,6 +76,38 @@ TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
   }
 }
 
+// Every look_around_every frames with a hand the next frame matches the whole image over
+// the configured window; frames without a hand start the count again.
+TEST(HandPipeline, LooksAtTheWholeImageOnceEveryFewFrames) {
+  const sh::StereoRig rig = sh::test::quarter_rig();
+  sh::StereoConfig c;
+  c.width = rig.width;
+  c.height = rig.height;
+  c.min_disparity = 0;
+  c.num_disparities = 96;  // the hand's window is narrower
+  sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  const sh::ImageF32 disparity(rig.width, rig.height, 1, 20.0f);
+  sh::ImageU8 mask(rig.width, rig.height);
+  for (int y = 50; y < 70; ++y)
+    for (int x = 70; x < 90; ++x) mask.at(x, y) = 255;
+  const sh::Rect whole = sh::Rect::whole(rig.width, rig.height);
+  const sh::SearchWindow configured{c.min_disparity, c.num_disparities};
+  for (int round = 0; round < 2; ++round) {
+    for (int frame = 1; frame < sh::HandPipeline::look_around_every; ++frame) {
+      pipeline.follow_hand(mask, disparity);
+      ASSERT_NE(pipeline.stereo_region(), whole) << frame;
+      ASSERT_NE(pipeline.search_window(), configured) << frame;
+    }
+    pipeline.follow_hand(mask, disparity);
+    EXPECT_EQ(pipeline.stereo_region(), whole);
+    EXPECT_EQ(pipeline.search_window(), configured);
+  }
+  pipeline.follow_hand(mask, disparity);
+  pipeline.follow_hand(sh::ImageU8(rig.width, rig.height), disparity);
+  for (int frame = 1; frame < sh::HandPipeline::look_around_every; ++frame) pipeline.follow_hand(mask, disparity);
+  EXPECT_NE(pipeline.stereo_region(), whole);
+}
+
 // The pipeline hands its pulls to the constrained stereo: without them the
 // disparities differ.
 TEST(HandPipeline, PassesThePullsToTheConstrainedStereo) {

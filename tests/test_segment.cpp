@@ -47,6 +47,42 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
   EXPECT_FALSE(seg.found());
 }
 
+// The hand leaves and the segmenter falls to the face behind it; when the hand comes
+// back in front, following keeps the face, and looking around takes the hand again.
+TEST(HandSegmenter, TakesTheNearerHandWhenLookingAround) {
+  const int w = 160, h = 120;
+  const float fb = 822.79f * 120.054f;
+  sh::ImageU8 skin(w, h);
+  sh::ImageF32 disparity(w, h, 1, 20.0f);
+  auto rect = [&](int x0, int y0, int x1, int y1, std::uint8_t p, float d) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        skin.at(x, y) = p;
+        disparity.at(x, y) = d;
+      }
+  };
+  rect(10, 20, 50, 70, 200, fb / 1000.0f);  // the face
+  sh::HandSegmenter seg(w, h, fb);
+  seg.segment(skin, disparity);
+  ASSERT_TRUE(seg.found());
+  EXPECT_NEAR(seg.hand_depth_mm(), 1000.0f, 2.0f);
+  rect(90, 30, 120, 60, 160, fb / 550.0f);  // the hand comes back
+  seg.segment(skin, disparity);
+  EXPECT_FALSE(seg.switched());
+  EXPECT_NEAR(seg.hand_depth_mm(), 1000.0f, 2.0f);
+  seg.look_around();
+  const sh::ImageU8& mask = seg.segment(skin, disparity);
+  EXPECT_TRUE(seg.switched());
+  EXPECT_NEAR(seg.hand_depth_mm(), 550.0f, 2.0f);
+  EXPECT_EQ(mask.at(100, 40), 255);
+  EXPECT_EQ(mask.at(30, 40), 0);
+  // Looking around again finds the hand it follows: no switch.
+  seg.look_around();
+  seg.segment(skin, disparity);
+  EXPECT_FALSE(seg.switched());
+  EXPECT_NEAR(seg.hand_depth_mm(), 550.0f, 2.0f);
+}
+
 // A background that shares the skin's colours (as B3's does) keeps the trained P_skin on
 // the hand low, and noise scatters it pixel by pixel. The start falls back to the mask's rule, so it still
 // finds the hand; below the threshold there is still no hand; and likely skin comes

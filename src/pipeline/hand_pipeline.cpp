@@ -68,9 +68,24 @@ Rect next_region(const Rect& hand, const Rect& region, int width, int height) {
 
 }  // namespace
 
+const ImageU8& HandPipeline::segment(const ImageF32& disparity) {
+  const ImageU8& mask =
+      segmenter_.segment(skin_probability_, disparity, constrained_ ? &constrained_->unsupported() : nullptr);
+  if (segmenter_.switched()) tracker_.reset();
+  return mask;
+}
+
 void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
-  const SearchWindow w = window_.follow(mask, disparity);
-  const Rect region = next_region(mask_box(mask), stereo_region(), rig_.width, rig_.height);
+  SearchWindow w = window_.follow(mask, disparity);
+  const Rect hand = mask_box(mask);
+  Rect region = next_region(hand, stereo_region(), rig_.width, rig_.height);
+  frames_since_look_ = hand.empty() ? 0 : frames_since_look_ + 1;  // without a hand every frame looks
+  if (frames_since_look_ >= look_around_every) {
+    frames_since_look_ = 0;
+    w = window_.configured();
+    region = Rect::whole(rig_.width, rig_.height);
+    segmenter_.look_around();
+  }
   if (constrained_) {
     constrained_->set_window(w.min_disparity, w.num_disparities);
     constrained_->set_hand_floor(window_.hand_floor());

@@ -17,7 +17,11 @@ namespace sh {
 // box grown by region_margin px on each side. With no hand the next frame searches the
 // configured window over the whole image; with a hand that comes within region_edge px
 // of the region's edge (it may go on beyond it, where the disparities fade), the whole
-// image. All buffers are sized here; process() does not allocate.
+// image. And every look_around_every frames with a hand the whole image is matched over
+// the configured window, and the segmenter looks for a nearer hand: a hand that left the
+// view (the tracker falling to the face behind it) and came back is taken again within
+// a second at 30 frames/s, for a start's stereo cost once a second. All buffers are sized
+// here; process() does not allocate.
 enum class StereoKind { traditional, constrained };
 
 // Where the last frame's time went, in seconds.
@@ -38,9 +42,8 @@ class HandPipeline {
   // ground truth.
   const ImageU8& skin(const ImageU8& left);
   const ImageF32& disparity(const ImageU8& left, const ImageU8& right);  // after skin()
-  const ImageU8& segment(const ImageF32& disparity) {
-    return segmenter_.segment(skin_probability_, disparity, constrained_ ? &constrained_->unsupported() : nullptr);
-  }
+  // A switch to a nearer hand starts the tracker's search on it.
+  const ImageU8& segment(const ImageF32& disparity);
   const ImageF32& depth_from_disparity(const ImageF32& disparity);
   // Moves the next frame's disparity window and stereo region after this frame's hand mask.
   void follow_hand(const ImageU8& mask, const ImageF32& disparity);
@@ -53,6 +56,7 @@ class HandPipeline {
   // r = 11 and 9x7 census), so that the hand's disparities are those of the whole image.
   static constexpr int region_margin = 48;
   static constexpr int region_edge = 16;
+  static constexpr int look_around_every = 30;
 
   track::Tracker& tracker() { return tracker_; }
   const ImageU8& skin_probability() const { return skin_probability_; }
@@ -71,6 +75,7 @@ class HandPipeline {
   ImageU8 skin_probability_;
   ImageF32 depth_mm_;
   StageSeconds stage_seconds_;
+  int frames_since_look_ = 0;
 };
 
 }  // namespace sh

@@ -53,21 +53,17 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     const float d = disparity.pixels[i];
     depth_.pixels[i] = d > 0 && !(no_depth && no_depth->pixels[i]) ? focal_baseline_ / d : -1.0f;
   }
-  if (!found_) {  // start: the nearest large region of likely skin, else of skin by the mask's rule
-    const auto likely = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));
-    for (std::size_t i = 0; i < n; ++i)
-      candidate_.pixels[i] = skin.pixels[i] >= likely && depth_.pixels[i] > 0 ? 255 : 0;
-    int region = pick_region(disparity, -1);
-    if (region == 0) {
-      hand_candidates(skin, -1);
-      region = pick_region(disparity, -1);
-    }
-    if (region == 0) {
+  const bool look = !found_ || look_around_;
+  look_around_ = switched_ = false;
+  if (look) {
+    const float start = start_depth(skin, disparity);
+    if (!found_ && start < 0) {
       std::fill(mask_.pixels.begin(), mask_.pixels.end(), 0);
       std::fill(p_hand_.pixels.begin(), p_hand_.pixels.end(), 0.0f);
       return mask_;
     }
-    depth_mm_ = median_depth(region);
+    switched_ = found_ && start > 0 && start < depth_mm_ - config_.sigma_mm;
+    if (!found_ || switched_) depth_mm_ = start;
   }
   hand_candidates(skin, depth_mm_);
   const int hand = pick_region(disparity, depth_mm_);
@@ -80,6 +76,18 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
   for (std::size_t i = 0; i < n; ++i) mask_.pixels[i] = found_ && labels_[i] == hand ? 255 : 0;
   if (found_) depth_mm_ = median_depth(hand);
   return mask_;
+}
+
+float HandSegmenter::start_depth(const ImageU8& skin, const ImageF32& disparity) {
+  const auto likely = static_cast<std::uint8_t>(std::lround(config_.start_skin * 255));
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  for (std::size_t i = 0; i < n; ++i) candidate_.pixels[i] = skin.pixels[i] >= likely && depth_.pixels[i] > 0 ? 255 : 0;
+  int region = pick_region(disparity, -1);
+  if (region == 0) {
+    hand_candidates(skin, -1);
+    region = pick_region(disparity, -1);
+  }
+  return region == 0 ? -1.0f : median_depth(region);
 }
 
 void HandSegmenter::hand_candidates(const ImageU8& skin, float mu_mm) {

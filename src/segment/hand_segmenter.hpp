@@ -20,6 +20,9 @@ namespace sh {
 // hand-sized region is that likely (a background in the skin's colours keeps P_skin on
 // the hand low), the start falls back to the mask's rule with N = 1 (no depth prior). It
 // comes second because alone it started the generic model on skin-coloured backgrounds.
+// Asked to look around, it applies the start's rule while following too, and takes the
+// start's region when it lies beyond sigma_d in front of the followed one: the hand is the
+// nearest skin (one that left the view and came back in front of the face it fell to).
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
@@ -52,6 +55,10 @@ class HandSegmenter {
   // (ConstrainedStereo::unsupported): they are neither hand nor likely skin.
   const ImageU8& segment(const ImageU8& skin, const ImageF32& disparity, const ImageU8* no_depth = nullptr);
 
+  // The next segment() also looks for a nearer hand (the start's rule).
+  void look_around() { look_around_ = true; }
+  // The last segment() left the followed region for a nearer one.
+  bool switched() const { return switched_; }
   bool found() const { return found_; }
   float hand_depth_mm() const { return depth_mm_; }
   void reset() { found_ = false; }
@@ -67,6 +74,9 @@ class HandSegmenter {
   // least min_area_ pixels (start_area_ when target < 0) whose median depth lies within
   // sigma_d of `target` (target < 0: of the nearest such region), 0 if none.
   int pick_region(const ImageF32& disparity, float target);
+  // The start's region (the nearest large one of likely skin, else of skin by the mask's
+  // rule) and its median depth; -1 if there is none.
+  float start_depth(const ImageU8& skin, const ImageF32& disparity);
   // P_hand (smoothed) into p_hand_ and its pixels above threshold into candidate_;
   // mu_mm < 0: N = 1, no depth prior.
   void hand_candidates(const ImageU8& skin, float mu_mm);
@@ -98,6 +108,7 @@ class HandSegmenter {
   std::vector<float> scratch_;
   int regions_ = 0;
   bool found_ = false;
+  bool look_around_ = false, switched_ = false;
   float depth_mm_ = 0;
   float palm_x_ = 0, palm_y_ = 0, palm_radius_ = 0;
 };
