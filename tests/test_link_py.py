@@ -159,6 +159,8 @@ def _message(kind, seq, t_us, rng):
                 "width": rng.randrange(65536), "height": rng.randrange(65536),
                 "fx": rng.uniform(100, 2000), "fy": rng.uniform(100, 2000), "cx": rng.uniform(0, 640),
                 "cy": rng.uniform(0, 480), "baseline_mm": rng.uniform(10, 200)}
+    if kind == "command":
+        return {"type": "command", "seq": seq, "t_us": t_us, "command": rng.choice(link.COMMANDS)}
     if kind == "hand":
         coordinate = lambda: rng.choice((0.0, rng.uniform(-3300, 3300)))  # noqa: E731
         return {"type": "hand", "seq": seq, "t_us": t_us,
@@ -172,14 +174,15 @@ def _message(kind, seq, t_us, rng):
             "latency_us": {s: [rng.randrange(2**32), rng.randrange(2**32)] for s in link.STAGES},
             "cpu_temp_c": rng.choice((None, rng.uniform(-40, 120))),
             "camera": rng.choice(link.CAMERAS), "camera_losses": rng.randrange(2**32),
-            "camera_reopens": rng.randrange(2**32),
+            "camera_reopens": rng.randrange(2**32), "profile": rng.choice(link.PROFILES),
+            "commands_taken": rng.randrange(2**32), "commands_refused": rng.randrange(2**32),
             "camera_trouble": rng.choice(("", "é" * rng.randrange(41), "\0\"" * rng.randrange(41)))}
 
 
 def _wire_of(kind, seq, t_us, rng):
     if kind == "unknown":
         payload = bytes(rng.randrange(256) for _ in range(rng.randrange(300)))
-        return link.encode_frame(rng.randrange(4, 256), seq, t_us, payload)
+        return link.encode_frame(rng.randrange(5, 256), seq, t_us, payload)
     return link.encode(_message(kind, seq, t_us, rng))
 
 
@@ -188,7 +191,8 @@ class Corruption(unittest.TestCase):
     CASES = 600
 
     def _stream(self, rng):
-        kinds = rng.choices(("hello", "hand", "status", "unknown"), (2, 6, 2, 1), k=rng.randrange(2, 8))
+        kinds = rng.choices(("hello", "hand", "status", "command", "unknown"), (2, 6, 2, 1, 1),
+                            k=rng.randrange(2, 8))
         seq = rng.randrange(65536)
         wires = [_wire_of(k, (seq + i) % 65536, 1000 * i, rng) for i, k in enumerate(kinds)]
         sent = [None] * len(wires)
@@ -278,6 +282,7 @@ class Sequence(unittest.TestCase):
                                 **dict.fromkeys(link.COUNTERS, 0),
                                 "latency_us": {s: [0, 0] for s in link.STAGES}, "cpu_temp_c": None,
                                 "camera": "none", "camera_losses": 0, "camera_reopens": 0,
+                                "profile": "ready", "commands_taken": 0, "commands_refused": 0,
                                 "camera_trouble": ""})
             (message,) = decoder.feed(wire)
             gaps.append(message["gap"])
@@ -313,6 +318,14 @@ class Encoder(unittest.TestCase):
         (name, _, status), = [v for v in read_vectors() if v[0] == "status_camera_trouble_80"]
         with self.assertRaises(ValueError):
             link.encode({**status, "camera_trouble": status["camera_trouble"] + "x"})
+
+    def test_commands(self):
+        (message,) = link.Decoder().feed(link.command("reload", seq=4, t_us=5))
+        self.assertEqual(link.message_fields(message),
+                         {"type": "command", "seq": 4, "t_us": 5, "command": "reload"})
+        self.assertEqual(len(link.command("train")), 19)
+        with self.assertRaises(ValueError):
+            link.command("dance")
 
     def test_clamps(self):
         (name, _, hand), = [v for v in read_vectors() if v[0] == "hand_left_tracking"]

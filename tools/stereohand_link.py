@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Decoder of the stereohand pose link, version 2 (docs/protocol.md).
+"""Decoder of the stereohand pose link, version 3 (docs/protocol.md), and encoder of its
+commands to the device.
 
 Command line:
 
@@ -21,6 +22,7 @@ As a module (standard library only; pyserial is used for serial ports when insta
     print(decoder.crc_errors, decoder.malformed, decoder.skipped, decoder.gaps)
 
     wire = link.encode({"type": "status", "seq": 3, "t_us": 10, ...})   # the inverse
+    port.write(link.command("train"))   # to the device: train, reload or status
 
 A message is a dict: type, seq, t_us, gap, the type's fields, then the running totals
 crc_errors, malformed, skipped and gaps as they were when it was accepted.
@@ -38,23 +40,25 @@ import struct
 import sys
 import zlib
 
-VERSION = 2
+VERSION = 3
 MAX_ENCODED = 512
 HEADER = struct.Struct("<BBHQ")
 CRC = struct.Struct("<I")
 MIN_BODY = HEADER.size + CRC.size
 HAND = struct.Struct("<63h26hHBBBI")
-STATUS = struct.Struct("<7I10IhBII")
-STATUS_FIXED = STATUS.size + 1  # and the trouble's length: payload = 80 + n
+STATUS = struct.Struct("<7I10IhBIIBII")
+STATUS_FIXED = STATUS.size + 1  # and the trouble's length: payload = 89 + n
 RIG = struct.Struct("<HH5f")
 HELLO_FIXED = 3 + RIG.size  # version, n, m and the rig: payload = 27 + n + m
 MAX_FIRMWARE, MAX_BOARD, MAX_TROUBLE = 40, 32, 80
 
-TYPE_CODES = {"hello": 1, "hand": 2, "status": 3}
+TYPE_CODES = {"hello": 1, "hand": 2, "status": 3, "command": 4}
 TYPE_NAMES = {code: name for name, code in TYPE_CODES.items()}
 HANDS = ("left", "right")
 STATES = ("searching", "tracking", "lost")
 CAMERAS = ("streaming", "stalled", "lost", "none")
+PROFILES = ("ready", "training", "untrained")
+COMMANDS = ("train", "reload", "status")  # codes 1, 2, 3
 STAGES = ("skin", "stereo", "segment", "track", "frame")
 COUNTERS = ("frames_in", "frames_out", "dropped_camera", "dropped_pairing",
             "dropped_link", "tracking_losses", "link_drops")
@@ -160,9 +164,9 @@ def _parse_status(p: bytes) -> dict | None:
     if n > MAX_TROUBLE or len(p) != STATUS_FIXED + n:
         return None
     values = STATUS.unpack_from(p)
-    camera, losses, reopens = values[18:]
+    camera, losses, reopens, profile, taken, refused = values[18:]
     trouble = _utf8(p[STATUS_FIXED:])
-    if camera >= len(CAMERAS) or trouble is None:
+    if camera >= len(CAMERAS) or profile >= len(PROFILES) or trouble is None:
         return None
     message = dict(zip(COUNTERS, values[:7]))
     stages = values[7:17]
@@ -170,11 +174,18 @@ def _parse_status(p: bytes) -> dict | None:
     temperature = values[17]
     message["cpu_temp_c"] = None if temperature == NO_TEMPERATURE else temperature / CELSIUS
     message.update(camera=CAMERAS[camera], camera_losses=losses, camera_reopens=reopens,
+                   profile=PROFILES[profile], commands_taken=taken, commands_refused=refused,
                    camera_trouble=trouble)
     return message
 
 
-PARSERS = {1: _parse_hello, 2: _parse_hand, 3: _parse_status}
+def _parse_command(p: bytes) -> dict | None:
+    if len(p) != 1 or not 1 <= p[0] <= len(COMMANDS):
+        return None
+    return {"command": COMMANDS[p[0] - 1]}
+
+
+PARSERS = {1: _parse_hello, 2: _parse_hand, 3: _parse_status, 4: _parse_command}
 
 
 class Decoder:
@@ -311,11 +322,19 @@ def _status_payload(m: dict) -> bytes:
     t = m["cpu_temp_c"]
     temperature = NO_TEMPERATURE if t is None else max(-32767, min(32767, _round(t * CELSIUS)))
     return (STATUS.pack(*(m[c] for c in COUNTERS), *stages, temperature, CAMERAS.index(m["camera"]),
-                        m["camera_losses"], m["camera_reopens"])
+                        m["camera_losses"], m["camera_reopens"], PROFILES.index(m["profile"]),
+                        m["commands_taken"], m["commands_refused"])
             + _text(m["camera_trouble"], MAX_TROUBLE, "camera trouble"))
 
 
-PAYLOADS = {"hello": _hello_payload, "hand": _hand_payload, "status": _status_payload}
+def _command_payload(m: dict) -> bytes:
+    if m["command"] not in COMMANDS:
+        raise ValueError(f"unknown command {m['command']!r}, expected one of {', '.join(COMMANDS)}")
+    return bytes([COMMANDS.index(m["command"]) + 1])
+
+
+PAYLOADS = {"hello": _hello_payload, "hand": _hand_payload, "status": _status_payload,
+            "command": _command_payload}
 
 
 def encode_frame(type_code: int, seq: int, t_us: int, payload: bytes,
@@ -345,6 +364,11 @@ def encode(message: dict) -> bytes:
     return encode_frame(type_code, message["seq"], message["t_us"], payload)
 
 
+def command(name: str, seq: int = 0, t_us: int = 0) -> bytes:
+    """A command to the device (train, reload or status) on the wire, 0x00 included."""
+    return encode({"type": "command", "seq": seq, "t_us": t_us, "command": name})
+
+
 # The command line.
 
 def _utc_now() -> str:
@@ -370,6 +394,8 @@ def to_line(m: dict) -> str:
         body = (f"{m['hand']} {m['state']}  confidence {m['confidence']:.2f}"
                 f"  size {m['size']:.4f}  palm {_xyz(m['joints'][0])} mm"
                 f"  latency {m['latency_us'] / 1000:.1f} ms")
+    elif m["type"] == "command":
+        body = m["command"]
     else:
         frame = m["latency_us"]["frame"]
         t = m["cpu_temp_c"]
@@ -379,7 +405,9 @@ def to_line(m: dict) -> str:
                 f"{frame[0] / 1000:.1f} ms max {frame[1] / 1000:.1f} ms"
                 f"  cpu {'-' if t is None else f'{t:.2f} C'}  camera {m['camera']} (lost "
                 f"{m['camera_losses']}, reopened {m['camera_reopens']})"
-                + (f": {m['camera_trouble']}" if m["camera_trouble"] else ""))
+                + (f": {m['camera_trouble']}" if m["camera_trouble"] else "")
+                + f"  profile {m['profile']}  commands {m['commands_taken']}"
+                f" (refused {m['commands_refused']})")
     gap = f"  gap {m['gap']}" if m["gap"] else ""
     return f"{head}  {body}{gap}"
 

@@ -89,15 +89,23 @@ void write_body(std::FILE* out, const Status& s) {
     std::fprintf(out, "},\"cpu_temp_c\":%.2f", *s.cpu_temp_c);
   else
     std::fputs("},\"cpu_temp_c\":null", out);
-  std::fprintf(out, ",\"camera\":\"%s\",\"camera_losses\":%u,\"camera_reopens\":%u,\"camera_trouble\":",
-               camera_name(s.camera), s.camera_losses, s.camera_reopens);
+  static constexpr const char* profiles[] = {"ready", "training", "untrained"};
+  std::fprintf(out,
+               ",\"camera\":\"%s\",\"camera_losses\":%u,\"camera_reopens\":%u,\"profile\":\"%s\","
+               "\"commands_taken\":%u,\"commands_refused\":%u,\"camera_trouble\":",
+               camera_name(s.camera), s.camera_losses, s.camera_reopens, profiles[static_cast<int>(s.profile)],
+               s.commands_taken, s.commands_refused);
   write_string(out, s.camera_trouble.view());
+}
+
+void write_body(std::FILE* out, const Command& c) {
+  std::fprintf(out, ",\"command\":\"%s\"", command_name(c.code));
 }
 
 }  // namespace
 
 void write_json(std::FILE* out, const Message& m, int gap, const DecoderCounts& counts) {
-  static constexpr const char* types[] = {"hello", "hand", "status"};
+  static constexpr const char* types[] = {"hello", "hand", "status", "command"};
   write_time(out);
   std::fprintf(out, ",\"type\":\"%s\",\"seq\":%u,\"t_us\":%llu,\"gap\":%d", types[m.body.index()], m.seq,
                static_cast<unsigned long long>(m.t_us), gap);

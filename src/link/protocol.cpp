@@ -116,7 +116,14 @@ void put_body(Writer& w, const Status& s) {
   w.put(static_cast<std::uint8_t>(s.camera));
   w.put(s.camera_losses);
   w.put(s.camera_reopens);
+  w.put(static_cast<std::uint8_t>(s.profile));
+  w.put(s.commands_taken);
+  w.put(s.commands_refused);
   w.text(s.camera_trouble.view());
+}
+
+void put_body(Writer& w, const Command& c) {
+  w.put(static_cast<std::uint8_t>(c.code));
 }
 
 // Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
@@ -177,8 +184,20 @@ bool get_body(Reader& r, Status& s) {
   s.camera = static_cast<Camera>(camera);
   s.camera_losses = r.get<std::uint32_t>();
   s.camera_reopens = r.get<std::uint32_t>();
+  const auto profile = r.get<std::uint8_t>();
+  s.profile = static_cast<Profile>(profile);
+  s.commands_taken = r.get<std::uint32_t>();
+  s.commands_refused = r.get<std::uint32_t>();
   s.camera_trouble = r.text<kMaxTrouble>();
-  return r.done() && camera <= static_cast<std::uint8_t>(Camera::none) && is_utf8(s.camera_trouble.view());
+  return r.done() && camera <= static_cast<std::uint8_t>(Camera::none) &&
+         profile <= static_cast<std::uint8_t>(Profile::untrained) && is_utf8(s.camera_trouble.view());
+}
+
+bool get_body(Reader& r, Command& c) {
+  const auto code = r.get<std::uint8_t>();
+  c.code = static_cast<CommandCode>(code);
+  return r.done() && code >= static_cast<std::uint8_t>(CommandCode::train) &&
+         code <= static_cast<std::uint8_t>(CommandCode::status);
 }
 
 // COBS: each run of non-zero bytes (at most 254) is preceded by its length + 1.
@@ -229,6 +248,21 @@ template struct ShortText<40>;
 template struct ShortText<32>;
 template struct ShortText<kMaxTrouble>;
 
+const char* command_name(CommandCode code) {
+  switch (code) {
+    case CommandCode::train: return "train";
+    case CommandCode::reload: return "reload";
+    case CommandCode::status: break;
+  }
+  return "status";
+}
+
+std::optional<CommandCode> command_named(std::string_view name) {
+  for (const CommandCode c : {CommandCode::train, CommandCode::reload, CommandCode::status})
+    if (name == command_name(c)) return c;
+  return std::nullopt;
+}
+
 std::uint32_t crc32(std::span<const std::uint8_t> bytes) {
   return static_cast<std::uint32_t>(::crc32(0, bytes.data(), static_cast<uInt>(bytes.size())));
 }
@@ -277,6 +311,7 @@ Decoded decode_frame(std::span<const std::uint8_t> cobs, Message& out) {
     case MessageType::hello: ok = get_body(payload, out.body.emplace<Hello>()); break;
     case MessageType::hand: ok = get_body(payload, out.body.emplace<HandPose>()); break;
     case MessageType::status: ok = get_body(payload, out.body.emplace<Status>()); break;
+    case MessageType::command: ok = get_body(payload, out.body.emplace<Command>()); break;
     default: return Decoded::skipped;
   }
   return ok ? Decoded::accepted : Decoded::malformed;

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes vectors.txt beside this file: the pose link's test vectors (docs/protocol.md);
-and from them the link decoder's seed corpus, tests/fuzz/corpus/link_decoder/: each
-vector's frame, and all of them in a row.
+and from them the seed corpora of the link decoder, tests/fuzz/corpus/link_decoder/ (each
+vector's frame, and all of them in a row), and of the device's command reader,
+tests/fuzz/corpus/link_command/ (the command vectors, damaged frames, and them in a row).
 
 The messages are chosen by hand. Every frame is made by tools/stereohand_link.py's
 encoder; before a line is written, the decoded message is checked against the values
@@ -21,7 +22,7 @@ sys.path.insert(0, str(HERE.parents[2] / "tools"))
 import stereohand_link as link  # noqa: E402
 
 HEADER = """\
-# Test vectors of the pose link, protocol version 2 (docs/protocol.md).
+# Test vectors of the pose link, protocol version 3 (docs/protocol.md).
 # Written by make_vectors.py; edit that, not this file.
 #
 # One vector a line: NAME HEX JSON, separated by single spaces.
@@ -39,6 +40,7 @@ HEADER = """\
 # Compare floats within 1e-3 relative or 1e-4 absolute.
 # The unknown-type frames carry type 9 and an arbitrary payload; the Python encoder
 # makes them from {"type":"unknown","type_code":9,"seq":...,"t_us":...,"payload_hex":...}.
+# command_... frames go from the host to the device; the decoders decode them as well.
 """
 
 STB_RIG = {"width": 640, "height": 480, "fx": 822.79041, "fy": 822.79041,
@@ -81,12 +83,18 @@ def hand(seq, t_us, joints, pose, size, side, state, confidence, latency_us):
             "latency_us": latency_us}
 
 
-def status(seq, t_us, counters, latency, cpu_temp_c, camera):
+def status(seq, t_us, counters, latency, cpu_temp_c, camera, device=("ready", 0, 0)):
     state, losses, reopens, trouble = camera
+    profile, taken, refused = device
     return {"type": "status", "seq": seq, "t_us": t_us, **dict(zip(link.COUNTERS, counters)),
             "latency_us": dict(zip(link.STAGES, latency)), "cpu_temp_c": cpu_temp_c,
             "camera": state, "camera_losses": losses, "camera_reopens": reopens,
+            "profile": profile, "commands_taken": taken, "commands_refused": refused,
             "camera_trouble": trouble}
+
+
+def command(seq, t_us, name):
+    return {"type": "command", "seq": seq, "t_us": t_us, "command": name}
 
 
 HELLO = hello(1, 1_000_000, "v0.1-12-gabcdef0", "rpi5", STB_RIG)
@@ -127,6 +135,15 @@ POSITIVE = [
     ("status_camera_trouble_80",
      status(131, 71_000_000, [3930, 3610, 4, 9, 2, 3, 1], [[0, 0]] * 5, 46.5,
             ("lost", 4_294_967_295, 4_294_967_294, TROUBLE_80)), None),
+    ("status_training_commands",
+     status(140, 80_000_000, [4000, 3700, 4, 9, 2, 3, 1], [[0, 0]] * 5, 50.0,
+            ("none", 0, 0, ""), ("training", 3, 2)), None),
+    ("status_untrained_counters_wrap",
+     status(141, 81_000_000, [4010, 3710, 4, 9, 2, 3, 1], [[0, 0]] * 5, 50.0,
+            ("streaming", 0, 0, ""), ("untrained", 4_294_967_295, 4_294_967_294)), None),
+    ("command_train", command(1, 5_000_000, "train"), None),
+    ("command_reload", command(2, 6_000_000, "reload"), None),
+    ("command_status", command(65535, 0, "status"), None),
 ]
 
 
@@ -144,21 +161,22 @@ def _payload_frame(message, cut=0, extra=b"", version=link.VERSION):
                              message["t_us"], payload, version)
 
 
-def _bit_flipped(message):
+def _bit_flipped(message, at=4):
     """The frame with one bit of its payload flipped: one bit differs on the wire too."""
     wire = link.encode(message)
     body = bytearray(link.cobs_decode(wire[:-1]))
-    body[link.HEADER.size + 4] ^= 0x08  # a joint's low byte, neither 0 before nor after
+    body[link.HEADER.size + at] ^= 0x08  # a byte neither 0 before nor after
     flipped = link.cobs_encode(bytes(body)) + b"\0"
     differing = sum(bin(a ^ b).count("1") for a, b in zip(wire, flipped))
     assert len(flipped) == len(wire) and differing == 1
     return flipped
 
 
-def _status_camera(code: int, trouble: bytes):
-    """STATUS's frame with its camera's fields given as bytes: the state's code and the trouble."""
-    fields = bytes([code]) + struct.pack("<II", 1, 1) + bytes([len(trouble)]) + trouble
-    return _payload_frame(STATUS, cut=10, extra=fields)
+def _status_camera(code: int, trouble: bytes, profile: int = 0):
+    """STATUS's frame with its camera's and profile's codes and its trouble given as bytes."""
+    fields = (bytes([code]) + struct.pack("<II", 1, 1) + bytes([profile]) + struct.pack("<II", 0, 0)
+              + bytes([len(trouble)]) + trouble)
+    return _payload_frame(STATUS, cut=19, extra=fields)
 
 
 def _hello_payload(firmware: bytes):
@@ -176,13 +194,20 @@ NEGATIVE = [
     ("malformed_status_trouble_81", _status_camera(2, b"x" * 81)),
     ("malformed_status_trouble_bad_utf8", _status_camera(2, "lost: é".encode("utf-8")[:-1])),
     ("malformed_status_camera_4", _status_camera(4, b"")),
+    ("malformed_status_profile_3", _status_camera(0, b"", profile=3)),
+    ("malformed_command_code_0", link.encode_frame(4, 3, 3, b"\x00")),
+    ("malformed_command_code_4", link.encode_frame(4, 3, 3, b"\x04")),
+    ("malformed_command_empty", _payload_frame(command(3, 3, "train"), cut=1)),
+    ("malformed_command_long", _payload_frame(command(3, 3, "train"), extra=b"\x01")),
+    ("crc_error_command", _bit_flipped(command(3, 3, "train"), at=0)),
     ("malformed_hello_length", _payload_frame(HELLO, cut=1)),
     ("malformed_hello_firmware_41", link.encode_frame(1, 3, 3, _hello_payload(b"v" * 41))),
     ("malformed_hello_bad_utf8", link.encode_frame(1, 3, 3, _hello_payload(b"v0.1-\xff"))),
     ("malformed_hand_state_3",
      _payload_frame(HAND_LEFT, cut=7, extra=bytes([0, 3, 204]) + (31000).to_bytes(4, "little"))),
     ("malformed_version_1", _payload_frame(HELLO, version=1)),
-    ("malformed_version_3", _payload_frame(HELLO, version=3)),
+    ("malformed_version_2", _payload_frame(HELLO, version=2)),
+    ("malformed_version_2_command", _payload_frame(command(3, 3, "train"), version=2)),
     ("malformed_bad_cobs", bytes([0x20, 1, 2, 3, 4, 5, 0])),
     ("malformed_too_short", link.cobs_encode(bytes([1, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0])
                                              + link.CRC.pack(link.crc32(b"x"))[:3]) + b"\0"),
@@ -253,6 +278,15 @@ def write_corpus(vector_lines: list[str]) -> None:
     for name, wire in frames:
         (corpus / f"{name}.bin").write_bytes(bytes.fromhex(wire))
     (corpus / "all_vectors_in_a_row.bin").write_bytes(b"".join(bytes.fromhex(w) for _, w in frames))
+    commands = HERE.parents[1] / "fuzz" / "corpus" / "link_command"
+    commands.mkdir(exist_ok=True)
+    for old in commands.glob("*.bin"):
+        old.unlink()
+    chosen = [(name, wire) for name, wire in frames
+              if "command" in name or name in ("crc_error_bitflip", "malformed_bad_cobs", "malformed_over_512")]
+    for name, wire in chosen:
+        (commands / f"{name}.bin").write_bytes(bytes.fromhex(wire))
+    (commands / "commands_in_a_row.bin").write_bytes(b"".join(bytes.fromhex(w) for _, w in chosen))
 
 
 if __name__ == "__main__":
