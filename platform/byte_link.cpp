@@ -52,6 +52,15 @@ class FdSink : public ByteSink {
   }
   bool is_open() const override { return fd_ >= 0; }
   const std::string& name() const override { return name_; }
+  bool reads() const override { return reads_; }
+  // An error (a refused datagram, a port going away) is the write's to report.
+  std::size_t read(std::span<std::uint8_t> into) override {
+    if (!reads_ || fd_ < 0) return 0;
+    ssize_t n;
+    do n = ::read(fd_, into.data(), into.size());
+    while (n < 0 && errno == EINTR);
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  }
 
   WriteResult write(std::span<const std::uint8_t> bytes, std::chrono::milliseconds timeout) override {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -76,6 +85,7 @@ class FdSink : public ByteSink {
 
  protected:
   bool datagrams_ = false;  // UDP: nobody listening is a lost datagram, not a broken link
+  bool reads_ = false;      // the peer's bytes come back (serial, UDP)
   std::string name_;
   int fd_ = -1;
 };
@@ -83,7 +93,9 @@ class FdSink : public ByteSink {
 class SerialSink final : public FdSink {
  public:
   SerialSink(std::string path, int baud, bool rtscts)
-      : FdSink("serial " + path), path_(std::move(path)), baud_(baud), rtscts_(rtscts) {}
+      : FdSink("serial " + path), path_(std::move(path)), baud_(baud), rtscts_(rtscts) {
+    reads_ = true;
+  }
   void open() override {
     fd_ = ::open(path_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0) fail(name_, "open");
@@ -132,6 +144,7 @@ class UdpSink final : public FdSink {
   UdpSink(std::string host, std::string port)
       : FdSink("udp " + host + ":" + port), host_(std::move(host)), port_(std::move(port)) {
     datagrams_ = true;
+    reads_ = true;  // connected: only the peer's datagrams come in
   }
   void open() override {
     addrinfo hints{};
@@ -212,6 +225,7 @@ class PathSource final : public FdSource {
 class UdpSource final : public FdSource {
  public:
   explicit UdpSource(std::string port) : port_(std::move(port)) { datagrams_ = true; }
+  int fd() const { return fd_; }
   void open() override {
     addrinfo hints{};
     hints.ai_family = AF_INET;
@@ -236,7 +250,36 @@ class UdpSource final : public FdSource {
   std::string port_;
 };
 
+// The sender's numeric address, HOST:PORT.
+std::string address_name(const sockaddr_storage& from, socklen_t size) {
+  char host[NI_MAXHOST], port[NI_MAXSERV];
+  if (::getnameinfo(reinterpret_cast<const sockaddr*>(&from), size, host, sizeof host, port, sizeof port,
+                    NI_NUMERICHOST | NI_NUMERICSERV) != 0)
+    return "?";
+  return std::string(host) + ":" + port;
+}
+
 }  // namespace
+
+std::string reply_udp(std::string_view spec, std::span<const std::uint8_t> bytes, std::chrono::milliseconds timeout) {
+  const std::string name(spec);
+  const std::string port = name.substr(name.find(':') + 1);
+  parse_int(port, 1, 65535, "UDP port");
+  UdpSource source(port);
+  source.open();
+  short revents = 0;
+  if (!poll_fd(source.fd(), POLLIN, timeout, revents))
+    throw Error(name + ": no device sent anything in " + std::to_string(timeout.count()) +
+                " ms (is one running with --link udp:THIS_HOST:" + port + "?)");
+  std::uint8_t datagram[2048];
+  sockaddr_storage from{};
+  socklen_t size = sizeof from;
+  if (::recvfrom(source.fd(), datagram, sizeof datagram, 0, reinterpret_cast<sockaddr*>(&from), &size) < 0)
+    fail(name, "recvfrom");
+  if (::sendto(source.fd(), bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&from), size) < 0)
+    fail(name, "sendto");
+  return address_name(from, size);
+}
 
 LinkSpec parse_link_spec(std::string_view spec) {
   LinkSpec link;

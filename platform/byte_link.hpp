@@ -26,6 +26,10 @@ class ByteSink {
   // All of `bytes`, waiting at most `timeout` for the device to take them.
   virtual WriteResult write(std::span<const std::uint8_t> bytes, std::chrono::milliseconds timeout) = 0;
   virtual const std::string& name() const = 0;
+  // Whether the peer's bytes come back this way (a serial port, the UDP peer), and what has
+  // come, without waiting: 0 bytes when nothing has.
+  virtual bool reads() const { return false; }
+  virtual std::size_t read(std::span<std::uint8_t> /*into*/) { return 0; }
 };
 
 // Where a receiver's bytes come from. read() gives 0 bytes when `timeout` passed with
@@ -54,5 +58,9 @@ LinkSpec parse_link_spec(std::string_view spec);
 std::unique_ptr<ByteSink> make_sink(std::string_view spec);
 // listen: PATH (a file, or a tty at `baud`), - (standard input) or udp:PORT.
 std::unique_ptr<ByteSource> make_source(std::string_view spec, int baud);
+// Waits on `spec`, udp:PORT (where a device sends), for a datagram, at most `timeout`, and
+// sends `bytes` back to where it came from. Returns that address; throws sh::Error when
+// nothing came.
+std::string reply_udp(std::string_view spec, std::span<const std::uint8_t> bytes, std::chrono::milliseconds timeout);
 
 }  // namespace sh::platform

@@ -1,6 +1,10 @@
 // The per-frame call must not touch the heap: global operator new and malloc are
 // counted while a frame runs (after one warm-up frame).
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -332,6 +336,43 @@ TEST(Allocations, RunFrameWithEmulatedCaptureAndTheLinkDoesNotAllocate) {
     EXPECT_GT(writer.latency().count(), 0u);
     std::fclose(null);
   }
+}
+
+// The host's commands, read on the writer's thread while the poses go out (UDP on
+// loopback: the peer answers the writer's datagrams with commands): no allocation either.
+TEST(Allocations, ReadingTheHostsCommandsDoesNotAllocate) {
+  const int peer = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t size = sizeof a;
+  ASSERT_EQ(::bind(peer, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::getsockname(peer, reinterpret_cast<sockaddr*>(&a), &size), 0);
+  std::atomic<int> trains{0};
+  sh::link::LinkWriter writer(sh::platform::make_sink("udp:127.0.0.1:" + std::to_string(ntohs(a.sin_port))),
+                              {.on_command = [&](sh::link::CommandCode) { ++trains; }});
+  sh::link::Frame pose, train;
+  sh::link::encode({0, 0, sh::link::make_hello(160, 120, 200, 200, 80, 60, 120)}, pose);
+  sh::link::encode({0, 0, sh::link::Command{sh::link::CommandCode::train}}, train);
+  writer.push(pose);
+  ASSERT_TRUE(writer.flush(std::chrono::seconds(2)));
+  sockaddr_in device{};
+  socklen_t device_size = sizeof device;
+  std::uint8_t datagram[600];
+  ASSERT_GT(::recvfrom(peer, datagram, sizeof datagram, 0, reinterpret_cast<sockaddr*>(&device), &device_size), 0);
+  EXPECT_EQ(allocations_during([&] {
+              for (int i = 0; i < 10; ++i) {
+                ::sendto(peer, train.bytes.data(), train.size, 0, reinterpret_cast<sockaddr*>(&device), device_size);
+                writer.push(pose);
+                std::this_thread::sleep_for(std::chrono::milliseconds(5));
+              }
+              for (int wait = 0; wait < 200 && trains < 10; ++wait)
+                std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            }),
+            0);
+  EXPECT_EQ(trains, 10);
+  EXPECT_EQ(writer.commands_refused(), 0u);
+  ::close(peer);
 }
 
 }  // namespace

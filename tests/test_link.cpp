@@ -1,6 +1,7 @@
 // The pose link: the protocol's encoding, the stream decoder under damage, the writer's
 // queue and reopening, a real tty (a pseudo-terminal pair) with the device's termios, and
 // the frame loop's side with a camera that goes away and frames that come stale.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <pty.h>
@@ -17,7 +18,9 @@
 
 #include "expect_error.hpp"
 #include "fake_camera.hpp"
+#include "link/command_reader.hpp"
 #include "link/decoder.hpp"
+#include "link/link_tools.hpp"
 #include "link/link_writer.hpp"
 #include "link/pose_link.hpp"
 #include "link/protocol.hpp"
@@ -82,15 +85,19 @@ Status random_status(std::mt19937& rng) {
   s.camera = static_cast<Camera>(rng() % 4);
   s.camera_losses = static_cast<std::uint32_t>(rng());
   s.camera_reopens = static_cast<std::uint32_t>(rng());
+  s.profile = static_cast<Profile>(rng() % 3);
+  s.commands_taken = static_cast<std::uint32_t>(rng());
+  s.commands_refused = static_cast<std::uint32_t>(rng());
   s.camera_trouble = std::string_view(random_utf8(rng, 40));  // cut to 80 bytes
   return s;
 }
 
 Message random_message(std::mt19937& rng, std::uint16_t seq) {
   Message m{seq, rng(), HandPose{}};
-  switch (rng() % 4) {
+  switch (rng() % 5) {
     case 0: m.body = sample_hello(); break;
     case 1: m.body = random_status(rng); break;
+    case 2: m.body = Command{static_cast<CommandCode>(1 + rng() % 3)}; break;
     default: m.body = random_hand(rng);
   }
   return m;
@@ -168,14 +175,16 @@ TEST(LinkProtocol, StatusCarriesTheCamera) {
   EXPECT_EQ(Status{}.camera, Camera::none);
 }
 
-// A status body whose camera fields are `camera` and the trouble's bytes, CRC made right.
-Decoded decode_status_camera(std::uint8_t camera, std::string_view trouble) {
-  constexpr std::size_t kBeforeCamera = 70;  // counters, latencies, temperature
-  Bytes body{kVersion, static_cast<std::uint8_t>(MessageType::status)};
-  body.resize(kHeaderBytes + kBeforeCamera);
-  body.push_back(camera);
-  body.resize(body.size() + 8);  // losses, reopens
-  body.push_back(static_cast<std::uint8_t>(trouble.size()));
+// A status body whose camera and profile codes and trouble's bytes are these, CRC made right.
+Decoded decode_status_camera(std::uint8_t camera, std::string_view trouble, std::uint8_t profile = 0) {
+  constexpr std::size_t kCamera = kHeaderBytes + 70;  // after counters, latencies, temperature
+  constexpr std::size_t kProfile = kCamera + 1 + 8;   // after losses, reopens
+  Bytes body(kProfile + 1 + 8 + 1);                   // commands taken, refused; the trouble's length
+  body[0] = kVersion;
+  body[1] = static_cast<std::uint8_t>(MessageType::status);
+  body[kCamera] = camera;
+  body[kProfile] = profile;
+  body.back() = static_cast<std::uint8_t>(trouble.size());
   body.insert(body.end(), trouble.begin(), trouble.end());
   Frame f;
   EXPECT_TRUE(seal(body, f));
@@ -190,6 +199,8 @@ TEST(LinkDecoder, RejectsAStatusWithABadCamera) {
   EXPECT_EQ(decode_status_camera(2, std::string(81, 't')), Decoded::malformed);
   for (std::string_view bad : {"lost: \xc3", "\xff", "\xed\xa0\x80", "\xc0\xaf"})  // cut, invalid, surrogate, overlong
     EXPECT_EQ(decode_status_camera(2, bad), Decoded::malformed) << bad;
+  EXPECT_EQ(decode_status_camera(3, "", 2), Decoded::accepted);   // untrained
+  EXPECT_EQ(decode_status_camera(3, "", 3), Decoded::malformed);  // no such profile state
 }
 
 TEST(LinkProtocol, FitsTheUartBudget) {
@@ -203,13 +214,49 @@ TEST(LinkProtocol, FitsTheUartBudget) {
   longest.board = std::string_view(std::string(32, 'b'));
   const std::size_t hello = wire({0, 0, longest}).size();
   EXPECT_EQ(hand, 205u);
-  EXPECT_EQ(status, 178u);
-  EXPECT_EQ(wire({0, 0, Status{}}).size(), 98u);  // no trouble
+  EXPECT_EQ(status, 187u);
+  EXPECT_EQ(wire({0, 0, Status{}}).size(), 107u);  // no trouble
+  EXPECT_EQ(wire({0, 0, Command{CommandCode::train}}).size(), 19u);
   EXPECT_EQ(hello, 117u);
   EXPECT_EQ(wire({0, 0, sample_hello()}).size(), 45u + 16 + 4);
   // 115200 baud 8N1 carries 11520 bytes/s; the spec promises 40 % to spare.
   const double per_second = 30.0 * hand + status + hello / 2.0;
   EXPECT_LE(per_second, 0.6 * 11520) << per_second << " bytes/s";
+}
+
+Bytes command_wire(CommandCode code, std::uint16_t seq = 0) {
+  return wire({seq, 0, Command{code}});
+}
+
+// Every command comes out once; everything else is refused and counted, empty frames not.
+TEST(CommandReader, TakesCommandsAndCountsWhatIsNot) {
+  Bytes stream{0, 0};  // empty frames: a host ending a partial frame
+  for (CommandCode c : {CommandCode::train, CommandCode::reload, CommandCode::status}) {
+    const Bytes w = command_wire(c);
+    stream.insert(stream.end(), w.begin(), w.end());
+  }
+  Bytes damaged = command_wire(CommandCode::train);
+  damaged[3] ^= 0x40;                           // a CRC error
+  Bytes echoed = wire({1, 0, sample_hello()});  // a device's message
+  Bytes oversized(601, 0x11);                   // no delimiter for 600 bytes
+  oversized.back() = 0;
+  for (const Bytes* b : {&damaged, &echoed, &oversized}) stream.insert(stream.end(), b->begin(), b->end());
+  Bytes body{kVersion, static_cast<std::uint8_t>(MessageType::command), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 9};
+  Frame f;
+  ASSERT_TRUE(seal(body, f));  // command 9: none such
+  stream.insert(stream.end(), f.wire().begin(), f.wire().end());
+  body[1] = 77;  // a later version's message type
+  ASSERT_TRUE(seal(body, f));
+  stream.insert(stream.end(), f.wire().begin(), f.wire().end());
+  CommandReader reader;
+  std::vector<CommandCode> got;
+  for (std::uint8_t b : stream) reader.feed({&b, 1}, [&](CommandCode c) { got.push_back(c); });
+  EXPECT_EQ(got, (std::vector{CommandCode::train, CommandCode::reload, CommandCode::status}));
+  EXPECT_EQ(reader.taken(), 3u);
+  EXPECT_EQ(reader.refused(), 5u);
+  EXPECT_EQ(command_named("reload"), CommandCode::reload);
+  EXPECT_FALSE(command_named("dance"));
+  EXPECT_STREQ(command_name(CommandCode::train), "train");
 }
 
 TEST(LinkDecoder, RejectsWhatIsNotAFrame) {
@@ -353,6 +400,18 @@ class FakeSink final : public sh::platform::ByteSink {
     return sh::platform::WriteResult::written;
   }
   const std::string& name() const override { return name_; }
+  bool reads() const override { return reads_back; }
+  std::size_t read(std::span<std::uint8_t> into) override {
+    std::lock_guard lock(mutex);
+    const std::size_t n = std::min(into.size(), incoming.size());
+    std::copy_n(incoming.begin(), n, into.begin());
+    incoming.erase(incoming.begin(), incoming.begin() + static_cast<long>(n));
+    return n;
+  }
+  void send_back(const Bytes& bytes) {
+    std::lock_guard lock(mutex);
+    incoming.insert(incoming.end(), bytes.begin(), bytes.end());
+  }
   void set(bool FakeSink::*flag, bool value) {
     {
       std::lock_guard lock(mutex);
@@ -363,9 +422,9 @@ class FakeSink final : public sh::platform::ByteSink {
 
   std::mutex mutex;
   std::condition_variable released;
-  bool hold = false, fail_writes = false, refuse_open = false;
+  bool hold = false, fail_writes = false, refuse_open = false, reads_back = false;
   int opens = 0;
-  Bytes taken;
+  Bytes taken, incoming;
 
  private:
   std::atomic<bool> open_{false};
@@ -407,6 +466,35 @@ TEST(LinkWriter, MeasuresCaptureToTheLastByteWritten) {
   ASSERT_TRUE(writer.flush(2s));
   ASSERT_EQ(writer.latency().count(), 1u);
   EXPECT_GE(writer.latency().last().p50_us, 20000u);
+}
+
+// What the host sends back is read while the writer idles: the commands reach the
+// callback, a status command is kept for the frame loop, and the rest is counted.
+TEST(LinkWriter, ReadsTheHostsCommandsWhileIdle) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink& sink = *owned;
+  sink.reads_back = true;
+  std::mutex mutex;
+  std::vector<CommandCode> heard;
+  LinkWriter writer(std::move(owned), {.on_command = [&](CommandCode c) {
+                      std::lock_guard lock(mutex);
+                      heard.push_back(c);
+                    }});
+  writer.push(frame_of(0));  // the device opens with the first frame
+  ASSERT_TRUE(writer.flush(2s));
+  Bytes back = command_wire(CommandCode::train);
+  const Bytes status = command_wire(CommandCode::status);
+  back.insert(back.end(), status.begin(), status.end());
+  back.insert(back.end(), {0x42, 0x42, 0});  // noise
+  sink.send_back(back);
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  while (writer.commands_refused() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(writer.commands_taken(), 2u);
+  EXPECT_EQ(writer.commands_refused(), 1u);
+  EXPECT_TRUE(writer.take_status_request());
+  EXPECT_FALSE(writer.take_status_request());
+  std::lock_guard lock(mutex);
+  EXPECT_EQ(heard, (std::vector{CommandCode::train, CommandCode::status}));
 }
 
 TEST(LinkWriter, DropsTheOldestWhenTheLinkStallsAndNeverBlocksThePusher) {
@@ -599,6 +687,39 @@ TEST(LinkTty, SetsRawModeAndAnyBaudRate) {
   if (!any_baud) GTEST_SKIP() << "no termios2 here (qemu-user does not emulate it): 250000 and 921600 baud untested";
 }
 
+// A serial port carries the host's commands: `stereohand command` writes one, and the
+// device's serial sink reads what the host wrote.
+TEST(LinkTty, CarriesTheHostsCommands) {
+  PtyPort port;
+  const int master = port.plug();
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::fcntl(master, F_SETFL, O_NONBLOCK), 0);  // nothing there fails the test, not hangs it
+  const auto commands_in = [](const auto& read_some) {
+    CommandReader reader;
+    std::vector<CommandCode> got;
+    for (int tries = 0; tries < 100 && got.empty(); ++tries) {
+      std::uint8_t buffer[64];
+      const std::size_t n = read_some(buffer);
+      if (n == 0) std::this_thread::sleep_for(10ms);
+      reader.feed({buffer, n}, [&](CommandCode c) { got.push_back(c); });
+    }
+    return got;
+  };
+  send_command({"reload", "serial:" + port.path()});
+  EXPECT_EQ(commands_in([&](std::uint8_t* into) {
+              const ssize_t n = ::read(master, into, 64);
+              return n > 0 ? static_cast<std::size_t>(n) : 0u;
+            }),
+            std::vector{CommandCode::reload});
+  const auto sink = sh::platform::make_sink("serial:" + port.path());
+  sink->open();
+  ASSERT_TRUE(sink->reads());
+  const Bytes train = command_wire(CommandCode::train);
+  ASSERT_EQ(::write(master, train.data(), train.size()), static_cast<ssize_t>(train.size()));
+  EXPECT_EQ(commands_in([&](std::uint8_t* into) { return sink->read({into, 64}); }), std::vector{CommandCode::train});
+  EXPECT_EQ(sh::platform::make_sink("file:/dev/null")->reads(), false);
+}
+
 // The device's writer on a real tty at 115200 whose other end goes away mid-stream and
 // comes back: it reopens, carries on, and the pusher never waits.
 TEST(LinkTty, WriterSurvivesThePortClosingMidStream) {
@@ -669,6 +790,32 @@ std::vector<Body> bodies_of(const std::vector<Message>& messages) {
   for (const Message& m : messages)
     if (const Body* b = std::get_if<Body>(&m.body)) out.push_back(*b);
   return out;
+}
+
+// The profile's state goes out at once; a status command brings a status with the next
+// frame, the command counted in it.
+TEST(LinkPoses, SaysTheProfilesStateAndAnswersAStatusCommand) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink& sink = *owned;
+  sink.reads_back = true;
+  LinkWriter writer(std::move(owned));
+  PoseLink poses(writer, make_hello(640, 480, 800, 800, 320, 240, 60));
+  poses.note_profile(Profile::training);
+  ASSERT_TRUE(writer.flush(5s));
+  sink.send_back(command_wire(CommandCode::status));
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  while (writer.commands_taken() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(1ms);
+  poses.frame({sh::StereoFrame{}, sh::track::TrackResult{}, 0, 0.02, 1, 64, {}, sh::SourceHealth{}});
+  ASSERT_TRUE(writer.flush(5s));
+  Decoder d;
+  std::lock_guard lock(sink.mutex);
+  const std::vector<Status> statuses = bodies_of<Status>(decode_all(sink.taken, d));
+  ASSERT_EQ(statuses.size(), 2u);
+  EXPECT_EQ(statuses[0].profile, Profile::training);
+  EXPECT_EQ(statuses[0].commands_taken, 0u);
+  EXPECT_EQ(statuses[1].profile, Profile::training);
+  EXPECT_EQ(statuses[1].commands_taken, 1u);
+  EXPECT_EQ(statuses[1].frames_out, 1u);
 }
 
 // The frame loop's side: a hand message per frame, a hello once the device opens, and a

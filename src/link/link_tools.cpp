@@ -125,4 +125,43 @@ void send_recording(const std::string& path, const std::string& link_spec) {
     throw Error("send: " + writer.name() + " did not take the frames: " + writer.last_error());
 }
 
+namespace {
+
+Frame command_frame(CommandCode code) {
+  const auto now = std::chrono::steady_clock::now().time_since_epoch();
+  Frame f;
+  encode({0, static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(now).count()),
+          Command{code}},
+         f);
+  return f;
+}
+
+}  // namespace
+
+void send_command(const CommandOptions& o) {
+  const std::optional<CommandCode> code = command_named(o.name);
+  if (!code) throw Error("command: unknown command '" + o.name + "', expected train, reload or status");
+  const Frame frame = command_frame(*code);
+  if (o.link.starts_with("udp:") && o.link.find(':', 4) == std::string::npos) {
+    const auto wait = std::chrono::milliseconds(static_cast<long>(o.seconds * 1000));
+    const std::string device = platform::reply_udp(o.link, frame.wire(), wait);
+    std::fprintf(stderr, "command: %s sent to %s\n", o.name.c_str(), device.c_str());
+    return;
+  }
+  const platform::LinkSpec spec = platform::parse_link_spec(o.link);
+  if (spec.kind == "udp")
+    throw Error("command: --link " + o.link + ": over UDP the device is answered from the port it sends to: udp:PORT");
+  if (spec.kind != "serial")
+    throw Error("command: --link " + o.link +
+                " carries nothing back to a device; expected serial:PATH[,BAUD][,rtscts] or udp:PORT");
+  std::unique_ptr<platform::ByteSink> port = platform::make_sink(o.link);
+  port->open();
+  // A delimiter first ends whatever partial frame the device holds.
+  static constexpr std::uint8_t delimiter[1] = {0};
+  if (port->write(delimiter, 1s) != platform::WriteResult::written ||
+      port->write(frame.wire(), 1s) != platform::WriteResult::written)
+    throw Error("command: " + port->name() + " did not take the command");
+  std::fprintf(stderr, "command: %s sent to %s\n", o.name.c_str(), port->name().c_str());
+}
+
 }  // namespace sh::link

@@ -5,13 +5,23 @@
 #include "core/error.hpp"
 
 namespace sh::link {
+namespace {
+
+// How long a host's command may wait while no frame goes out.
+constexpr std::chrono::milliseconds kReadEvery{20};
+// Reads per call: a flood from the host cannot hold the frames up.
+constexpr int kMaxReads = 4;
+
+}  // namespace
 
 LinkWriter::LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfig config)
     : sink_(std::move(sink)),
       config_(config),
       ring_(static_cast<std::size_t>(std::max(config.queue_frames, 1))),
       captured_ns_(ring_.size()),
-      latency_(config.measure_latency ? 10000 : 1) {
+      latency_(config.measure_latency ? 10000 : 1),
+      commands_taken_(config.commands_taken),
+      commands_refused_(config.commands_refused) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -60,7 +70,16 @@ bool LinkWriter::pop(Frame& frame, std::int64_t& captured_ns) {
   std::unique_lock lock(mutex_);
   busy_ = false;
   drained_.notify_all();
-  wake_.wait(lock, [&] { return count_ > 0 || stopping_; });
+  const auto ready = [&] { return count_ > 0 || stopping_; };
+  while (!ready()) {
+    if (!sink_->reads()) {
+      wake_.wait(lock, ready);
+    } else if (!wake_.wait_for(lock, kReadEvery, ready)) {
+      lock.unlock();
+      read_commands();
+      lock.lock();
+    }
+  }
   if (stopping_) {  // what the flush before did not send is lost, and counted
     while (count_ > 0) drop_oldest();
     return false;
@@ -78,7 +97,25 @@ bool LinkWriter::pop(Frame& frame, std::int64_t& captured_ns) {
 void LinkWriter::run() {
   Frame frame;
   std::int64_t captured_ns = 0;
-  while (pop(frame, captured_ns)) send(frame, captured_ns);
+  while (pop(frame, captured_ns)) {
+    send(frame, captured_ns);
+    read_commands();
+  }
+}
+
+void LinkWriter::read_commands() {
+  if (!sink_->is_open()) return;
+  const auto on_command = [&](CommandCode c) {
+    if (c == CommandCode::status) status_asked_ = true;
+    if (config_.on_command) config_.on_command(c);
+  };
+  for (int reads = 0; reads < kMaxReads; ++reads) {
+    const std::size_t n = sink_->read(read_buffer_);
+    if (n == 0) break;
+    commands_.feed({read_buffer_.data(), n}, on_command);
+  }
+  commands_taken_ = config_.commands_taken + commands_.taken();
+  commands_refused_ = config_.commands_refused + commands_.refused();
 }
 
 // steady_clock is CLOCK_MONOTONIC on Linux, the cameras' clock.

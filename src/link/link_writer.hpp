@@ -2,11 +2,13 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
 
+#include "link/command_reader.hpp"
 #include "link/link_latency.hpp"
 #include "link/protocol.hpp"
 #include "platform/byte_link.hpp"
@@ -20,13 +22,20 @@ struct LinkWriterConfig {
   // Record each frame's latency from its capture (a CLOCK_MONOTONIC timestamp, as cameras
   // stamp them) to its last byte handed to the device.
   bool measure_latency = false;
+  // Each command the host sends back (a sink that reads: serial, UDP), called on the
+  // writer's thread.
+  std::function<void(CommandCode)> on_command{};
+  // Commands counted before this writer (by the one of the job's last start).
+  std::uint32_t commands_taken = 0, commands_refused = 0;
 };
 
 // Sends frames to a ByteSink from its own thread, so that the frame loop never waits on
 // the link. push() copies the frame into a fixed ring; when the ring is full (the link is
 // slower than the poses, or gone) the oldest frame is dropped and counted. When the device
 // fails (cable out, port closed, EIO) the thread closes it and opens it again with a
-// doubling back-off, and everything else goes on.
+// doubling back-off, and everything else goes on. A sink that reads has what came back
+// read by the same thread, after each frame and every 20 ms while idle, into a fixed
+// buffer: the host's commands.
 class LinkWriter {
  public:
   explicit LinkWriter(std::unique_ptr<platform::ByteSink> sink, LinkWriterConfig config = {});
@@ -51,6 +60,11 @@ class LinkWriter {
   std::string last_error() const;
   // With measure_latency; read it once the writer is flushed.
   const LatencyRecord& latency() const { return latency_; }
+  // Since the config's counts: wrapping at 2^32, as the status message's counters do.
+  std::uint32_t commands_taken() const { return commands_taken_.load(); }
+  std::uint32_t commands_refused() const { return commands_refused_.load(); }
+  // True once after each `status` command.
+  bool take_status_request() { return status_asked_.exchange(false); }
 
  private:
   void run();
@@ -62,6 +76,7 @@ class LinkWriter {
   bool wait_backoff();
   void note_error(std::string error);
   void note_latency(std::int64_t captured_ns);
+  void read_commands();
 
   std::unique_ptr<platform::ByteSink> sink_;
   LinkWriterConfig config_;
@@ -79,7 +94,11 @@ class LinkWriter {
   std::string last_error_;  // under mutex_
   bool needs_delimiter_ = true;
   std::chrono::milliseconds backoff_{0};
-  LatencyRecord latency_;  // the writer thread's
+  LatencyRecord latency_;   // the writer thread's
+  CommandReader commands_;  // the writer thread's
+  std::array<std::uint8_t, 256> read_buffer_{};
+  std::atomic<std::uint32_t> commands_taken_{0}, commands_refused_{0};
+  std::atomic<bool> status_asked_{false};
   std::thread thread_;
 };
 

@@ -89,18 +89,28 @@ void PoseLink::queue(Message m, std::int64_t captured_ns) {
   writer_.push(frame_, captured_ns);
 }
 
+void PoseLink::send_hello_if_due(Clock::time_point now) {
+  if (!writer_.take_opened() && now < next_hello_) return;
+  queue({0, micros(now), hello_});
+  next_hello_ = now + kHelloEvery;
+}
+
 void PoseLink::frame(const FrameOutcome& o) {
   const auto now = Clock::now();
-  if (writer_.take_opened() || now >= next_hello_) {
-    queue({0, micros(now), hello_});
-    next_hello_ = now + kHelloEvery;
-  }
+  send_hello_if_due(now);
   // A stale frame's pose went out with its fresh one: the host sees the camera's trouble
   // in the status instead.
   if (!o.frame.stale) send_hand(o);
   note_source(o.health);
   unreported_ = true;
-  if (now >= next_status_) send_status(now);
+  if (writer_.take_status_request() || now >= next_status_) send_status(now);
+}
+
+void PoseLink::note_profile(Profile profile) {
+  const auto now = Clock::now();
+  send_hello_if_due(now);
+  status_.profile = profile;
+  send_status(now);
 }
 
 void PoseLink::send_hand(const FrameOutcome& o) {
@@ -141,6 +151,8 @@ void PoseLink::send_status(Clock::time_point now) {
   for (int i = 0; i < kStages; ++i) status_.latency[i] = windows_[i].take();
   status_.dropped_link = writer_.dropped();
   status_.link_drops = writer_.failures();
+  status_.commands_taken = writer_.commands_taken();
+  status_.commands_refused = writer_.commands_refused();
   status_.cpu_temp_c = thermometer_.celsius();
   queue({0, micros(now), status_});
   next_status_ = now + kStatusEvery;

@@ -11,13 +11,16 @@
 namespace sh::link {
 
 // The frame loop's side of the link: a hand message per fresh frame, a status message
-// (with the source's camera) each second, a hello whenever the device opens and every
-// 2 s; all encoded in place and queued on the writer. Allocates nothing per frame.
+// (with the source's camera) each second and when the host asks for one, a hello whenever
+// the device opens and every 2 s; all encoded in place and queued on the writer.
+// Allocates nothing per frame.
 class PoseLink final : public PoseSink {
  public:
   PoseLink(LinkWriter& writer, const Hello& hello);
   void frame(const FrameOutcome& outcome) override;
   void finish() override;  // a last status, then what is queued is sent, for at most 0.3 s
+  // The profile's state changed (training, done, nothing learnt): a status says so now.
+  void note_profile(Profile profile);
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -32,6 +35,7 @@ class PoseLink final : public PoseSink {
   void send_hand(const FrameOutcome& o);
   void note_source(const SourceHealth& h);
   void send_status(Clock::time_point now);
+  void send_hello_if_due(Clock::time_point now);
   static std::uint64_t micros(Clock::time_point t);
 
   LinkWriter& writer_;
