@@ -7,18 +7,26 @@
 namespace sh::platform {
 namespace {
 
+constexpr unsigned kStop = 1, kReload = 2, kTrain = 4;
+
 std::atomic<bool> interrupted_{false};
-std::atomic<SignalRequest> request_{SignalRequest::none};
-static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<SignalRequest>::is_always_lock_free,
+std::atomic<unsigned> requests_{0};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<unsigned>::is_always_lock_free,
               "a signal handler may only touch lock-free atomics");
 
-// The three signals are blocked while it runs (sa_mask): no handler interrupts another.
+unsigned bit_of(SignalRequest r) {
+  switch (r) {
+    case SignalRequest::stop: return kStop;
+    case SignalRequest::reload: return kReload;
+    case SignalRequest::train: return kTrain;
+    case SignalRequest::none: break;
+  }
+  return 0;
+}
+
+// The signals are blocked while it runs (sa_mask): no handler interrupts another.
 extern "C" void on_signal(int signal) {
-  if (signal != SIGHUP)
-    request_ = SignalRequest::stop;
-  else if (request_ != SignalRequest::stop)
-    request_ = SignalRequest::reload;
-  interrupted_ = true;
+  ask(signal == SIGHUP ? SignalRequest::reload : signal == SIGUSR1 ? SignalRequest::train : SignalRequest::stop);
 }
 
 void handle(int signal, int flags) {
@@ -26,7 +34,7 @@ void handle(int signal, int flags) {
   action.sa_handler = on_signal;
   action.sa_flags = flags;
   sigemptyset(&action.sa_mask);
-  for (int blocked : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&action.sa_mask, blocked);
+  for (int blocked : {SIGTERM, SIGINT, SIGHUP, SIGUSR1}) sigaddset(&action.sa_mask, blocked);
   if (sigaction(signal, &action, nullptr) != 0) throw Error("cannot handle signal " + std::to_string(signal));
 }
 
@@ -35,6 +43,7 @@ void handle(int signal, int flags) {
 void catch_stop_signals() {
   handle(SIGTERM, SA_RESTART);
   handle(SIGHUP, SA_RESTART);
+  handle(SIGUSR1, SA_RESTART);
   handle(SIGINT, SA_RESTART | SA_RESETHAND);
 }
 
@@ -42,16 +51,26 @@ const std::atomic<bool>& interrupted() {
   return interrupted_;
 }
 
-SignalRequest signal_request() {
-  return request_;
+void ask(SignalRequest request) {
+  requests_.fetch_or(bit_of(request));
+  interrupted_ = true;
 }
 
-void clear_reload_request() {
-  SignalRequest reload = SignalRequest::reload;
-  if (!request_.compare_exchange_strong(reload, SignalRequest::none)) return;
+SignalRequest signal_request() {
+  const unsigned r = requests_;
+  return r & kStop     ? SignalRequest::stop
+         : r & kReload ? SignalRequest::reload
+         : r & kTrain  ? SignalRequest::train
+                       : SignalRequest::none;
+}
+
+std::optional<Restart> take_restart() {
+  const unsigned taken = requests_.fetch_and(kStop);
+  if (taken & kStop || taken == 0) return std::nullopt;
   interrupted_ = false;
-  // A stop that came since the exchange must still end the next loop.
-  if (request_ != SignalRequest::none) interrupted_ = true;
+  // A stop or another request that came since the exchange must still end the next loop.
+  if (requests_ != 0) interrupted_ = true;
+  return Restart{(taken & kReload) != 0, (taken & kTrain) != 0};
 }
 
 }  // namespace sh::platform

@@ -27,6 +27,19 @@ namespace {
 const std::string tsukuba = kData + "/middlebury/tsukuba/";
 const std::string teddy = kData + "/middlebury/teddy/";
 
+// A loopback UDP port nobody holds; "0" when none could be had.
+std::string free_udp_port() {
+  const int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t size = sizeof a;
+  const bool bound = ::bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                     ::getsockname(probe, reinterpret_cast<sockaddr*>(&a), &size) == 0;
+  ::close(probe);
+  return bound ? std::to_string(ntohs(a.sin_port)) : "0";
+}
+
 TEST_F(Cli, StereoWritesColourAndSixteenBitPngs) {
   const Outcome r =
       run("stereo " + tsukuba + "left.png " + tsukuba + "right.png -o " + path("d.png") + " --num-disp 16");
@@ -306,7 +319,8 @@ TEST_F(Cli, RunReportsItsMemoryAndWhatItCouldNotSet) {
   EXPECT_NE(r.output.find("warning: threads on CPUs 1000: not done: sched_setaffinity: Invalid argument"),
             std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("memory: link 0 KiB, input "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("memory: input "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(", link 0 KiB, profile "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(", pipeline "), std::string::npos) << r.output;
   expect_failure(run(small + " --memory-limit 1"), "is over the board's limit of 1.0 MiB (--memory-limit)");
   expect_failure(run(small + " --realtime 100"), "--realtime");
@@ -377,7 +391,32 @@ TEST_F(Cli, RunSavesLoadsAndReplacesACorruptProfile) {
   const Outcome third = run("run" + model);
   ASSERT_EQ(third.status, 0) << third.output;
   EXPECT_NE(third.output.find("checksum"), std::string::npos) << third.output;
+  EXPECT_NE(third.output.find("training a new one now"), std::string::npos) << third.output;
   EXPECT_NE(third.output.find("training the skin model"), std::string::npos) << third.output;
+}
+
+// `train` learns the profile alone and saves it; the next run loads it.
+TEST_F(Cli, TrainSavesAProfileThatTheNextRunLoads) {
+  const std::string small = " --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4";
+  const Outcome trained = run("train" + small + " --profile " + path("p.bin"));
+  ASSERT_EQ(trained.status, 0) << trained.output;
+  EXPECT_NE(trained.output.find("profile saved to " + path("p.bin")), std::string::npos) << trained.output;
+  EXPECT_EQ(trained.output.find(" frames, "), std::string::npos) << "no tracking: " << trained.output;
+  const Outcome ran = run("run --frames 1" + small + " --overlay '' --profile " + path("p.bin"));
+  ASSERT_EQ(ran.status, 0) << ran.output;
+  EXPECT_NE(ran.output.find("profile loaded from"), std::string::npos) << ran.output;
+  EXPECT_EQ(ran.output.find("training the skin model"), std::string::npos) << ran.output;
+  expect_failure(run("train" + small), "no --profile");
+}
+
+// The host's end of the commands: only links that carry bytes back, clear errors.
+TEST_F(Cli, CommandNamesWhatItCannotSendTo) {
+  expect_failure(run("command train --link file:" + path("x")), "carries nothing back");
+  expect_failure(run("command train --link stdout"), "carries nothing back");
+  expect_failure(run("command train --link udp:127.0.0.1:5005"), "udp:PORT");
+  expect_failure(run("command dance --link udp:5005"), "dance");
+  expect_failure(run("command train --link udp:99999"), "UDP port '99999'");
+  expect_failure(run("command status --link udp:" + free_udp_port() + " --seconds 0.2"), "no device sent anything");
 }
 
 // The pose link end to end: run writes it (to a file, standard output, UDP on loopback),
@@ -441,26 +480,22 @@ TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
   EXPECT_NE(slurp(path("status.txt")).find("3 frames,"), std::string::npos);  // the status line moved aside
 
   // A free loopback port, then the receiver on it before the sender starts.
-  const int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t size = sizeof a;
-  ASSERT_EQ(::bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  ASSERT_EQ(::getsockname(probe, reinterpret_cast<sockaddr*>(&a), &size), 0);
-  const std::string port = std::to_string(ntohs(a.sin_port));
-  ::close(probe);
+  const std::string port = free_udp_port();
+  ASSERT_NE(port, "0");
   // The sender starts once listen says its port is open (within 30 s).
   const std::string ready = path("listen.err");
   const Outcome udp =
-      run(kBin + " listen udp:" + port + " --messages 4 --seconds 120 > " + path("heard.jsonl") + " 2> " + ready +
+      run(kBin + " listen udp:" + port + " --messages 6 --seconds 120 > " + path("heard.jsonl") + " 2> " + ready +
               " & for i in $(seq 300); do grep -q open " + ready + " && break; sleep 0.1; done; " + kBin + " run" +
               kSmallRun + " --overlay " + path("o.png") + " --link udp:127.0.0.1:" + port + "; wait",
           true);
   ASSERT_EQ(udp.status, 0) << udp.output;
   const std::string heard = slurp(path("heard.jsonl"));
-  EXPECT_EQ(count(heard, "{\"time\""), 4) << heard;
+  EXPECT_EQ(count(heard, "{\"time\""), 6) << heard;
   EXPECT_EQ(count(heard, "\"type\":\"hand\""), 3) << heard;
+  // The training phase, then its end, said before the first hand.
+  EXPECT_LT(heard.find("\"profile\":\"training\""), heard.find("\"profile\":\"ready\"")) << heard;
+  EXPECT_LT(heard.find("\"profile\":\"ready\""), heard.find("\"type\":\"hand\"")) << heard;
 }
 
 }  // namespace
@@ -617,6 +652,32 @@ TEST_F(Cli, RunStopsInTheTrainingPhaseWithoutSavingTheProfile) {
   while (!job.catches(SIGTERM) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const std::string out = stop_cleanly(job, path("out.txt"));
   EXPECT_FALSE(std::filesystem::exists(path("profile.bin"))) << out;
+}
+
+// SIGUSR1 runs the training phase again on the input and saves its profile; the link's
+// train command (over UDP, answered from the port the device sends to) does the same.
+TEST_F(Cli, RunTrainsAgainOnSigusr1AndOnTheLinksTrainCommand) {
+  const std::string port = free_udp_port();
+  ASSERT_NE(port, "0");
+  sh::test::NotifySocket socket("stereohand-cli-train");
+  ServiceRun job(kServiceRun + " --overlay '' --profile " + path("p.bin") + " --link udp:127.0.0.1:" + port,
+                 socket.path(), path("out.txt"));
+  std::string heard;
+  ASSERT_TRUE(hear(socket, "READY=1", 120, heard)) << heard << slurp(path("out.txt"));
+  std::filesystem::remove(path("p.bin"));
+  job.signal(SIGUSR1);
+  ASSERT_TRUE(hear(socket, "RELOADING=1", 10, heard)) << heard;
+  ASSERT_TRUE(hear(socket, "READY=1", 60, heard)) << heard << slurp(path("out.txt"));
+  EXPECT_TRUE(std::filesystem::exists(path("p.bin"))) << slurp(path("out.txt"));
+  const Outcome sent = run("command train --link udp:" + port + " --seconds 30");
+  ASSERT_EQ(sent.status, 0) << sent.output;
+  EXPECT_NE(sent.output.find("command: train sent to 127.0.0.1:"), std::string::npos) << sent.output;
+  ASSERT_TRUE(hear(socket, "RELOADING=1", 10, heard)) << heard;
+  ASSERT_TRUE(hear(socket, "READY=1", 60, heard)) << heard << slurp(path("out.txt"));
+  const std::string out = stop_cleanly(job, path("out.txt"));
+  EXPECT_EQ(count(out, "training asked for"), 2) << out;
+  EXPECT_EQ(count(out, "training the skin model"), 3) << out;
+  EXPECT_NE(out.find("link commands: 1 taken, 0 refused"), std::string::npos) << out;
 }
 
 // SIGHUP ends the loop and starts the job again: the options read again, the input

@@ -24,20 +24,30 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 // One process: the signals' flags, once set by a stop, stay set.
-TEST(StopSignals, HupAsksForAReloadAndTermOrIntForAStopThatOutranksIt) {
+TEST(StopSignals, HupAsksForAReloadUsr1ForATrainingAndTermOrIntForAStopThatOutranksThem) {
   sh::platform::catch_stop_signals();
   EXPECT_FALSE(sh::platform::interrupted());
   std::raise(SIGHUP);
   EXPECT_TRUE(sh::platform::interrupted());
   EXPECT_EQ(sh::platform::signal_request(), SignalRequest::reload);
-  sh::platform::clear_reload_request();
+  std::raise(SIGUSR1);
+  EXPECT_EQ(sh::platform::signal_request(), SignalRequest::reload);
+  const auto both = sh::platform::take_restart();
+  ASSERT_TRUE(both);
+  EXPECT_TRUE(both->reload && both->train);
   EXPECT_FALSE(sh::platform::interrupted());
   EXPECT_EQ(sh::platform::signal_request(), SignalRequest::none);
+  EXPECT_FALSE(sh::platform::take_restart());
+  sh::platform::ask(SignalRequest::train);  // as the link's train command does
+  EXPECT_EQ(sh::platform::signal_request(), SignalRequest::train);
+  const auto train = sh::platform::take_restart();
+  ASSERT_TRUE(train);
+  EXPECT_TRUE(train->train && !train->reload);
   std::raise(SIGTERM);
   EXPECT_TRUE(sh::platform::interrupted());
   EXPECT_EQ(sh::platform::signal_request(), SignalRequest::stop);
   std::raise(SIGHUP);
-  sh::platform::clear_reload_request();
+  EXPECT_FALSE(sh::platform::take_restart());
   EXPECT_EQ(sh::platform::signal_request(), SignalRequest::stop);
   EXPECT_TRUE(sh::platform::interrupted());
 }

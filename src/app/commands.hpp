@@ -6,9 +6,10 @@
 namespace sh::app {
 
 void add_run(CLI::App& app);
+void add_train(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_stereo(CLI::App& app);
-void add_link_commands(CLI::App& app);  // listen, send
+void add_link_commands(CLI::App& app);  // listen, send, command
 void add_cameras(CLI::App& app);
 
 }  // namespace sh::app

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{"stereohand: real-time 3D hand tracking from a passive stereo camera"};
   app.require_subcommand(1);
   sh::app::add_run(app);
+  sh::app::add_train(app);
   sh::app::add_demo(app);
   sh::app::add_stereo(app);
   sh::app::add_link_commands(app);

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "app/service_report.hpp"
 #include "core/error.hpp"
@@ -287,7 +288,7 @@ bool load_saved_profile(const std::string& path, UserProfile& profile, std::FILE
     std::fprintf(out, "profile loaded from %s\n", path.c_str());
     return true;
   } catch (const Error& e) {
-    std::fprintf(out, "warning: %s; learning a new one\n", e.what());
+    std::fprintf(out, "warning: %s; training a new one now, saved over it once learnt\n", e.what());
     return false;
   }
 }
@@ -330,7 +331,10 @@ std::optional<UserProfile> learn_profile(const MainJobOptions& a, const Input& i
     if (platform::interrupted()) return std::nullopt;
     if (!in.camera) throw;
     // A board's service must keep running.
-    std::fprintf(report_to(a), "warning: %s: the generic skin model and the default hand for now\n", e.what());
+    std::fprintf(report_to(a),
+                 "warning: %s: the generic skin model and the default hand for now; to train again, wave a hand in "
+                 "front of the cameras and send SIGUSR1 or the link's train command (or run stereohand train)\n",
+                 e.what());
     return std::nullopt;
   }
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
@@ -349,29 +353,51 @@ void report_link(const link::LinkWriter& writer, std::FILE* out) {
   const std::string error = writer.last_error();
   std::fprintf(out, "link %s: %u dropped, %u failures%s%s\n", writer.name().c_str(), writer.dropped(),
                writer.failures(), error.empty() ? "" : "; last error: ", error.c_str());
+  if (writer.commands_taken() + writer.commands_refused() > 0)
+    std::fprintf(out, "link commands: %u taken, %u refused\n", writer.commands_taken(), writer.commands_refused());
   const link::LatencyRecord& latency = writer.latency();
   if (latency.count() == 0) return;
   std::fprintf(out, "link latency, capture to the last byte handed to the link: %s\n", link::describe(latency).c_str());
 }
 
-// The user's profile across reloads: loaded or learnt once per profile path.
+// The user's profile across reloads: loaded or learnt once per profile path, or learnt
+// again when training is asked for.
 struct KeptProfile {
   std::string path;
   std::optional<UserProfile> profile;
+  bool train = false;  // the next start trains whatever there is
 };
 
-UserProfile user_profile(const MainJobOptions& a, const Input& in, KeptProfile& kept) {
+// The link, when there is one, hears of the training phase and what came of it.
+UserProfile user_profile(const MainJobOptions& a, const Input& in, KeptProfile& kept, link::PoseLink* poses) {
   std::FILE* const out = report_to(a);
-  if (kept.profile && kept.path == a.profile) {
+  const bool train = std::exchange(kept.train, false);
+  if (!train && kept.profile && kept.path == a.profile) {
     std::fprintf(out, "profile kept from the last start\n");
     return *kept.profile;
   }
   UserProfile profile{SkinModel::generic(), {}};
-  if (load_saved_profile(a.profile, profile, out))
+  if (!train && load_saved_profile(a.profile, profile, out)) {
     kept = {a.profile, profile};
-  else if (const std::optional<UserProfile> learnt = learn_profile(a, in))
-    kept = {a.profile, profile = *learnt};
-  return profile;
+    return profile;
+  }
+  if (poses) poses->note_profile(link::Profile::training);
+  if (const std::optional<UserProfile> learnt = learn_profile(a, in)) kept = {a.profile, *learnt};
+  // A training that learnt nothing leaves the profile held before it, if any.
+  const bool held = kept.profile && kept.path == a.profile;
+  if (poses) poses->note_profile(held ? link::Profile::ready : link::Profile::untrained);
+  return held ? *kept.profile : profile;
+}
+
+// The link's command counts across the job's starts: the host sees its train counted.
+struct KeptCommands {
+  std::uint32_t taken = 0, refused = 0;
+};
+
+// The host's train and reload commands ask as SIGUSR1 and SIGHUP do (the writer's thread).
+void on_link_command(link::CommandCode command) {
+  if (command == link::CommandCode::train) platform::ask(platform::SignalRequest::train);
+  if (command == link::CommandCode::reload) platform::ask(platform::SignalRequest::reload);
 }
 
 // A board's OS settings: each done, or a warning saying why not.
@@ -398,19 +424,30 @@ void take_place(const MainJobOptions& a, std::FILE* out) {
 }
 
 // One start of the job, until its frames are done or a signal ends the loop.
-void run_job(const MainJobOptions& a, KeptProfile& kept) {
+void run_job(const MainJobOptions& a, KeptProfile& kept, KeptCommands& commands) {
   std::FILE* const out = report_to(a);
   take_place(a, out);
   MemoryLedger memory;
-  memory.begin("link");
-  // A typo in --link is reported before the training phase; a device that is not there
-  // yet is waited for.
-  std::unique_ptr<platform::ByteSink> link_sink = a.link.empty() ? nullptr : platform::make_sink(a.link);
   memory.begin("input");
   Input in = open_input(a);
+  // Before the training phase: the host hears of it, and its commands come in meanwhile.
+  memory.begin("link");
+  std::optional<link::LinkWriter> writer;
+  std::optional<link::PoseLink> poses;
+  if (!a.link.empty()) {
+    writer.emplace(platform::make_sink(a.link), link::LinkWriterConfig{.measure_latency = in.camera != nullptr,
+                                                                       .on_command = on_link_command,
+                                                                       .commands_taken = commands.taken,
+                                                                       .commands_refused = commands.refused});
+    const StereoRig& r = in.rig;
+    poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
+  }
   memory.begin("profile");
-  const UserProfile profile = user_profile(a, in, kept);
-  if (platform::interrupted()) return;  // a signal in the training phase
+  const UserProfile profile = user_profile(a, in, kept, poses ? &*poses : nullptr);
+  const auto keep_commands = [&] {
+    if (writer) commands = {writer->commands_taken(), writer->commands_refused()};
+  };
+  if (platform::interrupted()) return keep_commands();  // a signal in the training phase
   std::fprintf(out, "%s\n", describe_hand(profile.hand).c_str());
   memory.begin("pipeline");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
@@ -423,20 +460,14 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
   if (!a.overlay.empty()) sinks.push_back(&overlay);
   std::optional<CameraReport> camera_report;
   if (in.camera) sinks.push_back(&camera_report.emplace(*in.camera, out));
-  std::optional<link::LinkWriter> writer;
-  std::optional<link::PoseLink> poses;
-  if (link_sink) {
-    writer.emplace(std::move(link_sink), link::LinkWriterConfig{.measure_latency = in.camera != nullptr});
-    const StereoRig& r = in.rig;
-    poses.emplace(*writer, link::make_hello(r.width, r.height, r.fx, r.fy, r.cx, r.cy, r.baseline_mm));
-    sinks.push_back(&*poses);
-  }
+  if (poses) sinks.push_back(&*poses);
   memory.end();
   if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
   memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
   if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks, &platform::interrupted());
   if (writer) report_link(*writer, out);
+  keep_commands();
 }
 
 }  // namespace
@@ -444,18 +475,36 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
 void run_main_job(const MainJobOptions& options, const std::function<MainJobOptions()>& reread) {
   platform::catch_stop_signals();
   KeptProfile kept;
+  KeptCommands commands;
   MainJobOptions a = options;
-  run_job(a, kept);
-  while (platform::signal_request() == platform::SignalRequest::reload) {
-    platform::clear_reload_request();
-    try {
-      a = reread();
-      std::fprintf(report_to(a), "SIGHUP: starting again, the configuration read again and the input reopened\n");
-    } catch (const Error& e) {
-      std::fprintf(report_to(a), "warning: SIGHUP: %s; starting again with the options as they were\n", e.what());
+  run_job(a, kept, commands);
+  while (const std::optional<platform::Restart> restart = platform::take_restart()) {
+    if (restart->reload) {
+      try {
+        a = reread();
+        std::fprintf(report_to(a), "SIGHUP: starting again, the configuration read again and the input reopened\n");
+      } catch (const Error& e) {
+        std::fprintf(report_to(a), "warning: SIGHUP: %s; starting again with the options as they were\n", e.what());
+      }
     }
-    run_job(a, kept);
+    if (restart->train) {
+      std::fprintf(report_to(a), "training asked for (SIGUSR1 or the link): the training phase again, on the input\n");
+      kept.train = true;
+    }
+    run_job(a, kept, commands);
   }
+}
+
+void train_profile(const MainJobOptions& a) {
+  if (a.profile.empty()) throw Error("train: no --profile FILE (or tracking.profile) to save the profile to");
+  platform::catch_stop_signals();
+  const Input in = open_input(a);
+  if (!in.training) throw Error("train: the input '" + a.input + "' has no training frames");
+  const std::optional<UserProfile> learnt = learn_profile(a, in);
+  if (!learnt)
+    throw Error(platform::interrupted() ? "train: stopped in the training phase; nothing saved"
+                                        : "train: nothing learnt; nothing saved");
+  std::fprintf(report_to(a), "%s\n", describe_hand(learnt->hand).c_str());
 }
 
 }  // namespace sh::app

@@ -42,7 +42,13 @@ struct MainJobOptions {
 // or input. SIGTERM and SIGINT end it after the frame in hand (the link flushed, the
 // camera closed); SIGHUP starts it again with the options `reread` gives (the
 // configuration read again; when they do not read, the old ones and a warning), the
-// input and the link reopened, the profile kept.
+// input and the link reopened, the profile kept. SIGUSR1 starts it again likewise with
+// the training phase first, its profile saved to --profile; the link's train and reload
+// commands do as SIGUSR1 and SIGHUP.
 void run_main_job(const MainJobOptions& options, const std::function<MainJobOptions()>& reread);
+
+// `stereohand train`: the training phase alone on the input, its profile saved to
+// --profile. Throws sh::Error without --profile, or when nothing was learnt.
+void train_profile(const MainJobOptions& options);
 
 }  // namespace sh::app

@@ -1,4 +1,4 @@
-// `stereohand run`: the main job's options.
+// `stereohand run` and `stereohand train`: the main job's options.
 #include <memory>
 
 #include "app/commands.hpp"
@@ -23,11 +23,8 @@ void add_placement_options(CLI::App& cmd, MainJobOptions& a) {
       ->capture_default_str();
 }
 
-}  // namespace
-
-void add_run(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "run", "The main job: learn the skin model and the hand's shape, then track the hand frame by frame");
+// The main job's options on `cmd`, and `job` to run with them.
+void add_job_options(CLI::App* cmd, const ConfiguredJob& job) {
   auto a = std::make_shared<MainJobOptions>();
   set_job_options(config::compiled_defaults().config, *a);  // shown as the options' defaults
   a->synth.add(*cmd);
@@ -76,7 +73,24 @@ void add_run(CLI::App& app) {
   add_placement_options(*cmd, *a);
   auto config_args = std::make_shared<RunConfigArguments>();
   add_config_options(*cmd, *config_args);
-  cmd->callback([cmd, a, config_args] { run_configured(*cmd, *a, *config_args); });
+  cmd->callback([cmd, a, config_args, job] { run_configured(*cmd, *a, *config_args, job); });
+}
+
+}  // namespace
+
+void add_run(CLI::App& app) {
+  add_job_options(
+      app.add_subcommand("run",
+                         "The main job: learn the skin model and the hand's shape, then track the hand frame by frame"),
+      run_main_job);
+}
+
+void add_train(CLI::App& app) {
+  add_job_options(
+      app.add_subcommand("train",
+                         "The training phase alone (skin model, then the hand's shape) on the input, "
+                         "its profile saved to --profile for the next run"),
+      [](const MainJobOptions& options, const std::function<MainJobOptions()>&) { train_profile(options); });
 }
 
 }  // namespace sh::app

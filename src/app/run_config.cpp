@@ -227,7 +227,7 @@ void set_job_options(const Config& c, MainJobOptions& o) {
   o.memory_limit_mib = c.system.memory_limit_mib;
 }
 
-void run_configured(const CLI::App& cmd, Given given, const RunConfigArguments& args) {
+void run_configured(const CLI::App& cmd, Given given, const RunConfigArguments& args, const ConfiguredJob& run) {
   if (args.print) {
     std::optional<std::string> file;
     print_config(merged(cmd, given, args, file).config, file);
@@ -241,7 +241,7 @@ void run_configured(const CLI::App& cmd, Given given, const RunConfigArguments& 
     set_job_options(c.config, job);
     return job;
   };
-  run_main_job(job_options(), job_options);
+  run(job_options(), job_options);
 }
 
 }  // namespace sh::app

@@ -1,5 +1,6 @@
 #pragma once
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
 
 #include "app/main_job.hpp"
@@ -21,8 +22,13 @@ void add_config_options(CLI::App& cmd, RunConfigArguments& args);
 // synthetic scene's geometry) are left alone.
 void set_job_options(const config::Config& c, MainJobOptions& o);
 
-// Merges and validates the configuration, then prints it or runs the job with it. `given`
+// What runs with the merged options: run_main_job, or the training phase alone; the
+// function reads the configuration again (SIGHUP).
+using ConfiguredJob = std::function<void(const MainJobOptions&, const std::function<MainJobOptions()>&)>;
+
+// Merges and validates the configuration, then prints it or runs `run` with it. `given`
 // holds the options as parsed; only those given on `cmd` override the file.
-void run_configured(const CLI::App& cmd, const MainJobOptions& given, const RunConfigArguments& args);
+void run_configured(const CLI::App& cmd, const MainJobOptions& given, const RunConfigArguments& args,
+                    const ConfiguredJob& run);
 
 }  // namespace sh::app

@@ -45,7 +45,9 @@ void ServiceReport::report(const FrameOutcome& o, Clock::time_point now) {
 }
 
 void ServiceReport::finish() {
-  if (platform::signal_request() == platform::SignalRequest::reload)
+  // A reload or a training starts the job again.
+  const platform::SignalRequest request = platform::signal_request();
+  if (request == platform::SignalRequest::reload || request == platform::SignalRequest::train)
     notifier_.reloading();
   else
     notifier_.stopping();
