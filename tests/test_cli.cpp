@@ -100,7 +100,7 @@ TEST_F(Cli, UnknownSceneNeedsAScale) {
 }
 
 TEST_F(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"run", "demo", "stereo", "listen", "send"}) {
+  for (const char* sub : {"run", "train", "demo", "stereo", "listen", "send", "command"}) {
     const Outcome r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
