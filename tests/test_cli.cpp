@@ -482,17 +482,19 @@ TEST_F(Cli, RunSendsPosesOnStandardOutputAndOverUdp) {
   // A free loopback port, then the receiver on it before the sender starts.
   const std::string port = free_udp_port();
   ASSERT_NE(port, "0");
-  // The sender starts once listen says its port is open (within 30 s).
+  // The sender starts once listen says its port is open (within 30 s); listen stops half a
+  // second after it (the training phase sends statuses once a second: how many varies).
   const std::string ready = path("listen.err");
   const Outcome udp =
-      run(kBin + " listen udp:" + port + " --messages 6 --seconds 120 > " + path("heard.jsonl") + " 2> " + ready +
-              " & for i in $(seq 300); do grep -q open " + ready + " && break; sleep 0.1; done; " + kBin + " run" +
-              kSmallRun + " --overlay " + path("o.png") + " --link udp:127.0.0.1:" + port + "; wait",
+      run(kBin + " listen udp:" + port + " --seconds 120 > " + path("heard.jsonl") + " 2> " + ready +
+              " & heard=$!; for i in $(seq 300); do grep -q open " + ready + " && break; sleep 0.1; done; " + kBin +
+              " run" + kSmallRun + " --overlay " + path("o.png") + " --link udp:127.0.0.1:" + port +
+              "; rc=$?; sleep 0.5; kill $heard; wait; exit $rc",
           true);
   ASSERT_EQ(udp.status, 0) << udp.output;
   const std::string heard = slurp(path("heard.jsonl"));
-  EXPECT_EQ(count(heard, "{\"time\""), 6) << heard;
   EXPECT_EQ(count(heard, "\"type\":\"hand\""), 3) << heard;
+  EXPECT_NE(heard.find("\"frames_out\":3,"), std::string::npos) << heard;  // the last status
   // The training phase, then its end, said before the first hand.
   EXPECT_LT(heard.find("\"profile\":\"training\""), heard.find("\"profile\":\"ready\"")) << heard;
   EXPECT_LT(heard.find("\"profile\":\"ready\""), heard.find("\"type\":\"hand\"")) << heard;

@@ -793,7 +793,7 @@ std::vector<Body> bodies_of(const std::vector<Message>& messages) {
 }
 
 // The profile's state goes out at once; a status command brings a status with the next
-// frame, the command counted in it.
+// training frame (idle) or tracked frame, the commands counted in it.
 TEST(LinkPoses, SaysTheProfilesStateAndAnswersAStatusCommand) {
   auto owned = std::make_unique<FakeSink>();
   FakeSink& sink = *owned;
@@ -802,20 +802,28 @@ TEST(LinkPoses, SaysTheProfilesStateAndAnswersAStatusCommand) {
   PoseLink poses(writer, make_hello(640, 480, 800, 800, 320, 240, 60));
   poses.note_profile(Profile::training);
   ASSERT_TRUE(writer.flush(5s));
-  sink.send_back(command_wire(CommandCode::status));
-  const auto end = std::chrono::steady_clock::now() + 5s;
-  while (writer.commands_taken() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(1ms);
+  const auto ask_status = [&](std::uint32_t taken) {
+    sink.send_back(command_wire(CommandCode::status));
+    const auto end = std::chrono::steady_clock::now() + 5s;
+    while (writer.commands_taken() < taken && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(1ms);
+  };
+  poses.idle();  // nothing asked, nothing due: no status
+  ask_status(1);
+  poses.idle();
+  ask_status(2);
   poses.frame({sh::StereoFrame{}, sh::track::TrackResult{}, 0, 0.02, 1, 64, {}, sh::SourceHealth{}});
   ASSERT_TRUE(writer.flush(5s));
   Decoder d;
   std::lock_guard lock(sink.mutex);
   const std::vector<Status> statuses = bodies_of<Status>(decode_all(sink.taken, d));
-  ASSERT_EQ(statuses.size(), 2u);
+  ASSERT_EQ(statuses.size(), 3u);
   EXPECT_EQ(statuses[0].profile, Profile::training);
   EXPECT_EQ(statuses[0].commands_taken, 0u);
-  EXPECT_EQ(statuses[1].profile, Profile::training);
   EXPECT_EQ(statuses[1].commands_taken, 1u);
-  EXPECT_EQ(statuses[1].frames_out, 1u);
+  EXPECT_EQ(statuses[1].frames_out, 0u);
+  EXPECT_EQ(statuses[2].profile, Profile::training);
+  EXPECT_EQ(statuses[2].commands_taken, 2u);
+  EXPECT_EQ(statuses[2].frames_out, 1u);
 }
 
 // The frame loop's side: a hand message per frame, a hello once the device opens, and a

@@ -304,27 +304,33 @@ HandPipeline make_pipeline(const MainJobOptions& a, const StereoRig& rig, const 
   return HandPipeline(rig, stereo_config, kind, skin, config, side, a.pulls);
 }
 
-// A training source that ends when a signal asks the job to stop or reload.
+// A training source that ends when a signal (or the link) asks the job to stop, reload or
+// train; each frame lets the link, when there is one, send its status when due or asked.
 class UntilInterrupted final : public StereoSource {
  public:
-  explicit UntilInterrupted(std::unique_ptr<StereoSource> source) : source_(std::move(source)) {}
+  UntilInterrupted(std::unique_ptr<StereoSource> source, link::PoseLink* poses)
+      : source_(std::move(source)), poses_(poses) {}
   int width() const override { return source_->width(); }
   int height() const override { return source_->height(); }
-  const StereoFrame* next() override { return platform::interrupted() ? nullptr : source_->next(); }
+  const StereoFrame* next() override {
+    if (poses_) poses_->idle();
+    return platform::interrupted() ? nullptr : source_->next();
+  }
 
  private:
   std::unique_ptr<StereoSource> source_;
+  link::PoseLink* poses_;
 };
 
 // The training phase: the skin model from the moving foreground, then the user's hand
 // shape from tracking the same frames with it. Nothing learnt (the generic profile for
 // now, the next start learns again) without training frames, when a camera's show no
 // moving hand, or when a signal cuts the phase short.
-std::optional<UserProfile> learn_profile(const MainJobOptions& a, const Input& in) {
+std::optional<UserProfile> learn_profile(const MainJobOptions& a, const Input& in, link::PoseLink* poses) {
   if (!in.training) return std::nullopt;
   std::fprintf(report_to(a), "training the skin model on %s\n", in.training_name.c_str());
   UserProfile profile{SkinModel::generic(), {}};
-  UntilInterrupted skin_frames(in.training());
+  UntilInterrupted skin_frames(in.training(), poses);
   try {
     profile.skin = train_skin_model(skin_frames, in.training_frames, "the training phase");
   } catch (const Error& e) {
@@ -338,7 +344,7 @@ std::optional<UserProfile> learn_profile(const MainJobOptions& a, const Input& i
     return std::nullopt;
   }
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
-  UntilInterrupted shape_frames(in.training());
+  UntilInterrupted shape_frames(in.training(), poses);
   run_frames(shape_frames, pipeline, in.training_frames, {});
   if (platform::interrupted()) return std::nullopt;
   profile.hand = pipeline.tracker().user_shape();
@@ -382,7 +388,7 @@ UserProfile user_profile(const MainJobOptions& a, const Input& in, KeptProfile& 
     return profile;
   }
   if (poses) poses->note_profile(link::Profile::training);
-  if (const std::optional<UserProfile> learnt = learn_profile(a, in)) kept = {a.profile, *learnt};
+  if (const std::optional<UserProfile> learnt = learn_profile(a, in, poses)) kept = {a.profile, *learnt};
   // A training that learnt nothing leaves the profile held before it, if any.
   const bool held = kept.profile && kept.path == a.profile;
   if (poses) poses->note_profile(held ? link::Profile::ready : link::Profile::untrained);
@@ -500,7 +506,7 @@ void train_profile(const MainJobOptions& a) {
   platform::catch_stop_signals();
   const Input in = open_input(a);
   if (!in.training) throw Error("train: the input '" + a.input + "' has no training frames");
-  const std::optional<UserProfile> learnt = learn_profile(a, in);
+  const std::optional<UserProfile> learnt = learn_profile(a, in, nullptr);
   if (!learnt)
     throw Error(platform::interrupted() ? "train: stopped in the training phase; nothing saved"
                                         : "train: nothing learnt; nothing saved");

@@ -106,6 +106,12 @@ void PoseLink::frame(const FrameOutcome& o) {
   if (writer_.take_status_request() || now >= next_status_) send_status(now);
 }
 
+void PoseLink::idle() {
+  const auto now = Clock::now();
+  send_hello_if_due(now);
+  if (writer_.take_status_request() || now >= next_status_) send_status(now);
+}
+
 void PoseLink::note_profile(Profile profile) {
   const auto now = Clock::now();
   send_hello_if_due(now);

@@ -21,6 +21,8 @@ class PoseLink final : public PoseSink {
   void finish() override;  // a last status, then what is queued is sent, for at most 0.3 s
   // The profile's state changed (training, done, nothing learnt): a status says so now.
   void note_profile(Profile profile);
+  // A frame without a pose (the training phase): the hello and the status when due or asked.
+  void idle();
 
  private:
   using Clock = std::chrono::steady_clock;
