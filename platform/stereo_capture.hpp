@@ -110,6 +110,7 @@ class CaptureSource : public StereoSource {
   // The drivers' buffers mapped into the process (the memory report's camera part).
   virtual std::size_t mapped_bytes() const = 0;
   void set_correction(FrameCorrection* correction) { correction_ = correction; }
+  void account(BufferList& buffers) const override { frame_.account(buffers); }
 
  protected:
   explicit CaptureSource(const CaptureOptions& options);
@@ -142,6 +143,10 @@ class SideBySideSource final : public CaptureSource {
   const std::string& status() const override { return camera_.status(); }
   std::string describe_format() const override;
   std::size_t mapped_bytes() const override { return camera_.mapped_bytes(); }
+  void account(BufferList& buffers) const override {
+    CaptureSource::account(buffers);
+    buffers.add("decoded side-by-side frame", whole_);
+  }
 
  private:
   bool split(const CapturedBuffer& buffer);

@@ -433,6 +433,9 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
   }
   memory.end();
   if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
+  in.source->account(memory.listed("input"));
+  pipeline.account(memory.listed("pipeline"));
+  if (writer) writer->account(memory.listed("sinks"));
   memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
   if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks, &platform::interrupted());

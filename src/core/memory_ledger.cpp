@@ -16,6 +16,27 @@ std::string size_text(std::size_t bytes) {
   return s;
 }
 
+// The part's buffers of kListedAlone or more, one a line, and the rest summed.
+void report_listed(std::FILE* out, const MemoryLedger::Part& part) {
+  const std::vector<BufferList::Buffer>& buffers = part.listed.buffers();
+  if (buffers.empty()) return;
+  std::fprintf(out, "memory: %s %s, of which listed %s:\n", part.name.c_str(), size_text(part.bytes).c_str(),
+               size_text(part.listed.total()).c_str());
+  std::size_t small_bytes = 0;
+  int small = 0;
+  for (const BufferList::Buffer& b : buffers) {
+    if (b.bytes >= MemoryLedger::kListedAlone) {
+      std::fprintf(out, "  %9s  %s\n", size_text(b.bytes).c_str(), b.name.c_str());
+    } else {
+      small_bytes += b.bytes;
+      ++small;
+    }
+  }
+  if (small > 0)
+    std::fprintf(out, "  %9s  other: %d buffer%s under %s\n", size_text(small_bytes).c_str(), small,
+                 small == 1 ? "" : "s", size_text(MemoryLedger::kListedAlone).c_str());
+}
+
 }  // namespace
 
 std::size_t heap_in_use() {
@@ -25,7 +46,7 @@ std::size_t heap_in_use() {
 
 void MemoryLedger::begin(std::string name) {
   end();
-  parts_.push_back({std::move(name), 0});
+  parts_.push_back({std::move(name), 0, {}});
   open_at_ = heap_in_use();
   open_ = true;
 }
@@ -39,7 +60,13 @@ void MemoryLedger::end() {
 
 void MemoryLedger::add(std::string name, std::size_t bytes) {
   end();
-  parts_.push_back({std::move(name), bytes});
+  parts_.push_back({std::move(name), bytes, {}});
+}
+
+BufferList& MemoryLedger::listed(std::string_view name) {
+  for (Part& p : parts_)
+    if (p.name == name) return p.listed;
+  throw Error("memory: no part named '" + std::string(name) + "'");
 }
 
 std::size_t MemoryLedger::total() const {
@@ -54,6 +81,7 @@ void MemoryLedger::report(std::FILE* out, std::size_t limit_bytes) const {
   line += " total " + size_text(total());
   if (limit_bytes > 0) line += " of the board's " + size_text(limit_bytes);
   std::fprintf(out, "%s\n", line.c_str());
+  for (const Part& p : parts_) report_listed(out, p);
   if (limit_bytes > 0 && total() > limit_bytes)
     throw Error("start-up memory " + size_text(total()) + " is over the board's limit of " + size_text(limit_bytes) +
                 " (--memory-limit)");

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "core/buffer_list.hpp"
 #include "core/hand_joints.hpp"
 #include "image/image.hpp"
 
@@ -25,6 +26,11 @@ struct StereoFrame {
   bool has_pose = false;
   std::array<float, 26> pose{};  // generator's pose parameters (synth/hand.hpp)
   float hand_scale = 1.0f;
+
+  void account(BufferList& buffers) const {
+    buffers.add("frame pair", heap_bytes(left) + heap_bytes(right));
+    buffers.add("frame truth", heap_bytes(depth_mm) + heap_bytes(mask) + heap_bytes(disparity));
+  }
 };
 
 // Frames a source lost before handing them on, since it started.
@@ -59,6 +65,8 @@ class StereoSource {
   virtual SourceHealth health() const { return {}; }  // files and generated scenes: no camera
   // The next frame, or nullptr at the end. Throws sh::Error on unreadable input.
   virtual const StereoFrame* next() = 0;
+  // The buffers the source sized when it opened (those that hold none list nothing).
+  virtual void account(BufferList& /*buffers*/) const {}
 };
 
 }  // namespace sh

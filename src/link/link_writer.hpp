@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/buffer_list.hpp"
 #include "link/link_latency.hpp"
 #include "link/protocol.hpp"
 #include "platform/byte_link.hpp"
@@ -48,6 +49,9 @@ class LinkWriter {
   // True once after each open of the device: the receiver should be told who is talking.
   bool take_opened() { return opened_.exchange(false); }
   const std::string& name() const { return sink_->name(); }
+  void account(BufferList& buffers) const {
+    buffers.add("link: frame ring", heap_bytes(ring_) + heap_bytes(captured_ns_));
+  }
   std::string last_error() const;
   // With measure_latency; read it once the writer is flushed.
   const LatencyRecord& latency() const { return latency_; }

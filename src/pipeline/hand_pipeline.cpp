@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/buffer_list.hpp"
+
 namespace sh {
 
 track::CameraModel HandPipeline::camera(const StereoRig& rig) {
@@ -25,6 +27,20 @@ HandPipeline::HandPipeline(const StereoRig& rig, const StereoConfig& stereo, Ste
 }
 
 HandPipeline::~HandPipeline() = default;
+
+void HandPipeline::account(BufferList& buffers) const {
+  buffers.add("skin probability", skin_probability_);
+  {
+    auto section = buffers.section("stereo");
+    if (constrained_) constrained_->account(buffers);
+    if (traditional_) traditional_->account(buffers);
+  }
+  window_.account(buffers);
+  segmenter_.account(buffers);
+  buffers.add("depth", depth_mm_);
+  auto section = buffers.section("tracker");
+  tracker_.account(buffers);
+}
 
 const ImageU8& HandPipeline::skin(const ImageU8& left) {
   skin_.lookup(left, skin_probability_);

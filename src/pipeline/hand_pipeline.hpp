@@ -59,6 +59,7 @@ class HandPipeline {
   const HandSegmenter& segmenter() const { return segmenter_; }
   const ImageF32& depth_mm() const { return depth_mm_; }
   static track::CameraModel camera(const StereoRig& rig);
+  void account(BufferList& buffers) const;
 
  private:
   StereoRig rig_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "segment/finger_direction.hpp"
 #include "segment/region_holes.hpp"
@@ -272,6 +273,16 @@ float HandSegmenter::median_depth(int label) {
   if (count == 0) return 1e9f;
   std::nth_element(scratch_.begin(), scratch_.begin() + count / 2, scratch_.begin() + count);
   return scratch_[count / 2];
+}
+
+void HandSegmenter::account(BufferList& buffers) const {
+  auto section = buffers.section("segmenter");
+  buffers.add("masks", heap_bytes(candidate_) + heap_bytes(mask_));
+  buffers.add("depth and P(hand)",
+              heap_bytes(depth_) + heap_bytes(p_hand_) + heap_bytes(box_rows_) + heap_bytes(scratch_));
+  buffers.add("labels and distances",
+              heap_bytes(labels_) + heap_bytes(queue_) + heap_bytes(area_) + heap_bytes(distance_));
+  buffers.add("regions", heap_bytes(boxes_) + heap_bytes(area_median_) + heap_bytes(join_));
 }
 
 }  // namespace sh

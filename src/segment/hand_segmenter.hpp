@@ -6,6 +6,8 @@
 
 namespace sh {
 
+class BufferList;
+
 // The paper's hand segmentation (Sec. 4.3): P_hand(c, d) = P_skin(c) N(d; mu_d, sigma_d),
 // N with peak 1, mu_d the hand's depth in the previous frame, hand pixel where P_hand >
 // threshold. P_hand is averaged over a small box first: sensor noise scatters a pixel's
@@ -56,6 +58,7 @@ class HandSegmenter {
   float hand_depth_mm() const { return depth_mm_; }
   void reset() { found_ = false; }
   const ImageU8& mask() const { return mask_; }
+  void account(BufferList& buffers) const;
   const ImageF32& hand_probability() const { return p_hand_; }  // P_hand, smoothed; 0 when no start was found
   // The hand's inscribed circle in the mask (pixels); radius 0 when no hand was found.
   float palm_x() const { return palm_x_; }

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "simd/census.hpp"
 #include "simd/hamming_cost.hpp"
@@ -80,6 +81,11 @@ void CensusCost::compute(const ImageU8& left_grey, const ImageU8& right_grey, Th
                   std::to_string(g->width) + "x" + std::to_string(g->height) + "x" + std::to_string(g->channels));
   transform(left_grey, false, pool);
   transform(right_grey, true, pool);
+}
+
+void CensusCost::account(BufferList& buffers) const {
+  buffers.add("padded grey", padded_);
+  buffers.add("transforms", heap_bytes(left32_) + heap_bytes(right32_) + heap_bytes(left64_) + heap_bytes(right64_));
 }
 
 void CensusCost::set_window(int d, int num) {

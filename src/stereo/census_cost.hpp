@@ -8,6 +8,8 @@
 
 namespace sh {
 
+class BufferList;
+
 struct CensusWindow {
   int width = 9;
   int height = 7;
@@ -41,6 +43,7 @@ class CensusCost final : public CostSource {
   // Searches [d, d + num) from now on: num a multiple of 16, at most the constructor's
   // num_disparities, and the window within [min(0, initial min_disparity), max_disparity).
   void set_window(int d, int num);
+  void account(BufferList& buffers) const;
 
  private:
   void transform(const ImageU8& grey, bool reversed, ThreadPool& pool);

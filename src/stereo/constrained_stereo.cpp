@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "simd/constrained_pull.hpp"
 #include "simd/wta.hpp"
@@ -262,6 +263,22 @@ void ConstrainedStereo::choose_targets(const Rect& region) {
       a = b;
     }
   }
+}
+
+void ConstrainedStereo::account(BufferList& buffers) const {
+  traditional_.account(buffers);
+  auto section = buffers.section("skin pass");
+  {
+    auto guide = buffers.section("guide");
+    skin_guide_.account(buffers);
+  }
+  {
+    auto aggregation = buffers.section("guided aggregation");
+    skin_aggregation_.account(buffers);
+  }
+  buffers.add("disparities and support", heap_bytes(skin_disparity_) + heap_bytes(support_) + heap_bytes(targets_) +
+                                             heap_bytes(disparity_) + heap_bytes(unsupported_) +
+                                             heap_bytes(support_sample_));
 }
 
 }  // namespace sh

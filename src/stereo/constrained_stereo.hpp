@@ -65,6 +65,7 @@ class ConstrainedStereo {
   const ImageF32& disparity() const { return disparity_; }
   // 255 at occluded pixels whose D^N rests on too few consistent pixels (min_support).
   const ImageU8& unsupported() const { return unsupported_; }
+  void account(BufferList& buffers) const;
 
  private:
   class MaskedCost;

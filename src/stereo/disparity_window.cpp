@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 
 namespace sh {
@@ -47,6 +48,10 @@ SearchWindow DisparityWindow::follow(const ImageU8& mask, const ImageF32& dispar
   const int needed = (top - base_min_ + 15) / 16 * 16;
   const int num = fit_ == WindowFit::slide ? base_num_ : std::clamp(needed, 16, base_num_);
   return {std::clamp(top - num, base_min_, reach_ - num), num};
+}
+
+void DisparityWindow::account(BufferList& buffers) const {
+  buffers.add("disparity window: histogram", histogram_);
 }
 
 }  // namespace sh

@@ -6,6 +6,8 @@
 
 namespace sh {
 
+class BufferList;
+
 struct SearchWindow {
   int min_disparity = 0;
   int num_disparities = 0;
@@ -33,6 +35,7 @@ class DisparityWindow {
 
   // The next frame's window from this frame's hand mask and disparity.
   SearchWindow follow(const ImageU8& mask, const ImageF32& disparity);
+  void account(BufferList& buffers) const;
   SearchWindow configured() const { return {base_min_, base_num_}; }
   // The far end of the last followed hand: its 2nd-percentile whole disparity; -1 when
   // that frame had no hand.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "simd/guided_kernels.hpp"
 
@@ -127,6 +128,12 @@ void GuideStatistics::compute(const ImageU8& guide) {
       }
     }
   }
+}
+
+void GuideStatistics::account(BufferList& buffers) const {
+  buffers.add("grid and padded guide", heap_bytes(grid_) + heap_bytes(padded_));
+  buffers.add("coefficients", heap_bytes(constants_) + heap_bytes(gains_));
+  buffers.add("products and means", heap_bytes(products_) + heap_bytes(means_) + heap_bytes(scratch_));
 }
 
 }  // namespace sh

@@ -6,6 +6,8 @@
 
 namespace sh {
 
+class BufferList;
+
 // Per-pixel statistics of a guided-filter guide (He et al. 2013) for box radius r, with
 // the border replicated: the padded guide rows the aggregation reads, the per-pixel
 // constants of simd/guided_kernels.hpp, and the output gains N I_c. eps is in units of
@@ -17,6 +19,7 @@ class GuideStatistics {
   GuideStatistics(int width, int height, int channels, int radius, float eps, int subsample);
 
   void compute(const ImageU8& guide);
+  void account(BufferList& buffers) const;
 
   int width() const { return width_; }
   int height() const { return height_; }

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <string>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "simd/guided_kernels.hpp"
 
@@ -18,6 +19,12 @@ struct GuidedAggregation::Worker {
   std::vector<float> output;                          // [full-resolution tile][num]
   // Subsampled filter: box sums of the previous and current grid row, and their midpoint.
   std::vector<std::vector<float>> box_previous, box_current, box_midpoint;  // C + 1 planes
+
+  std::size_t bytes() const {
+    return heap_bytes(cost_ring) + heap_bytes(cost_ring_row) + heap_bytes(sums) + heap_bytes(ring) +
+           heap_bytes(column_sums) + heap_bytes(output) + heap_bytes(box_previous) + heap_bytes(box_current) +
+           heap_bytes(box_midpoint);
+  }
 };
 
 struct GuidedAggregation::Pass {
@@ -87,6 +94,13 @@ GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
 }
 
 GuidedAggregation::~GuidedAggregation() = default;
+
+void GuidedAggregation::account(BufferList& buffers) const {
+  std::size_t rings = 0;
+  for (const auto& w : workers_) rings += w->bytes();
+  buffers.add("workers' tile rings", rings);
+  buffers.add("zero rows", heap_bytes(zero_costs_) + heap_bytes(zero_coefficients_));
+}
 
 void GuidedAggregation::run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink) {
   run(costs, guide, sink, Rect::whole(config_.width, config_.height));

@@ -10,6 +10,8 @@
 
 namespace sh {
 
+class BufferList;
+
 // Throws sh::Error, naming `who`, unless `region` is a non-empty part of a width x height image.
 void check_region(const Rect& region, int width, int height, const char* who);
 
@@ -56,6 +58,7 @@ class GuidedAggregation {
   // Only the pixels of `region` (inside the image, not empty): the sink receives its rows
   // and columns and nothing else. Costs within the filter's reach around it are read.
   void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink, const Rect& region);
+  void account(BufferList& buffers) const;
 
  private:
   struct Worker;

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "simd/semi_global.hpp"
 
@@ -41,6 +42,11 @@ struct SemiGlobalAggregation::Worker {
   std::vector<std::uint16_t> previous, current;                // path values of the last and this pixel (or row)
   std::vector<std::uint16_t> previous_lowest, current_lowest;  // their minima, per column
   std::vector<float> output;
+
+  std::size_t bytes() const {
+    return heap_bytes(read) + heap_bytes(ring) + heap_bytes(previous) + heap_bytes(current) +
+           heap_bytes(previous_lowest) + heap_bytes(current_lowest) + heap_bytes(output);
+  }
 };
 
 SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : config_(config) {
@@ -69,6 +75,15 @@ SemiGlobalAggregation::SemiGlobalAggregation(const SemiGlobalConfig& config) : c
 }
 
 SemiGlobalAggregation::~SemiGlobalAggregation() = default;
+
+void SemiGlobalAggregation::account(BufferList& buffers) const {
+  buffers.add("region costs", cost_);
+  buffers.add("path sums", sums_);
+  buffers.add("edges", edges_);
+  std::size_t rows = 0;
+  for (const auto& w : workers_) rows += w->bytes();
+  buffers.add("workers' path rows", rows);
+}
 
 void SemiGlobalAggregation::find_edges(int y0, int y1) {
   const ImageU8& g = *guide_;

@@ -10,6 +10,8 @@
 
 namespace sh {
 
+class BufferList;
+
 struct SemiGlobalConfig {
   int width = 0;
   int height = 0;
@@ -60,6 +62,7 @@ class SemiGlobalAggregation {
   // (edge_step > 0); without one, no step is an edge.
   void run(const CostSource& costs, AggregatedRowSink& sink, const Rect& region, ThreadPool& pool,
            const ImageU8* guide = nullptr);
+  void account(BufferList& buffers) const;
 
  private:
   struct Worker;

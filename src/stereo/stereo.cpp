@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "image/convert.hpp"
 #include "simd/wta.hpp"
@@ -305,6 +306,32 @@ void TraditionalStereo::weighted_median(const ImageU8& left) {
     }
   };
   pool.run(pool.size(), band);
+}
+
+void TraditionalStereo::account(BufferList& buffers) const {
+  buffers.add("grey pair", heap_bytes(left_grey_) + heap_bytes(right_grey_));
+  {
+    auto section = buffers.section("census");
+    census_.account(buffers);
+  }
+  {
+    auto section = buffers.section("guide");
+    guide_.account(buffers);
+  }
+  {
+    auto section = buffers.section("guided aggregation");
+    aggregation_.account(buffers);
+  }
+  if (semi_global_) {
+    auto section = buffers.section("semi-global");
+    semi_global_->account(buffers);
+  }
+  const StereoResult& r = result_;
+  buffers.add("results", heap_bytes(r.disparity) + heap_bytes(r.raw_disparity) + heap_bytes(r.occluded) +
+                             heap_bytes(r.unstable) + heap_bytes(r.confidence) + heap_bytes(r.right_disparity));
+  buffers.add("winners", heap_bytes(best_k_) + heap_bytes(best_cost_) + heap_bytes(second_cost_) +
+                             heap_bytes(right_keys_) + heap_bytes(filled_));
+  buffers.add("median weights", heap_bytes(median_bins_) + heap_bytes(space_weight_) + heap_bytes(colour_weight_));
 }
 
 }  // namespace sh

@@ -104,6 +104,7 @@ class TraditionalStereo {
   // semi-globally, P2 lowered at the edges of `edges` if given (SemiGlobalConfig).
   void aggregate(const CostSource& costs, AggregatedRowSink& sink, const ImageU8* edges = nullptr);
   ThreadPool& pool() { return aggregation_.pool(); }
+  void account(BufferList& buffers) const;
 
  private:
   class WinnerSink;

@@ -284,4 +284,12 @@ void Renderer::render(const FrameScene& scene, const CameraResponse& left, const
   }
 }
 
+void Renderer::account(BufferList& buffers) const {
+  std::size_t bytes = 0;
+  for (const View& v : views_)
+    bytes += heap_bytes(v.z) + heap_bytes(v.normal) + heap_bytes(v.radiance) + heap_bytes(v.scratch) +
+             heap_bytes(v.part) + heap_bytes(v.shape);
+  buffers.add("renderer's views", bytes);
+}
+
 }  // namespace sh::synth

@@ -44,6 +44,7 @@ class Renderer {
               std::uint64_t noise_seed, RenderedFrame& out);
   // Depth (mm) of the last rendered view of each camera, before noise.
   const ImageF32& clean_depth(int camera) const { return views_[camera].z; }
+  void account(BufferList& buffers) const;
   // Shape per pixel: 0 = background plane, else FrameScene shape index + 1.
   const std::vector<std::uint8_t>& clean_shapes(int camera) const { return views_[camera].shape; }
 

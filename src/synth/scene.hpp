@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/buffer_list.hpp"
 #include "input/rig.hpp"
 #include "synth/hand.hpp"
 #include "synth/raycast.hpp"
@@ -93,6 +94,11 @@ class Backdrop {
   Backdrop(Background kind, const StereoRig& rig, float plane_z, std::uint64_t seed, bool is_static);
   void animate(int frame, FrameScene::BackdropFrame& out) const;
   Eigen::Vector3f albedo(float x_mm, float y_mm, const FrameScene::BackdropFrame& f) const;
+  void account(BufferList& buffers) const {
+    std::size_t bytes = heap_bytes(base_.rgb) + slides_.capacity() * sizeof(Texture);
+    for (const Texture& slide : slides_) bytes += heap_bytes(slide.rgb);
+    buffers.add("backdrop textures", bytes);
+  }
 
  private:
   Background kind_;
@@ -121,6 +127,7 @@ constexpr int kPalmShape = HandGeometry::kCapsules;
 class SceneModel {
  public:
   SceneModel(const SceneOptions& options, const StereoRig& rig);
+  void account(BufferList& buffers) const { backdrop_.account(buffers); }
   // Fills `out` for one frame with the hand posed in it (no allocation).
   void compose(const HandGeometry& hand, int frame, float skin_shift, FrameScene& out) const;
 

@@ -148,4 +148,14 @@ const StereoFrame* SynthSource::next() {
   return &frame_;
 }
 
+void SynthSource::account(BufferList& buffers) const {
+  auto section = buffers.section("scene");
+  sequence_.account(buffers);
+  renderer_.account(buffers);
+  const RenderedFrame& r = rendered_;
+  buffers.add("rendered frame", heap_bytes(r.left) + heap_bytes(r.right) + heap_bytes(r.depth_mm) +
+                                    heap_bytes(r.disparity) + heap_bytes(r.parts) + heap_bytes(r.mask));
+  frame_.account(buffers);
+}
+
 }  // namespace sh::synth

@@ -50,6 +50,7 @@ struct SynthTruth {
 class SynthSequence {
  public:
   explicit SynthSequence(const SynthOptions& options);
+  void account(BufferList& buffers) const { scene_.account(buffers); }
   const SynthOptions& options() const { return options_; }
   // The hand and its arm lowered by `hand_drop_mm` (out of view beyond some 300 mm): a
   // hand that has left the view.
@@ -76,6 +77,7 @@ class SynthSource final : public StereoSource {
   int width() const override { return sequence_.options().rig.width; }
   int height() const override { return sequence_.options().rig.height; }
   const StereoFrame* next() override;
+  void account(BufferList& buffers) const override;
   const SynthSequence& sequence() const { return sequence_; }
 
  private:

@@ -52,6 +52,7 @@ class Cost {
  public:
   explicit Cost(int max_points, const CostWeights& weights = {});
   const CostWeights& weights() const { return weights_; }
+  std::size_t point_bytes() const { return (distance_.capacity() + nearest_.capacity()) * 4; }
   // The pose is clamped to the joint limits first.
   CostTerms evaluate(const Observation& obs, const Pose& pose, const HandShape& shape);
   // Also the Gauss-Newton normal equations of the same (weighted) residuals r:

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "segment/finger_direction.hpp"
 
@@ -251,6 +252,11 @@ void Observation::estimate_axes() {
   // Eigen sorts the eigenvalues ascending: reverse for largest first.
   for (int c = 0; c < 3; ++c) axes_.col(c) = eig.eigenvectors().col(2 - c);
   centroid_ = mean;
+}
+
+void Observation::account(BufferList& buffers) const {
+  buffers.add("points", heap_bytes(x_) + heap_bytes(y_) + heap_bytes(z_));
+  buffers.add("inside and outside distances", heap_bytes(outside_) + heap_bytes(inside_));
 }
 
 }  // namespace sh::track

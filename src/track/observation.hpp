@@ -6,6 +6,10 @@
 
 #include "image/image.hpp"
 
+namespace sh {
+class BufferList;
+}
+
 namespace sh::track {
 
 // Pinhole intrinsics of the view the mask and depth are in (the left camera).
@@ -23,6 +27,7 @@ class Observation {
   // mask: 255 = hand; depth_mm: <= 0 = no reading. Both must outlive the next set().
   // Never allocates; throws sh::Error on images of the wrong size.
   void set(const ImageU8& mask, const ImageF32& depth_mm);
+  void account(BufferList& buffers) const;
 
   const CameraModel& camera() const { return camera_; }
   bool has_hand() const { return count_ >= min_points_; }

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "core/buffer_list.hpp"
 #include "core/error.hpp"
 
 namespace sh::track {
@@ -689,6 +690,11 @@ Pose fit_to_joints(const HandJoints& joints, float* scale, Handedness side) {
   }
   if (scale) *scale = s;
   return p;
+}
+
+void Tracker::account(BufferList& buffers) const {
+  obs_.account(buffers);
+  buffers.add("point costs", cost_.point_bytes());
 }
 
 }  // namespace sh::track

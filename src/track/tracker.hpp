@@ -9,6 +9,10 @@
 #include "track/observation.hpp"
 #include "track/shape_calibration.hpp"
 
+namespace sh {
+class BufferList;
+}
+
 namespace sh::track {
 
 constexpr int kMaxParticles = 64;
@@ -103,6 +107,7 @@ class Tracker {
                    std::optional<Handedness> side = std::nullopt);
   // One frame (mask 255 = hand, depth in mm, <= 0 none). Never allocates.
   const TrackResult& track(const ImageU8& mask, const ImageF32& depth_mm);
+  void account(BufferList& buffers) const;
   // E.g. from labels; the side only where the tracker's is not fixed.
   void start_from(const Pose& pose, float scale, std::optional<Handedness> side = std::nullopt);
   void reset();  // back to searching; the user's hand shape stays
