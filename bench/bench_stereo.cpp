@@ -112,7 +112,7 @@ void BM_Aggregation(benchmark::State& state) {
   census.compute(p.left_grey, p.right_grey, pool);
   sh::GuideStatistics guide(c.width, c.height, rgb ? 3 : 1, c.radius, c.eps, 1);
   guide.compute(rgb ? p.left : p.left_grey);
-  sh::GuidedAggregation aggregation({c.width, c.height, num, c.radius, rgb ? 3 : 1, threads, c.cache_budget});
+  sh::GuidedAggregation aggregation({c.width, c.height, num, c.radius, rgb ? 3 : 1, threads, c.cache_budget, 1, {}});
   NullSink sink;
   for (auto _ : state) aggregation.run(census, guide, sink);
   report(state, frame_de(num));

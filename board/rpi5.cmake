@@ -2,6 +2,9 @@
 set(STEREOHAND_CPU_FLAGS "-mcpu=cortex-a76")
 set(STEREOHAND_CACHE_BUDGET 393216)
 set(STEREOHAND_THREADS 4)
+set(STEREOHAND_WORKER_CPUS "")
+# The 2 GiB Pi 5 (the smallest common variant): half of it.
+set(STEREOHAND_MEMORY_LIMIT_MIB 1024)
 # Two CSI sensors (CAM0, CAM1) through libcamera, paired by sensor timestamp.
 set(STEREOHAND_INPUT libcamera)
 set(STEREOHAND_CAMERA_DEVICES 0 1)

@@ -7,6 +7,13 @@ set(STEREOHAND_CPU_FLAGS "")
 set(STEREOHAND_CACHE_BUDGET 262144)
 # The stereo's worker threads, one per fast core (stereo.threads).
 set(STEREOHAND_THREADS 4)
+# The CPU of each stereo worker, worker i on the i-th (modulo the list), worker 0 being the
+# frame loop's own thread; empty: where the scheduler puts them (system.worker_cpus). A
+# big.LITTLE board lists its big cores.
+set(STEREOHAND_WORKER_CPUS "")
+# Start-up memory allowed, MiB (system.memory_limit_mib; 0: no limit): about half the
+# smallest common RAM variant, the rest left to the OS and the camera driver.
+set(STEREOHAND_MEMORY_LIMIT_MIB 1024)
 # The input: v4l2 or libcamera cameras, or synth, the synthetic scene (input.source).
 set(STEREOHAND_INPUT v4l2)
 # One side-by-side camera, or two as "LEFT;RIGHT" (here two UVC cameras): V4L2 device

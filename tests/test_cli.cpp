@@ -301,13 +301,20 @@ TEST_F(Cli, RunReportsItsMemoryAndWhatItCouldNotSet) {
       "run --frames 1 --training-frames 5 --width 320 --height 240 --fx 411.4 --fy 411.4 "
       "--overlay " +
       path("o.png");
-  const Outcome r = run(small + " --cpus 1000");
+  const Outcome r = run(small + " --cpus 1000 --worker-cpus 1000");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("warning: threads on CPUs 1000: not done: sched_setaffinity: Invalid argument"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("memory: link 0 KiB, input "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(", pipeline "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" of the board's 1024.0 MiB\n"), std::string::npos) << r.output;  // host-emulated's
+  EXPECT_NE(r.output.find("\nmemory: pipeline "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" MiB  stereo: semi-global: path sums\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("warning: stereo workers (0: the frame loop's thread): worker 0 not on CPU 1000 "
+                          "(pthread_setaffinity_np: Invalid argument), worker 1 not on CPU 1000"),
+            std::string::npos)
+      << r.output;
   expect_failure(run(small + " --memory-limit 1"), "is over the board's limit of 1.0 MiB (--memory-limit)");
   expect_failure(run(small + " --realtime 100"), "--realtime");
 }

@@ -51,12 +51,12 @@ TEST_F(Cli, RunPrintsTheMergedConfigurationAndReadsItBack) {
   // Devices that are not there: printing touches none.
   const Outcome printed = run("run --config " + path("a.toml") +
                               " --threads 4 --link udp:127.0.0.1:9 --input v4l2:/dev/video98,/dev/video99 "
-                              "--camera-size 640x480 --cpus 2,3 --mlock --print-config");
+                              "--camera-size 640x480 --cpus 2,3 --worker-cpus 3,2 --mlock --print-config");
   ASSERT_EQ(printed.status, 0) << printed.output;
   for (const char* line :
        {"\nthreads = 4\n", "\nmethod = \"traditional\"\n", "\nbaud = 9600\n", "\ntransport = \"udp\"\n", "\nport = 9\n",
         "\nsource = \"v4l2\"\n", "\ndevices = [\"/dev/video98\", \"/dev/video99\"]\n", "\nwidth = 640\nheight = 480\n",
-        "\nlock_memory = true\ncpus = [2, 3]\n"})
+        "\nlock_memory = true\ncpus = [2, 3]\nworker_cpus = [3, 2]\n", "\nmemory_limit_mib = 1024"})
     EXPECT_TRUE(has(printed.output, line)) << "lacks " << line << ":\n" << printed.output;
   EXPECT_TRUE(has(printed.output, "< " + path("a.toml") + " <")) << printed.output;
 

@@ -54,7 +54,7 @@ std::vector<std::string> every_key() {
 
 TEST(Config, CompiledInDefaultsSetEveryKeyAndValidate) {
   const Configured c = sh::config::compiled_defaults();
-  EXPECT_EQ(c.origins.size(), 38u);
+  EXPECT_EQ(c.origins.size(), 39u);
   for (const auto& [key, origin] : c.origins)
     EXPECT_EQ(origin.rfind("compiled-in defaults (board " + std::string(sh::config::board_name()) + "):", 0), 0u)
         << key << ": " << origin;
@@ -85,6 +85,10 @@ TEST(Config, EveryBoardsFileSetsEveryKeyAndValidates) {
     const std::string board = entry.path().stem().string();
     boards.push_back(board);
     EXPECT_EQ(c.config.input.source == "synth", board == "host-emulated") << c.config.input.source;
+    EXPECT_GE(c.config.system.memory_limit_mib, 1024) << "every board has a limit, at least half of 2 GiB";
+    if (board == "rk3588") {
+      EXPECT_EQ(c.config.system.worker_cpus, (std::vector<std::int64_t>{4, 5, 6, 7}));
+    }
   }
   for (const char* board : {"rpi5", "rpi4", "jetson-orin", "rk3588", "generic-uvc", "host-emulated", "template"})
     EXPECT_NE(std::find(boards.begin(), boards.end(), board), boards.end()) << board;
@@ -136,6 +140,10 @@ TEST(Config, WrongTypesAreNamed) {
       {"[link]\nrtscts = 1\n", {"link.rtscts: expected true or false, got an integer"}},
       {"[system]\ncpus = 2\n", {"system.cpus: expected an array of integers, got an integer"}},
       {"[system]\ncpus = [2, \"3\"]\n", {"test.toml:2:12: system.cpus[1]: expected an integer, got a string"}},
+      {"[system]\nworker_cpus = 4\n",
+       {"test.toml:2:15: system.worker_cpus: expected an array of integers, got an integer"}},
+      {"[system]\nworker_cpus = [4, 5.0]\n",
+       {"test.toml:2:19: system.worker_cpus[1]: expected an integer, got a floating-point number"}},
       {"[link]\nbaud = 1979-05-27\n", {"link.baud: expected an integer, got a date or time"}},
       {"stereo = 3\n", {"test.toml:1:10: stereo: expected a table ([stereo]), got an integer"}},
       {"[[stereo]]\nthreads = 3\n", {"stereo: expected a table ([stereo]), got an array"}},
@@ -155,6 +163,7 @@ TEST(Config, OutOfRangeValuesAreNamed) {
       {"[synth]\nseed = -1\n", {"synth.seed: -1 is out of range"}},
       {"[system]\nrealtime_priority = 100\n", {"system.realtime_priority: 100 is out of range [0, 99]"}},
       {"[system]\ncpus = [0, 1024]\n", {"test.toml:2:8: system.cpus: 1024 is out of range [0, 1023]"}},
+      {"[system]\nworker_cpus = [4, -1]\n", {"test.toml:2:15: system.worker_cpus: -1 is out of range [0, 1023]"}},
       {"[system]\nmemory_limit_mib = -1\n", {"system.memory_limit_mib: -1.0 is out of range [0.0, 1e+06]"}},
       {"[output]\noverlay_frame = -2\n", {"output.overlay_frame: -2 is out of range [-1, "}},
       {"[input]\ntraining_frames = 1\n", {"input.training_frames: 1 is out of range [2, "}},
@@ -266,6 +275,7 @@ TEST(Config, PrintedConfigurationReadsBackToTheSame) {
   k.link.rtscts = true;
   k.link.host = "::1";
   k.system.cpus = {2, 3};
+  k.system.worker_cpus = {4, 5, 6, 7};
   k.system.memory_limit_mib = 96.5;
   const std::string printed = sh::config::to_toml(k);
   const Configured back = configured(printed);

@@ -189,7 +189,7 @@ TEST_P(GuidedFilter, MatchesNaiveReference) {
   // Built for the volume's width, and wider (a narrowed search window).
   for (const int built : {num, num + 16}) {
     SCOPED_TRACE(built);
-    sh::GuidedAggregation aggregation(sh::AggregationConfig{w, h, built, r, C, threads, budget, sub});
+    sh::GuidedAggregation aggregation(sh::AggregationConfig{w, h, built, r, C, threads, budget, sub, {}});
     const double N = (2.0 * r + 1) * (2.0 * r + 1);
     VolumeSink sink(w, h, num, N * N);
     aggregation.run(costs, stats, sink);
@@ -206,7 +206,7 @@ TEST(GuidedAggregation, RejectsAVolumeWiderThanBuilt) {
   sh::GuideStatistics stats(40, 12, 1, 2, 0.001f, 1);
   sh::ImageU8 guide(40, 12, 1, 100);
   stats.compute(guide);
-  sh::GuidedAggregation aggregation(sh::AggregationConfig{40, 12, 32, 2, 1, 1, 1 << 20, 1});
+  sh::GuidedAggregation aggregation(sh::AggregationConfig{40, 12, 32, 2, 1, 1, 1 << 20, 1, {}});
   VolumeSink sink(40, 12, 48, 1);
   try {
     aggregation.run(costs, stats, sink);

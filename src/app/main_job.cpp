@@ -297,6 +297,7 @@ HandPipeline make_pipeline(const MainJobOptions& a, const StereoRig& rig, const 
   if (a.tracker == "pso") config = config.as_pso();
   StereoConfig stereo_config = hand_stereo_config(rig, -1, 0, a.threads, aggregation_named(a.aggregation));
   stereo_config.semi_global.edge_step = a.edge_step;
+  stereo_config.worker_cpus = a.worker_cpus;
   const StereoKind kind = a.stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained;
   std::optional<track::Handedness> side;
   if (a.hand != "auto") side = a.hand == "left" ? track::Handedness::left : track::Handedness::right;
@@ -397,6 +398,13 @@ void take_place(const MainJobOptions& a, std::FILE* out) {
              platform::use_realtime_priority(a.realtime_priority));
 }
 
+// Once per start, not per frame: the pool pinned its threads when it was made.
+void report_workers(const ThreadPool& pool, std::FILE* out) {
+  if (pool.placement().empty()) return;
+  std::fprintf(out, "%sstereo workers (0: the frame loop's thread): %s\n", pool.refused_a_pin() ? "warning: " : "",
+               pool.placement().c_str());
+}
+
 // One start of the job, until its frames are done or a signal ends the loop.
 void run_job(const MainJobOptions& a, KeptProfile& kept) {
   std::FILE* const out = report_to(a);
@@ -415,6 +423,7 @@ void run_job(const MainJobOptions& a, KeptProfile& kept) {
   memory.begin("pipeline");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
+  report_workers(pipeline.stereo_pool(), out);
   memory.begin("sinks");
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);

@@ -32,9 +32,10 @@ struct MainJobOptions {
   int edge_step = SemiGlobalConfig{}.edge_step;
   // The device's place in the OS (platform/realtime.hpp), before anything starts.
   bool lock_memory = false;
-  std::vector<int> cpus;        // empty: wherever the scheduler puts it
-  int realtime_priority = 0;    // 0: the normal scheduler
-  double memory_limit_mib = 0;  // start-up memory allowed; 0: no limit
+  std::vector<int> cpus;         // empty: wherever the scheduler puts it
+  std::vector<int> worker_cpus;  // stereo worker i on worker_cpus[i % size]; empty: not pinned
+  int realtime_priority = 0;     // 0: the normal scheduler
+  double memory_limit_mib = 0;   // start-up memory allowed; 0: no limit
 };
 
 // The training phase (skin model, then the user's hand shape) or a saved profile, then

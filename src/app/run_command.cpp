@@ -15,6 +15,10 @@ void add_placement_options(CLI::App& cmd, MainJobOptions& a) {
   cmd.add_option("--cpus", a.cpus, "The CPUs every thread runs on, e.g. 2,3")
       ->delimiter(',')
       ->check(CLI::Range(0, 1023));
+  cmd.add_option("--worker-cpus", a.worker_cpus,
+                 "The CPU of each stereo worker thread, worker i on the i-th (modulo), e.g. 4,5,6,7")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 1023));
   cmd.add_option("--realtime", a.realtime_priority, "SCHED_FIFO priority 1-99 for every thread (0: normal)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();

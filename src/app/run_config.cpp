@@ -149,6 +149,9 @@ const std::vector<KeyOption>& key_options() {
        [](Given o, Config& c) { c.output.overlay_frame = o.overlay_frame; }},
       {"--mlock", {"system.lock_memory"}, [](Given o, Config& c) { c.system.lock_memory = o.lock_memory; }},
       {"--cpus", {"system.cpus"}, [](Given o, Config& c) { c.system.cpus.assign(o.cpus.begin(), o.cpus.end()); }},
+      {"--worker-cpus",
+       {"system.worker_cpus"},
+       [](Given o, Config& c) { c.system.worker_cpus.assign(o.worker_cpus.begin(), o.worker_cpus.end()); }},
       {"--realtime",
        {"system.realtime_priority"},
        [](Given o, Config& c) { c.system.realtime_priority = o.realtime_priority; }},
@@ -223,6 +226,7 @@ void set_job_options(const Config& c, MainJobOptions& o) {
   o.overlay_frame = static_cast<int>(c.output.overlay_frame);
   o.lock_memory = c.system.lock_memory;
   o.cpus.assign(c.system.cpus.begin(), c.system.cpus.end());
+  o.worker_cpus.assign(c.system.worker_cpus.begin(), c.system.worker_cpus.end());
   o.realtime_priority = static_cast<int>(c.system.realtime_priority);
   o.memory_limit_mib = c.system.memory_limit_mib;
 }

@@ -10,10 +10,12 @@ set(STEREOHAND_CONFIG_FILE /etc/stereohand/stereohand.toml)
 # What every board file sets (board/template.cmake says what each is).
 set(sh_board_settings
   STEREOHAND_THREADS STEREOHAND_INPUT STEREOHAND_CAMERA_DEVICES STEREOHAND_CAMERA_WIDTH STEREOHAND_CAMERA_HEIGHT
-  STEREOHAND_CAMERA_FPS STEREOHAND_CAMERA_FORMAT STEREOHAND_CALIBRATION STEREOHAND_LINK_TRANSPORT)
+  STEREOHAND_CAMERA_FPS STEREOHAND_CAMERA_FORMAT STEREOHAND_CALIBRATION STEREOHAND_LINK_TRANSPORT
+  STEREOHAND_MEMORY_LIMIT_MIB)
 
 # board/<board>.cmake in the caller's scope. What a board may leave out: the link's
-# target (none), the overlay (none) and the frames to run (0: until stopped).
+# target (none), the overlay (none), the frames to run (0: until stopped) and the workers'
+# CPUs (none).
 macro(sh_include_board board)
   if(NOT EXISTS "${CMAKE_SOURCE_DIR}/board/${board}.cmake")
     message(FATAL_ERROR "no board/${board}.cmake")
@@ -28,6 +30,7 @@ macro(sh_include_board board)
   set(STEREOHAND_LINK_PORT 5005)
   set(STEREOHAND_OVERLAY "")
   set(STEREOHAND_FRAMES 0)
+  set(STEREOHAND_WORKER_CPUS "")
   include("${CMAKE_SOURCE_DIR}/board/${board}.cmake")
   foreach(setting ${sh_board_settings})
     if(NOT DEFINED ${setting})
@@ -46,6 +49,8 @@ function(sh_board_toml board out)
   endforeach()
   list(JOIN quoted ", " devices)
   set(STEREOHAND_CAMERA_DEVICES_TOML "[${devices}]")
+  list(JOIN STEREOHAND_WORKER_CPUS ", " worker_cpus)
+  set(STEREOHAND_WORKER_CPUS_TOML "[${worker_cpus}]")
   configure_file(${CMAKE_SOURCE_DIR}/src/config/stereohand.toml.in ${out} @ONLY)
 endfunction()
 

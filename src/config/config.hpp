@@ -62,7 +62,8 @@ struct Config {
   } output;
   struct System {  // the process's place in the OS
     bool lock_memory = false;
-    std::vector<std::int64_t> cpus;  // empty: wherever the scheduler puts it
+    std::vector<std::int64_t> cpus;         // empty: wherever the scheduler puts it
+    std::vector<std::int64_t> worker_cpus;  // stereo worker i on worker_cpus[i % size]; empty: not pinned
     std::int64_t realtime_priority = 0;
     double memory_limit_mib = 0;  // start-up memory allowed; 0: no limit
     bool operator==(const System&) const = default;

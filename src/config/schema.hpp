@@ -89,6 +89,7 @@ void visit_keys(C& c, F&& f) {
   f(IntKey{"output.overlay_frame", -1, 1'000'000'000}, c.output.overlay_frame);
   f(FlagKey{"system.lock_memory"}, c.system.lock_memory);
   f(IntListKey{"system.cpus", 0, 1023}, c.system.cpus);
+  f(IntListKey{"system.worker_cpus", 0, 1023}, c.system.worker_cpus);
   f(IntKey{"system.realtime_priority", 0, 99}, c.system.realtime_priority);
   f(NumberKey{"system.memory_limit_mib", 0, 1e6}, c.system.memory_limit_mib);
 }

@@ -1,9 +1,39 @@
 #include "core/thread_pool.hpp"
 
-namespace sh {
+#include <pthread.h>
+#include <sched.h>
 
-ThreadPool::ThreadPool(int threads) {
+#include <cstring>
+
+namespace sh {
+namespace {
+
+// "" when done, else why not.
+std::string pin_thread(pthread_t thread, int cpu) {
+  if (cpu < 0 || cpu >= CPU_SETSIZE) return "CPU " + std::to_string(cpu) + " does not exist";
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  const int error = ::pthread_setaffinity_np(thread, sizeof set, &set);
+  return error == 0 ? "" : std::string("pthread_setaffinity_np: ") + std::strerror(error);
+}
+
+}  // namespace
+
+ThreadPool::ThreadPool(int threads, std::span<const int> cpus) {
   for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { work(w); });
+  if (!cpus.empty())
+    for (int w = 0; w < size(); ++w) pin(w, cpus[static_cast<std::size_t>(w) % cpus.size()]);
+}
+
+void ThreadPool::pin(int worker, int cpu) {
+  const pthread_t thread =
+      worker == 0 ? ::pthread_self() : workers_[static_cast<std::size_t>(worker) - 1].native_handle();
+  const std::string failed = pin_thread(thread, cpu);
+  refused_a_pin_ = refused_a_pin_ || !failed.empty();
+  if (!placement_.empty()) placement_ += ", ";
+  placement_ += "worker " + std::to_string(worker) + (failed.empty() ? " on CPU " : " not on CPU ") +
+                std::to_string(cpu) + (failed.empty() ? "" : " (" + failed + ")");
 }
 
 ThreadPool::~ThreadPool() {

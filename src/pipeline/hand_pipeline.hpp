@@ -60,6 +60,7 @@ class HandPipeline {
   const ImageF32& depth_mm() const { return depth_mm_; }
   static track::CameraModel camera(const StereoRig& rig);
   void account(BufferList& buffers) const;
+  const ThreadPool& stereo_pool() const { return constrained_ ? constrained_->pool() : traditional_->pool(); }
 
  private:
   StereoRig rig_;

@@ -66,6 +66,7 @@ class ConstrainedStereo {
   // 255 at occluded pixels whose D^N rests on too few consistent pixels (min_support).
   const ImageU8& unsupported() const { return unsupported_; }
   void account(BufferList& buffers) const;
+  const ThreadPool& pool() const { return traditional_.pool(); }
 
  private:
   class MaskedCost;

@@ -53,7 +53,7 @@ void check_region(const Rect& region, int width, int height, const char* who) {
 }
 
 GuidedAggregation::GuidedAggregation(const AggregationConfig& config)
-    : config_(config), pool_(std::max(1, config.threads)) {
+    : config_(config), pool_(std::max(1, config.threads), config.worker_cpus) {
   const int r = config.radius, num = config.num_disparities, C = config.guide_channels;
   if (config.width <= 0 || config.height <= 0) throw Error("aggregation: empty image");
   if (num <= 0 || num % 16 != 0) throw Error("aggregation: disparities must be a multiple of 16");

@@ -37,6 +37,7 @@ struct AggregationConfig {
   // 2: He & Sun's fast guided filter, box sums and coefficients on every second pixel
   // and row (radius in grid pixels), output interpolated back to full resolution.
   int subsample = 1;
+  std::vector<int> worker_cpus;  // ThreadPool's: worker i on worker_cpus[i % size]
 };
 
 // Guided-filter cost aggregation (He et al. 2013) of every disparity slice at once,
@@ -53,6 +54,7 @@ class GuidedAggregation {
   int tile_width() const { return tile_width_; }
   // The workers, for the stages that follow the aggregation on the same frame.
   ThreadPool& pool() { return pool_; }
+  const ThreadPool& pool() const { return pool_; }
 
   void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink);
   // Only the pixels of `region` (inside the image, not empty): the sink receives its rows

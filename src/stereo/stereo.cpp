@@ -60,6 +60,7 @@ AggregationConfig aggregation_config(const StereoConfig& c, int guide_channels) 
   a.guide_channels = guide_channels;
   a.threads = c.threads;
   a.cache_budget = c.cache_budget;
+  a.worker_cpus = c.worker_cpus;
   return a;
 }
 

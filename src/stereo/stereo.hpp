@@ -46,6 +46,7 @@ struct StereoConfig {
   float median_sigma_space = 9.0f;   // pixels
   float median_sigma_colour = 0.1f;  // intensity in [0, 1]
   int threads = 1;
+  std::vector<int> worker_cpus;  // worker i of the pools on worker_cpus[i % size]; empty: not pinned
   std::size_t cache_budget = STEREOHAND_CACHE_BUDGET;  // from the board file
 
   int reach() const { return max_disparity > 0 ? max_disparity : min_disparity + num_disparities; }
@@ -104,6 +105,7 @@ class TraditionalStereo {
   // semi-globally, P2 lowered at the edges of `edges` if given (SemiGlobalConfig).
   void aggregate(const CostSource& costs, AggregatedRowSink& sink, const ImageU8* edges = nullptr);
   ThreadPool& pool() { return aggregation_.pool(); }
+  const ThreadPool& pool() const { return aggregation_.pool(); }
   void account(BufferList& buffers) const;
 
  private:
