@@ -14,8 +14,10 @@
 #include "core/buffer_list.hpp"
 #include "core/error.hpp"
 #include "core/memory_ledger.hpp"
+#include "fake_camera.hpp"
 #include "link/link_writer.hpp"
 #include "pipeline/hand_pipeline.hpp"
+#include "platform/stereo_capture.hpp"
 #include "quarter_rig.hpp"
 #include "synth/synth_source.hpp"
 
@@ -176,6 +178,7 @@ void expect_every_buffer_listed(Make make) {
   sh::BufferList listed;
   object->account(listed);
   const auto total = static_cast<long long>(listed.total());
+  EXPECT_GT(total, 0) << "nothing listed";
   EXPECT_LE(total, kept);
   EXPECT_LE(kept - total, unlisted_allowed)
       << "kept " << kept << ", listed " << total << " in " << listed.buffers().size() << " buffers";
@@ -202,10 +205,17 @@ TEST(MemoryLedger, EveryPipelineBufferIsListed) {
     }
 }
 
-TEST(MemoryLedger, EverySourceAndLinkBufferIsListed) {
+TEST(MemoryLedger, EverySourceCameraAndLinkBufferIsListed) {
   sh::synth::SynthOptions scene;
   scene.rig = sh::test::quarter_rig();
   expect_every_buffer_listed([&] { return std::make_unique<sh::synth::SynthSource>(scene); });
+  // The devices' own buffers (the driver's, mapped) are made before the count starts.
+  auto side_by_side = std::make_unique<sh::test::FakeCamera>("sbs", 320, 120);
+  expect_every_buffer_listed([&] { return std::make_unique<sh::platform::SideBySideSource>(std::move(side_by_side)); });
+  auto left = std::make_unique<sh::test::FakeCamera>("left", 160, 120);
+  auto right = std::make_unique<sh::test::FakeCamera>("right", 160, 120);
+  expect_every_buffer_listed(
+      [&] { return std::make_unique<sh::platform::PairedSource>(std::move(left), std::move(right)); });
   std::unique_ptr<sh::platform::ByteSink> sink = sh::platform::make_sink("file:/dev/null");
   expect_every_buffer_listed([&] { return std::make_unique<sh::link::LinkWriter>(std::move(sink)); });
 }
