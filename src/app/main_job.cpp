@@ -298,6 +298,7 @@ HandPipeline make_pipeline(const MainJobOptions& a, const StereoRig& rig, const 
   if (a.tracker == "pso") config = config.as_pso();
   StereoConfig stereo_config = hand_stereo_config(rig, -1, 0, a.threads, aggregation_named(a.aggregation));
   stereo_config.semi_global.edge_step = a.edge_step;
+  stereo_config.worker_cpus = a.worker_cpus;
   const StereoKind kind = a.stereo == "traditional" ? StereoKind::traditional : StereoKind::constrained;
   std::optional<track::Handedness> side;
   if (a.hand != "auto") side = a.hand == "left" ? track::Handedness::left : track::Handedness::right;
@@ -429,6 +430,13 @@ void take_place(const MainJobOptions& a, std::FILE* out) {
              platform::use_realtime_priority(a.realtime_priority));
 }
 
+// Once per start, not per frame: the pool pinned its threads when it was made.
+void report_workers(const ThreadPool& pool, std::FILE* out) {
+  if (pool.placement().empty()) return;
+  std::fprintf(out, "%sstereo workers (0: the frame loop's thread): %s\n", pool.refused_a_pin() ? "warning: " : "",
+               pool.placement().c_str());
+}
+
 // One start of the job, until its frames are done or a signal ends the loop.
 void run_job(const MainJobOptions& a, KeptProfile& kept, KeptCommands& commands) {
   std::FILE* const out = report_to(a);
@@ -458,6 +466,7 @@ void run_job(const MainJobOptions& a, KeptProfile& kept, KeptCommands& commands)
   memory.begin("pipeline");
   HandPipeline pipeline = make_pipeline(a, in.rig, profile.skin);
   pipeline.tracker().set_user_shape(profile.hand);
+  report_workers(pipeline.stereo_pool(), out);
   memory.begin("sinks");
   StatusLine status(out, in.frames, isatty(fileno(out)));
   OverlayPng overlay(a.overlay, a.overlay_frame < 0 ? in.frames - 1 : a.overlay_frame, in.rig);
@@ -469,6 +478,9 @@ void run_job(const MainJobOptions& a, KeptProfile& kept, KeptCommands& commands)
   if (poses) sinks.push_back(&*poses);
   memory.end();
   if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
+  in.source->account(memory.listed("input"));
+  pipeline.account(memory.listed("pipeline"));
+  if (writer) writer->account(memory.listed("sinks"));
   memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
   if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks, &platform::interrupted());

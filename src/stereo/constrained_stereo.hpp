@@ -65,6 +65,8 @@ class ConstrainedStereo {
   const ImageF32& disparity() const { return disparity_; }
   // 255 at occluded pixels whose D^N rests on too few consistent pixels (min_support).
   const ImageU8& unsupported() const { return unsupported_; }
+  void account(BufferList& buffers) const;
+  const ThreadPool& pool() const { return traditional_.pool(); }
 
  private:
   class MaskedCost;

@@ -10,6 +10,8 @@
 
 namespace sh {
 
+class BufferList;
+
 // Throws sh::Error, naming `who`, unless `region` is a non-empty part of a width x height image.
 void check_region(const Rect& region, int width, int height, const char* who);
 
@@ -35,6 +37,7 @@ struct AggregationConfig {
   // 2: He & Sun's fast guided filter, box sums and coefficients on every second pixel
   // and row (radius in grid pixels), output interpolated back to full resolution.
   int subsample = 1;
+  std::vector<int> worker_cpus;  // ThreadPool's: worker i on worker_cpus[i % size]
 };
 
 // Guided-filter cost aggregation (He et al. 2013) of every disparity slice at once,
@@ -51,11 +54,13 @@ class GuidedAggregation {
   int tile_width() const { return tile_width_; }
   // The workers, for the stages that follow the aggregation on the same frame.
   ThreadPool& pool() { return pool_; }
+  const ThreadPool& pool() const { return pool_; }
 
   void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink);
   // Only the pixels of `region` (inside the image, not empty): the sink receives its rows
   // and columns and nothing else. Costs within the filter's reach around it are read.
   void run(const CostSource& costs, const GuideStatistics& guide, AggregatedRowSink& sink, const Rect& region);
+  void account(BufferList& buffers) const;
 
  private:
   struct Worker;
