@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "core/buffer_list.hpp"
+
 // A camera behind a small interface: V4L2 on the board (platform/v4l2_device.hpp), a fake
 // in the tests, so the sources above it are tested without a device.
 namespace sh::platform {
@@ -70,6 +72,8 @@ class CaptureDevice {
   virtual const std::string& last_error() const = 0;
   // The driver's buffers mapped into the process while open (not on the heap).
   virtual std::size_t mapped_bytes() const { return 0; }
+  // Heap buffers it holds (an emulated camera's frames; a real one's are mapped).
+  virtual void account(BufferList& /*buffers*/) const {}
 };
 
 }  // namespace sh::platform

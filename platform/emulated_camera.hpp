@@ -72,6 +72,10 @@ class EmulatedCamera final : public CaptureDevice {
   void requeue(const CapturedBuffer& buffer) override;
   const std::string& name() const override { return name_; }
   const std::string& last_error() const override { return last_error_; }
+  void account(BufferList& buffers) const override {
+    const EmulatedStream::View& v = stream_->views[static_cast<std::size_t>(view_)];
+    buffers.add(name_ + ": pre-rendered frames", heap_bytes(v.scene) + heap_bytes(v.away));
+  }
 
  private:
   Clock::time_point capture_time(std::uint32_t frame) const;

@@ -52,6 +52,7 @@ class FrameCorrection {
  public:
   virtual ~FrameCorrection() = default;
   virtual void apply(StereoFrame& frame) = 0;
+  virtual void account(BufferList& /*buffers*/) const {}
 };
 
 // One camera kept streaming: reopened after a loss, its sequence gaps counted.
@@ -68,6 +69,7 @@ class KeptCamera {
   const CaptureFormat& format() const { return format_; }
   const std::string& status() const { return status_; }
   std::size_t mapped_bytes() const { return device_->mapped_bytes(); }
+  void account(BufferList& buffers) const { device_->account(buffers); }
 
  private:
   void note_sequence(std::uint32_t sequence);  // counts the gap before it as the camera's drops
@@ -146,6 +148,7 @@ class SideBySideSource final : public CaptureSource {
   void account(BufferList& buffers) const override {
     CaptureSource::account(buffers);
     buffers.add("decoded side-by-side frame", whole_);
+    camera_.account(buffers);
   }
 
  private:
@@ -164,6 +167,11 @@ class PairedSource final : public CaptureSource {
   const std::string& status() const override;
   std::string describe_format() const override;
   std::size_t mapped_bytes() const override { return left_.mapped_bytes() + right_.mapped_bytes(); }
+  void account(BufferList& buffers) const override {
+    CaptureSource::account(buffers);
+    left_.account(buffers);
+    right_.account(buffers);
+  }
   // The last pair's left minus right timestamp.
   std::int64_t last_gap_ns() const { return last_gap_ns_; }
 

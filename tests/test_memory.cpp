@@ -17,6 +17,7 @@
 #include "fake_camera.hpp"
 #include "link/link_writer.hpp"
 #include "pipeline/hand_pipeline.hpp"
+#include "platform/emulated_source.hpp"
 #include "platform/stereo_capture.hpp"
 #include "quarter_rig.hpp"
 #include "synth/synth_source.hpp"
@@ -216,8 +217,14 @@ TEST(MemoryLedger, EverySourceCameraAndLinkBufferIsListed) {
   auto right = std::make_unique<sh::test::FakeCamera>("right", 160, 120);
   expect_every_buffer_listed(
       [&] { return std::make_unique<sh::platform::PairedSource>(std::move(left), std::move(right)); });
+  sh::platform::EmulatedOptions emulated;
+  emulated.loop = 3;
+  scene.frames = 3;
+  expect_every_buffer_listed([&] { return sh::platform::open_emulated_source(emulated, scene); });
   std::unique_ptr<sh::platform::ByteSink> sink = sh::platform::make_sink("file:/dev/null");
-  expect_every_buffer_listed([&] { return std::make_unique<sh::link::LinkWriter>(std::move(sink)); });
+  expect_every_buffer_listed([&] {
+    return std::make_unique<sh::link::LinkWriter>(std::move(sink), sh::link::LinkWriterConfig{.measure_latency = true});
+  });
 }
 
 TEST(MemoryLedger, ReportsEveryPartAndEnforcesTheLimit) {

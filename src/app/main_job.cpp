@@ -156,6 +156,11 @@ class Rectification final : public platform::FrameCorrection {
     std::swap(frame.right, right_);
   }
   const StereoRig& rig() const { return rectifier_.rig(); }
+  void account(BufferList& buffers) const override {
+    auto section = buffers.section("rectification");
+    rectifier_.account(buffers);
+    buffers.add("scratch pair", heap_bytes(left_) + heap_bytes(right_));
+  }
 
  private:
   Rectifier rectifier_;
@@ -479,8 +484,9 @@ void run_job(const MainJobOptions& a, KeptProfile& kept, KeptCommands& commands)
   memory.end();
   if (in.camera) memory.add("camera buffers", in.camera->mapped_bytes());
   in.source->account(memory.listed("input"));
+  if (in.correction) in.correction->account(memory.listed("input"));
+  if (writer) writer->account(memory.listed("link"));
   pipeline.account(memory.listed("pipeline"));
-  if (writer) writer->account(memory.listed("sinks"));
   memory.report(out, static_cast<std::size_t>(a.memory_limit_mib * (1 << 20)));
   if (a.lock_memory) say_done(out, "memory locked", platform::lock_memory());
   run_frames(*in.source, pipeline, in.frames, sinks, &platform::interrupted());

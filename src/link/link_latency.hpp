@@ -22,6 +22,7 @@ class LatencyRecord {
   // run). They sort copies: for the report at the end, not for the frame loop.
   Percentiles first() const;
   Percentiles last() const;
+  std::size_t heap_bytes() const { return (first_.capacity() + latest_.capacity()) * sizeof(std::uint32_t); }
 
  private:
   std::vector<std::uint32_t> first_, latest_;  // latest_ is a ring

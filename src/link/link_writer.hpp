@@ -60,6 +60,7 @@ class LinkWriter {
   const std::string& name() const { return sink_->name(); }
   void account(BufferList& buffers) const {
     buffers.add("link: frame ring", heap_bytes(ring_) + heap_bytes(captured_ns_));
+    buffers.add("link: latency record", latency_.heap_bytes());
   }
   std::string last_error() const;
   // With measure_latency; read it once the writer is flushed.

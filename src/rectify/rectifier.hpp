@@ -2,6 +2,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/buffer_list.hpp"
 #include "image/image.hpp"
 #include "input/rig.hpp"
 #include "rectify/calibration.hpp"
@@ -24,6 +25,9 @@ class RemapTable {
   int width() const { return width_; }
   int height() const { return height_; }
   int border_pixels() const { return static_cast<int>(border_.size()); }
+  std::size_t heap_bytes() const {
+    return sh::heap_bytes(tap_) + sh::heap_bytes(frac_x_) + sh::heap_bytes(frac_y_) + sh::heap_bytes(border_);
+  }
 
  private:
   struct BorderPixel {
@@ -53,6 +57,7 @@ class Rectifier {
 
   const StereoRig& rig() const { return rig_; }
   const StereoCalibration& calibration() const { return calibration_; }
+  void account(BufferList& buffers) const { buffers.add("remap tables", left_.heap_bytes() + right_.heap_bytes()); }
 
  private:
   StereoCalibration calibration_;
