@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "eval/scene.hpp"
+#include "face_and_hand.hpp"
 #include "fake_camera.hpp"
 #include "link/pose_link.hpp"
 #include "pipeline/hand_pipeline.hpp"
@@ -264,6 +265,42 @@ TEST(Allocations, TrackingFrameDoesNotAllocate) {
   }
 }
 
+// The segmenter falls to a face when the hand leaves and doubts it: the pipeline looks
+// around the whole image once every look_around_every frames, and takes the hand again
+// when it comes back (the tracker's search starts on it).
+TEST(Allocations, LookingAroundForANearerHandDoesNotAllocate) {
+  const sh::StereoRig rig = sh::test::quarter_rig();
+  sh::StereoConfig c;
+  c.width = rig.width;
+  c.height = rig.height;
+  c.num_disparities = 96;
+  sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  sh::test::FaceAndHand scene(rig);
+  const auto frame = [&] {
+    pipeline.skin(scene.left);
+    pipeline.disparity(scene.left, scene.left);  // the stereo in this frame's region and window
+    const sh::ImageU8& mask = pipeline.segment(scene.disparity);
+    pipeline.tracker().track(mask, pipeline.depth_from_disparity(scene.disparity));
+    pipeline.follow_hand(mask, scene.disparity);
+  };
+  frame();
+  scene.hand(false);
+  frame();
+  frame();
+  ASSERT_TRUE(pipeline.segmenter().doubtful());
+  const int every = sh::HandPipeline::look_around_every;
+  EXPECT_EQ(allocations_during([&] {
+              for (int i = 0; i < every; ++i) frame();
+            }),
+            0);
+  scene.hand(true);
+  EXPECT_EQ(allocations_during([&] {
+              for (int i = 0; i <= every; ++i) frame();
+            }),
+            0);
+  EXPECT_FALSE(pipeline.segmenter().doubtful());
+}
+
 // The main job's frame: skin, constrained stereo, hand mask, depth and tracking.
 TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   sh::synth::SynthOptions o = small_synthetic(sh::synth::Background::b2);
@@ -288,11 +325,6 @@ TEST(Allocations, HandPipelineFrameDoesNotAllocate) {
   f = source.next();
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(allocations_during([&] { pipeline.process(f->left, f->right); }), 0);
-  // One of these looks around the whole image for a nearer hand.
-  EXPECT_EQ(allocations_during([&] {
-              for (int i = 0; i < sh::HandPipeline::look_around_every; ++i) pipeline.process(f->left, f->right);
-            }),
-            0);
 
   // With the pose link on: a hand message every frame, and on this one (2 s on) a hello
   // and a status message too, with a camera's trouble.

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "expect_error.hpp"
+#include "face_and_hand.hpp"
 #include "pipeline/hand_pipeline.hpp"
 #include "pipeline/user_profile.hpp"
 #include "quarter_rig.hpp"
@@ -76,9 +77,10 @@ TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
   }
 }
 
-// Every look_around_every frames with a hand the next frame matches the whole image over
-// the configured window; frames without a hand start the count again.
-TEST(HandPipeline, LooksAtTheWholeImageOnceEveryFewFrames) {
+// A hand in front of a face; the hand leaves and the segmenter falls to the face: it
+// doubts it, and every look_around_every frames the next frame matches the whole image
+// over the configured window. Following the hand itself it never does.
+TEST(HandPipeline, LooksAtTheWholeImageWhileItDoubtsTheRegionItFollows) {
   const sh::StereoRig rig = sh::test::quarter_rig();
   sh::StereoConfig c;
   c.width = rig.width;
@@ -86,26 +88,37 @@ TEST(HandPipeline, LooksAtTheWholeImageOnceEveryFewFrames) {
   c.min_disparity = 0;
   c.num_disparities = 96;  // the hand's window is narrower
   sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
-  const sh::ImageF32 disparity(rig.width, rig.height, 1, 20.0f);
-  sh::ImageU8 mask(rig.width, rig.height);
-  for (int y = 50; y < 70; ++y)
-    for (int x = 70; x < 90; ++x) mask.at(x, y) = 255;
+  sh::test::FaceAndHand scene(rig);
+  const auto frame = [&] {
+    pipeline.skin(scene.left);
+    const sh::ImageU8& mask = pipeline.segment(scene.disparity);
+    pipeline.follow_hand(mask, scene.disparity);
+  };
   const sh::Rect whole = sh::Rect::whole(rig.width, rig.height);
   const sh::SearchWindow configured{c.min_disparity, c.num_disparities};
-  for (int round = 0; round < 2; ++round) {
-    for (int frame = 1; frame < sh::HandPipeline::look_around_every; ++frame) {
-      pipeline.follow_hand(mask, disparity);
-      ASSERT_NE(pipeline.stereo_region(), whole) << frame;
-      ASSERT_NE(pipeline.search_window(), configured) << frame;
-    }
-    pipeline.follow_hand(mask, disparity);
-    EXPECT_EQ(pipeline.stereo_region(), whole);
-    EXPECT_EQ(pipeline.search_window(), configured);
+  for (int i = 0; i < 2 * sh::HandPipeline::look_around_every; ++i) {
+    frame();
+    ASSERT_TRUE(pipeline.segmenter().found());
+    ASSERT_NEAR(pipeline.segmenter().hand_depth_mm(), 550, 5);
+    ASSERT_NE(pipeline.stereo_region(), whole) << i;
   }
-  pipeline.follow_hand(mask, disparity);
-  pipeline.follow_hand(sh::ImageU8(rig.width, rig.height), disparity);
-  for (int frame = 1; frame < sh::HandPipeline::look_around_every; ++frame) pipeline.follow_hand(mask, disparity);
-  EXPECT_NE(pipeline.stereo_region(), whole);
+  EXPECT_FALSE(pipeline.segmenter().doubtful());
+  scene.hand(false);  // the hand leaves
+  frame();
+  EXPECT_FALSE(pipeline.segmenter().found());
+  // Each frame from the start on the face counts.
+  const int every = sh::HandPipeline::look_around_every;
+  for (int i = 1; i <= 2 * every; ++i) {
+    frame();
+    ASSERT_NEAR(pipeline.segmenter().hand_depth_mm(), 1000, 5);
+    ASSERT_TRUE(pipeline.segmenter().doubtful());
+    const bool looks = pipeline.stereo_region() == whole && pipeline.search_window() == configured;
+    EXPECT_EQ(looks, i % every == 0) << i;
+  }
+  scene.hand(true);  // and comes back
+  for (int i = 0; i < sh::HandPipeline::look_around_every; ++i) frame();
+  EXPECT_NEAR(pipeline.segmenter().hand_depth_mm(), 550, 5);
+  EXPECT_FALSE(pipeline.segmenter().doubtful());
 }
 
 // The pipeline hands its pulls to the constrained stereo: without them the

@@ -47,9 +47,10 @@ TEST(HandSegmenter, FindsTheNearSkinRegionNotTheFarFace) {
   EXPECT_FALSE(seg.found());
 }
 
-// The hand leaves and the segmenter falls to the face behind it; when the hand comes
-// back in front, following keeps the face, and looking around takes the hand again.
-TEST(HandSegmenter, TakesTheNearerHandWhenLookingAround) {
+// The hand leaves and the segmenter falls to the face behind it, and doubts it; when the
+// hand comes back in front, following keeps the face, and looking around takes the hand
+// again. A first start on the face is not doubted: there was no hand.
+TEST(HandSegmenter, DoubtsAFaceItFellToAndTakesTheNearerHandWhenLookingAround) {
   const int w = 160, h = 120;
   const float fb = 822.79f * 120.054f;
   sh::ImageU8 skin(w, h);
@@ -62,17 +63,29 @@ TEST(HandSegmenter, TakesTheNearerHandWhenLookingAround) {
       }
   };
   rect(10, 20, 50, 70, 200, fb / 1000.0f);  // the face
+  sh::HandSegmenter first(w, h, fb);
+  first.segment(skin, disparity);
+  EXPECT_NEAR(first.hand_depth_mm(), 1000.0f, 2.0f);
+  EXPECT_FALSE(first.doubtful());
+
+  rect(90, 30, 120, 60, 160, fb / 550.0f);  // the hand
   sh::HandSegmenter seg(w, h, fb);
   seg.segment(skin, disparity);
-  ASSERT_TRUE(seg.found());
+  EXPECT_NEAR(seg.hand_depth_mm(), 550.0f, 2.0f);
+  rect(90, 30, 120, 60, 0, 20.0f);  // it leaves
+  seg.segment(skin, disparity);
+  EXPECT_FALSE(seg.found());
+  seg.segment(skin, disparity);
   EXPECT_NEAR(seg.hand_depth_mm(), 1000.0f, 2.0f);
-  rect(90, 30, 120, 60, 160, fb / 550.0f);  // the hand comes back
+  EXPECT_TRUE(seg.doubtful());
+  rect(90, 30, 120, 60, 160, fb / 550.0f);  // it comes back
   seg.segment(skin, disparity);
   EXPECT_FALSE(seg.switched());
   EXPECT_NEAR(seg.hand_depth_mm(), 1000.0f, 2.0f);
   seg.look_around();
   const sh::ImageU8& mask = seg.segment(skin, disparity);
   EXPECT_TRUE(seg.switched());
+  EXPECT_FALSE(seg.doubtful());
   EXPECT_NEAR(seg.hand_depth_mm(), 550.0f, 2.0f);
   EXPECT_EQ(mask.at(100, 40), 255);
   EXPECT_EQ(mask.at(30, 40), 0);

@@ -95,7 +95,8 @@ void HandPipeline::follow_hand(const ImageU8& mask, const ImageF32& disparity) {
   SearchWindow w = window_.follow(mask, disparity);
   const Rect hand = mask_box(mask);
   Rect region = next_region(hand, stereo_region(), rig_.width, rig_.height);
-  frames_since_look_ = hand.empty() ? 0 : frames_since_look_ + 1;  // without a hand every frame looks
+  // Without a hand every frame looks.
+  frames_since_look_ = hand.empty() || !segmenter_.doubtful() ? 0 : frames_since_look_ + 1;
   if (frames_since_look_ >= look_around_every) {
     frames_since_look_ = 0;
     w = window_.configured();

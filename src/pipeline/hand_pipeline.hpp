@@ -17,11 +17,12 @@ namespace sh {
 // box grown by region_margin px on each side. With no hand the next frame searches the
 // configured window over the whole image; with a hand that comes within region_edge px
 // of the region's edge (it may go on beyond it, where the disparities fade), the whole
-// image. And every look_around_every frames with a hand the whole image is matched over
-// the configured window, and the segmenter looks for a nearer hand: a hand that left the
-// view (the tracker falling to the face behind it) and came back is taken again within
-// a second at 30 frames/s, for a start's stereo cost once a second. All buffers are sized
-// here; process() does not allocate.
+// image. While the segmenter doubts the region it follows (it fell to the face behind a
+// hand that left the view), every look_around_every frames the whole image is matched
+// over the configured window and the segmenter looks for a nearer hand: one that comes
+// back is taken again within a second at 30 frames/s. Only then: a frame over the whole
+// window matches the hand itself worse. All buffers are sized here; process() does not
+// allocate.
 enum class StereoKind { traditional, constrained };
 
 // Where the last frame's time went, in seconds.

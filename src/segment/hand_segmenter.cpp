@@ -54,6 +54,7 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
     const float d = disparity.pixels[i];
     depth_.pixels[i] = d > 0 && !(no_depth && no_depth->pixels[i]) ? focal_baseline_ / d : -1.0f;
   }
+  const bool following = found_;
   const bool look = !found_ || look_around_;
   look_around_ = switched_ = false;
   if (look) {
@@ -64,11 +65,14 @@ const ImageU8& HandSegmenter::segment(const ImageU8& skin, const ImageF32& dispa
       return mask_;
     }
     switched_ = found_ && start > 0 && start < depth_mm_ - config_.sigma_mm;
+    if (!found_) doubtful_ = lost_hand_mm_ > 0 && start > lost_hand_mm_ + config_.sigma_mm;
+    if (switched_) doubtful_ = false;
     if (!found_ || switched_) depth_mm_ = start;
   }
   hand_candidates(skin, depth_mm_);
   const int hand = pick_region(disparity, depth_mm_);
   found_ = hand != 0;
+  if (following && !found_ && !doubtful_) lost_hand_mm_ = depth_mm_;
   palm_radius_ = 0;
   if (found_) {
     join_touching(hand);

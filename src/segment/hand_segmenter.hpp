@@ -22,9 +22,10 @@ class BufferList;
 // hand-sized region is that likely (a background in the skin's colours keeps P_skin on
 // the hand low), the start falls back to the mask's rule with N = 1 (no depth prior). It
 // comes second because alone it started the generic model on skin-coloured backgrounds.
-// Asked to look around, it applies the start's rule while following too, and takes the
-// start's region when it lies beyond sigma_d in front of the followed one: the hand is the
-// nearest skin (one that left the view and came back in front of the face it fell to).
+// A start beyond sigma_d behind the hand it lost (the face behind a hand that left the
+// view) is doubtful. Asked to look around, it applies the start's rule while following
+// too, and takes the start's region when it lies beyond sigma_d in front of the followed
+// one: the hand is the nearest skin.
 //
 // The forearm is skin at the hand's depth too, but not hand (and it pulls a tracker off
 // the palm). The palm is the region's inscribed circle (centre and radius from its
@@ -61,9 +62,15 @@ class HandSegmenter {
   void look_around() { look_around_ = true; }
   // The last segment() left the followed region for a nearer one.
   bool switched() const { return switched_; }
+  // The region followed is what a start took behind the hand it lost, and no nearer one
+  // was taken since.
+  bool doubtful() const { return doubtful_; }
   bool found() const { return found_; }
   float hand_depth_mm() const { return depth_mm_; }
-  void reset() { found_ = false; }
+  void reset() {
+    found_ = doubtful_ = false;
+    lost_hand_mm_ = -1;
+  }
   const ImageU8& mask() const { return mask_; }
   void account(BufferList& buffers) const;
   const ImageF32& hand_probability() const { return p_hand_; }  // P_hand, smoothed; 0 when no start was found
@@ -111,7 +118,8 @@ class HandSegmenter {
   std::vector<float> scratch_;
   int regions_ = 0;
   bool found_ = false;
-  bool look_around_ = false, switched_ = false;
+  bool look_around_ = false, switched_ = false, doubtful_ = false;
+  float lost_hand_mm_ = -1;  // the depth of the last hand lost while not doubtful
   float depth_mm_ = 0;
   float palm_x_ = 0, palm_y_ = 0, palm_radius_ = 0;
 };
