@@ -267,7 +267,7 @@ TEST(Allocations, TrackingFrameDoesNotAllocate) {
 
 // The segmenter falls to a face when the hand leaves and doubts it: the pipeline looks
 // around the whole image once every look_around_every frames, and takes the hand again
-// when it comes back (the tracker's search starts on it).
+// when it comes back.
 TEST(Allocations, LookingAroundForANearerHandDoesNotAllocate) {
   const sh::StereoRig rig = sh::test::quarter_rig();
   sh::StereoConfig c;
@@ -276,11 +276,13 @@ TEST(Allocations, LookingAroundForANearerHandDoesNotAllocate) {
   c.num_disparities = 96;
   sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   sh::test::FaceAndHand scene(rig);
+  const sh::Rect whole = sh::Rect::whole(rig.width, rig.height);
   const auto frame = [&] {
     pipeline.skin(scene.left);
-    pipeline.disparity(scene.left, scene.left);  // the stereo in this frame's region and window
+    // The stereo of a look around (the whole image and window). No tracker: its search on
+    // the face, frame after frame, takes minutes under qemu (TrackingFrameDoesNotAllocate).
+    if (pipeline.stereo_region() == whole) pipeline.disparity(scene.left, scene.left);
     const sh::ImageU8& mask = pipeline.segment(scene.disparity);
-    pipeline.tracker().track(mask, pipeline.depth_from_disparity(scene.disparity));
     pipeline.follow_hand(mask, scene.disparity);
   };
   frame();
