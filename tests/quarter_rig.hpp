@@ -1,6 +1,7 @@
 #pragma once
 // STB's rig at a quarter of its size: whole pipeline frames in a unit test's time.
 #include "input/rig.hpp"
+#include "stereo/stereo.hpp"
 
 namespace sh::test {
 
@@ -12,6 +13,15 @@ inline StereoRig quarter_rig() {
   r.cx = 79.6f;
   r.cy = 62.6f;
   return r;
+}
+
+// The stereo over the whole of `rig`'s image, `num_disparities` wide.
+inline StereoConfig stereo_config(const StereoRig& rig, int num_disparities) {
+  StereoConfig c;
+  c.width = rig.width;
+  c.height = rig.height;
+  c.num_disparities = num_disparities;
+  return c;
 }
 
 }  // namespace sh::test

@@ -270,11 +270,8 @@ TEST(Allocations, TrackingFrameDoesNotAllocate) {
 // when it comes back.
 TEST(Allocations, LookingAroundForANearerHandDoesNotAllocate) {
   const sh::StereoRig rig = sh::test::quarter_rig();
-  sh::StereoConfig c;
-  c.width = rig.width;
-  c.height = rig.height;
-  c.num_disparities = 96;
-  sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  sh::HandPipeline pipeline(rig, sh::test::stereo_config(rig, 96), sh::StereoKind::constrained,
+                            sh::SkinModel::generic(), {});
   sh::test::FaceAndHand scene(rig);
   const sh::Rect whole = sh::Rect::whole(rig.width, rig.height);
   const auto frame = [&] {

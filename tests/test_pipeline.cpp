@@ -82,11 +82,8 @@ TEST(HandPipeline, TheStereoRegionFollowsTheHand) {
 // over the configured window. Following the hand itself it never does.
 TEST(HandPipeline, LooksAtTheWholeImageWhileItDoubtsTheRegionItFollows) {
   const sh::StereoRig rig = sh::test::quarter_rig();
-  sh::StereoConfig c;
-  c.width = rig.width;
-  c.height = rig.height;
+  sh::StereoConfig c = sh::test::stereo_config(rig, 96);  // the hand's window is narrower
   c.min_disparity = 0;
-  c.num_disparities = 96;  // the hand's window is narrower
   sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
   sh::test::FaceAndHand scene(rig);
   const auto frame = [&] {

@@ -111,11 +111,8 @@ struct StopAt final : sh::PoseSink {
 
 TEST(RunFrames, WithoutALimitEndsAfterTheFrameInHandWhenStopped) {
   const sh::StereoRig rig = sh::test::quarter_rig();
-  sh::StereoConfig c;
-  c.width = rig.width;
-  c.height = rig.height;
-  c.num_disparities = 64;
-  sh::HandPipeline pipeline(rig, c, sh::StereoKind::constrained, sh::SkinModel::generic(), {});
+  sh::HandPipeline pipeline(rig, sh::test::stereo_config(rig, 64), sh::StereoKind::constrained,
+                            sh::SkinModel::generic(), {});
   StalledSource source(rig);
   std::atomic<bool> stop{false};
   StopAt sink(stop, 2);
